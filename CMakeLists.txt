@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(gradeflow VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(GRADEFLOW_WERROR "Treat warnings as errors" OFF)
+set(GRADEFLOW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
+option(GRADEFLOW_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GRADEFLOW_BENCH "Build benchmarks (Google Benchmark)" ON)
+option(GRADEFLOW_TESTS "Build tests (GoogleTest)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/GradeflowTarget.cmake)
+
+find_package(tinyxml2 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(charts)
+add_subdirectory(tags)
+add_subdirectory(engine)
+add_subdirectory(cli)
+
+if(GRADEFLOW_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRADEFLOW_BENCH)
+  add_subdirectory(bench)
+endif()

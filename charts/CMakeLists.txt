@@ -1,0 +1,7 @@
+add_library(gradeflow_charts
+  chart.cc
+  expression.cc
+  xml.cc)
+target_include_directories(gradeflow_charts PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gradeflow_charts PRIVATE tinyxml2::tinyxml2)
+gradeflow_target(gradeflow_charts)

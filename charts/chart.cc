@@ -1,0 +1,733 @@
+#include "charts/chart.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace gradeflow::charts {
+
+const char* QualifierName(Qualifier q) {
+  switch (q) {
+    case Qualifier::kS: return "S";
+    case Qualifier::kX: return "X";
+    case Qualifier::kP: return "P";
+    case Qualifier::kN: return "N";
+    case Qualifier::kA: return "A";
+  }
+  return "?";
+}
+
+const char* StepKindName(StepKind k) {
+  switch (k) {
+    case StepKind::kStep: return "step";
+    case StepKind::kStepChange: return "stepchange";
+    case StepKind::kRamp: return "ramp";
+    case StepKind::kFunctionTable: return "functiontable";
+    case StepKind::kMacro: return "macrostep";
+  }
+  return "?";
+}
+
+const char* ModeName(Mode m) {
+  switch (m) {
+    case Mode::kAuto: return "auto";
+    case Mode::kSemi: return "semi";
+    case Mode::kManual: return "manual";
+  }
+  return "?";
+}
+
+std::optional<Mode> ParseMode(std::string_view s) {
+  if (s == "auto") return Mode::kAuto;
+  if (s == "semi") return Mode::kSemi;
+  if (s == "manual") return Mode::kManual;
+  return std::nullopt;
+}
+
+const char* AlternativePolicyName(AlternativePolicy p) {
+  switch (p) {
+    case AlternativePolicy::kFireAll: return "fire-all";
+    case AlternativePolicy::kLeftToRight: return "left-to-right";
+    case AlternativePolicy::kPriority: return "priority";
+  }
+  return "?";
+}
+
+const char* EvolutionPolicyName(EvolutionPolicy p) {
+  switch (p) {
+    case EvolutionPolicy::kOneHop: return "one-hop";
+    case EvolutionPolicy::kUntilStable: return "until-stable";
+  }
+  return "?";
+}
+
+const char* ValueTypeName(ValueType t) {
+  switch (t) {
+    case ValueType::kReal: return "real";
+    case ValueType::kInt: return "int";
+    case ValueType::kBool: return "bool";
+  }
+  return "?";
+}
+
+std::string Problem::ToString() const {
+  std::string s = file.empty() ? std::string("<chart>") : file;
+  if (line > 0) s += ":" + std::to_string(line);
+  s += severity == Severity::kError ? ": error: " : ": warning: ";
+  if (!element.empty()) s += "[" + element + "] ";
+  s += message;
+  return s;
+}
+
+const TagCatalog::Entry* TagCatalog::Find(std::string_view name) const {
+  for (const auto& e : tags)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+namespace {
+
+Index Lookup(const std::vector<std::pair<std::string, Index>>& index, std::string_view id) {
+  auto it = std::lower_bound(index.begin(), index.end(), id,
+                             [](const auto& p, std::string_view v) { return p.first < v; });
+  if (it != index.end() && it->first == id) return it->second;
+  return kNone;
+}
+
+bool IsIdentifier(std::string_view s) {
+  if (s.empty()) return false;
+  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  if (!alpha(s[0])) return false;
+  for (char c : s)
+    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
+  return true;
+}
+
+}  // namespace
+
+Index Chart::FindStep(std::string_view id) const { return Lookup(step_index_, id); }
+Index Chart::FindTransition(std::string_view id) const { return Lookup(transition_index_, id); }
+
+std::string Chart::SlotName(expr::Slot s) const {
+  if (s < layout_.variables_begin) return tags_[s - layout_.tags_begin].name;
+  if (s < layout_.x_begin) return def_.variables[s - layout_.variables_begin].name;
+  if (s < layout_.t_begin) return def_.steps[s - layout_.x_begin].id + ".x";
+  if (s < layout_.n_begin) return def_.steps[s - layout_.t_begin].id + ".t";
+  return def_.steps[s - layout_.n_begin].id + ".n";
+}
+
+namespace {
+
+/// Collects problems with the file name filled in.
+class Reporter {
+ public:
+  Reporter(std::string file, std::vector<Problem>* out) : file_(std::move(file)), out_(out) {}
+  void Error(int line, const std::string& element, std::string message) {
+    out_->push_back({Problem::Severity::kError, file_, line, element, std::move(message)});
+    ++errors_;
+  }
+  void Warning(int line, const std::string& element, std::string message) {
+    out_->push_back({Problem::Severity::kWarning, file_, line, element, std::move(message)});
+  }
+  int errors() const { return errors_; }
+
+ private:
+  std::string file_;
+  std::vector<Problem>* out_;
+  int errors_{0};
+};
+
+std::string Join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) s += sep;
+    s += v[i];
+  }
+  return s;
+}
+
+}  // namespace
+
+std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
+                                                  std::vector<Problem>* problems) {
+  if (used_) throw std::logic_error("ChartBuilder::Build may be called only once");
+  used_ = true;
+  Reporter report(options.file, problems);
+  std::shared_ptr<Chart> chart(new Chart());
+  Chart& c = *chart;
+  c.def_ = std::move(def_);
+  ChartDef& d = c.def_;
+
+  // ---- Chart options -----------------------------------------------------------------------
+  if (d.name.empty()) report.Error(1, "", "the chart has no name");
+  if (d.options.max_iterations < 1 || d.options.max_iterations > 10000)
+    report.Error(1, "", "max-iterations must be between 1 and 10000");
+  if (d.options.scan_multiple < 1) report.Error(1, "", "scan-multiple must be at least 1");
+
+  // ---- Ids ---------------------------------------------------------------------------------
+  const std::size_t ns = d.steps.size(), nt = d.transitions.size();
+  std::map<std::string, int> first_line;  // id -> line of first definition
+  auto claim_id = [&](const std::string& id, int line, const char* what) {
+    if (!IsIdentifier(id)) {
+      report.Error(line, id, std::string("invalid ") + what + " id '" + id +
+                                 "': use letters, digits and '_', not starting with a digit");
+      return;
+    }
+    if (expr::IsReserved(id)) {
+      report.Error(line, id, "'" + id + "' is a reserved word and cannot be an id");
+      return;
+    }
+    auto [it, fresh] = first_line.emplace(id, line);
+    if (!fresh)
+      report.Error(line, id,
+                   "duplicate id '" + id + "' (first defined on line " +
+                       std::to_string(it->second) + ")");
+  };
+  for (const auto& s : d.steps) claim_id(s.id, s.where.line, "step");
+  for (const auto& t : d.transitions) claim_id(t.id, t.where.line, "transition");
+
+  for (std::size_t i = 0; i < ns; ++i)
+    c.step_index_.emplace_back(d.steps[i].id, static_cast<Index>(i));
+  for (std::size_t i = 0; i < nt; ++i)
+    c.transition_index_.emplace_back(d.transitions[i].id, static_cast<Index>(i));
+  auto by_id = [](const auto& a, const auto& b) {
+    return a.first < b.first || (a.first == b.first && a.second < b.second);
+  };
+  std::sort(c.step_index_.begin(), c.step_index_.end(), by_id);
+  std::sort(c.transition_index_.begin(), c.transition_index_.end(), by_id);
+
+  // ---- Variables ---------------------------------------------------------------------------
+  std::unordered_map<std::string, std::size_t> variable_index;
+  for (std::size_t i = 0; i < d.variables.size(); ++i) {
+    const auto& v = d.variables[i];
+    if (!IsIdentifier(v.name) || expr::IsReserved(v.name)) {
+      report.Error(v.where.line, v.name, "invalid variable name '" + v.name + "'");
+      continue;
+    }
+    if (!variable_index.emplace(v.name, i).second)
+      report.Error(v.where.line, v.name, "duplicate variable '" + v.name + "'");
+    if (options.catalog && options.catalog->Find(v.name))
+      report.Error(v.where.line, v.name,
+                   "variable '" + v.name + "' has the name of a tag of the tag table");
+  }
+
+  // ---- Steps: hierarchy --------------------------------------------------------------------
+  c.steps_.resize(ns);
+  for (std::size_t i = 0; i < ns; ++i) {
+    const StepDef& sd = d.steps[i];
+    Step& s = c.steps_[i];
+    s.kind = sd.kind;
+    s.initial = sd.initial;
+    s.mode = sd.mode;
+    s.max_time = sd.max_time;
+    s.on_timeout = sd.on_timeout;
+    s.table = sd.table;
+    if (!sd.parent.empty()) {
+      Index p = c.FindStep(sd.parent);
+      if (p == kNone || d.steps[static_cast<std::size_t>(p)].kind != StepKind::kMacro) {
+        report.Error(sd.where.line, sd.id, "enclosing macro step '" + sd.parent + "' not found");
+      } else if (p >= static_cast<Index>(i)) {
+        report.Error(sd.where.line, sd.id, "a step must come after its enclosing macro step");
+      } else {
+        s.parent = p;
+        s.depth = c.steps_[static_cast<std::size_t>(p)].depth + 1;
+      }
+    }
+    if (sd.initial && !sd.parent.empty())
+      report.Error(sd.where.line, sd.id,
+                   "initial step inside macro step '" + sd.parent +
+                       "': a macro step starts at its enter step");
+    if ((sd.enter || sd.exit) && sd.parent.empty())
+      report.Error(sd.where.line, sd.id,
+                   std::string(sd.enter ? "enter" : "exit") + " step outside any macro step");
+    if (sd.max_time && !(std::isfinite(*sd.max_time) && *sd.max_time > 0))
+      report.Error(sd.where.line, sd.id, "max-time must be a positive number of seconds");
+  }
+  // Macro contents: contiguous after the macro step (document order, depth first).
+  for (std::size_t i = 0; i < ns; ++i) {
+    Step& m = c.steps_[i];
+    if (m.kind != StepKind::kMacro) continue;
+    std::size_t end = i + 1;
+    auto inside = [&](std::size_t j) {
+      for (Index p = c.steps_[j].parent; p != kNone; p = c.steps_[static_cast<std::size_t>(p)].parent)
+        if (p == static_cast<Index>(i)) return true;
+      return false;
+    };
+    while (end < ns && inside(end)) ++end;
+    m.inside_end = static_cast<Index>(end);
+    for (std::size_t j = end; j < ns; ++j)
+      if (inside(j))
+        report.Error(d.steps[j].where.line, d.steps[j].id,
+                     "steps of macro step '" + d.steps[i].id + "' must follow it in order");
+    std::vector<std::string> enters, exits;
+    for (std::size_t j = i + 1; j < end; ++j) {
+      if (c.steps_[j].parent != static_cast<Index>(i)) continue;
+      if (d.steps[j].enter) {
+        enters.push_back(d.steps[j].id);
+        m.enter = static_cast<Index>(j);
+      }
+      if (d.steps[j].exit) {
+        exits.push_back(d.steps[j].id);
+        m.exit = static_cast<Index>(j);
+      }
+    }
+    const auto& md = d.steps[i];
+    if (enters.size() != 1)
+      report.Error(md.where.line, md.id,
+                   enters.empty() ? "macro step has no enter step"
+                                  : "macro step has several enter steps: " + Join(enters, ", "));
+    if (exits.size() != 1)
+      report.Error(md.where.line, md.id,
+                   exits.empty() ? "macro step has no exit step"
+                                 : "macro step has several exit steps: " + Join(exits, ", "));
+  }
+
+  // ---- Transitions: structure --------------------------------------------------------------
+  c.transitions_.resize(nt);
+  for (std::size_t i = 0; i < nt; ++i) {
+    const TransitionDef& td = d.transitions[i];
+    Transition& t = c.transitions_[i];
+    t.exception = td.exception;
+    t.confirm = td.confirm;
+    if (td.priority) {
+      t.priority = *td.priority;
+      t.has_priority = true;
+      if (*td.priority < 0) report.Error(td.where.line, td.id, "priority must be 0 or more");
+    }
+    Index parent = kNone;
+    if (!td.parent.empty()) {
+      parent = c.FindStep(td.parent);
+      if (parent == kNone) report.Error(td.where.line, td.id, "enclosing macro step not found");
+    }
+    t.parent = parent;
+    if (td.from.empty())
+      report.Error(td.where.line, td.id, "transition has no preceding step (from is empty)");
+    if (td.to.empty())
+      report.Error(td.where.line, td.id, "transition has no succeeding step (to is empty)");
+    auto resolve = [&](const std::vector<std::string>& ids, std::vector<Index>* out,
+                       const char* role) {
+      std::set<std::string> seen;
+      for (const auto& id : ids) {
+        if (!seen.insert(id).second) {
+          report.Error(td.where.line, td.id, std::string("step '") + id + "' listed twice in " + role);
+          continue;
+        }
+        Index s = c.FindStep(id);
+        if (s == kNone) {
+          if (c.FindTransition(id) != kNone)
+            report.Error(td.where.line, td.id,
+                         std::string(role) + " names '" + id + "', which is a transition, not a step");
+          else
+            report.Error(td.where.line, td.id,
+                         std::string(role) + " names unknown step '" + id + "'");
+          continue;
+        }
+        if (c.steps_[static_cast<std::size_t>(s)].parent != parent) {
+          report.Error(td.where.line, td.id,
+                       std::string(role) + " step '" + id +
+                           "' is at another macro level than the transition (" +
+                           (td.parent.empty() ? std::string("top level") : "inside " + td.parent) +
+                           ")");
+          continue;
+        }
+        out->push_back(s);
+      }
+    };
+    resolve(td.from, &t.from, "from");
+    resolve(td.to, &t.to, "to");
+    if (td.exception) {
+      if (t.from.size() != 1 ||
+          c.steps_[static_cast<std::size_t>(t.from[0])].kind != StepKind::kMacro)
+        report.Error(td.where.line, td.id,
+                     "an exception transition must come from exactly one macro step");
+    }
+    for (Index s : t.from) {
+      Step& st = c.steps_[static_cast<std::size_t>(s)];
+      if (td.exception)
+        st.exceptions.push_back(static_cast<Index>(i));
+      else
+        st.out.push_back(static_cast<Index>(i));
+      if (d.steps[static_cast<std::size_t>(s)].exit && !td.exception)
+        report.Error(td.where.line, td.id,
+                     "exit step '" + d.steps[static_cast<std::size_t>(s)].id +
+                         "' cannot have outgoing transitions: the transition after its macro "
+                         "step leaves it");
+    }
+    for (Index s : t.to) c.steps_[static_cast<std::size_t>(s)].in.push_back(static_cast<Index>(i));
+  }
+
+  // ---- Initial steps and reachability ------------------------------------------------------
+  for (std::size_t i = 0; i < ns; ++i)
+    if (d.steps[i].initial && c.steps_[i].parent == kNone) c.initial_.push_back(static_cast<Index>(i));
+  if (c.initial_.empty()) report.Error(1, "", "the chart has no initial step");
+  std::vector<char> reached(ns, 0);
+  {
+    std::deque<Index> work(c.initial_.begin(), c.initial_.end());
+    for (Index s : c.initial_) reached[static_cast<std::size_t>(s)] = 1;
+    while (!work.empty()) {
+      Index s = work.front();
+      work.pop_front();
+      const Step& st = c.steps_[static_cast<std::size_t>(s)];
+      auto visit = [&](Index n) {
+        if (n != kNone && !reached[static_cast<std::size_t>(n)]) {
+          reached[static_cast<std::size_t>(n)] = 1;
+          work.push_back(n);
+        }
+      };
+      if (st.kind == StepKind::kMacro) visit(st.enter);
+      for (Index t : st.out)
+        for (Index n : c.transitions_[static_cast<std::size_t>(t)].to) visit(n);
+      for (Index t : st.exceptions)
+        for (Index n : c.transitions_[static_cast<std::size_t>(t)].to) visit(n);
+    }
+  }
+  if (!c.initial_.empty())
+    for (std::size_t i = 0; i < ns; ++i)
+      if (!reached[i])
+        report.Error(d.steps[i].where.line, d.steps[i].id,
+                     c.steps_[i].parent == kNone
+                         ? "step is unreachable from the initial steps"
+                         : "step is unreachable from the enter step of macro step '" +
+                               d.steps[i].parent + "'");
+
+  // ---- Names: tags, variables, step attributes ----------------------------------------------
+  std::unordered_map<std::string, std::uint32_t> tag_index;
+  auto is_step = [&](std::string_view n) { return c.FindStep(n) != kNone; };
+  auto add_tag = [&](const std::string& n) -> std::uint32_t {
+    auto it = tag_index.find(n);
+    if (it != tag_index.end()) return it->second;
+    auto k = static_cast<std::uint32_t>(c.tags_.size());
+    tag_index.emplace(n, k);
+    c.tags_.push_back({n, false});
+    return k;
+  };
+  // First pass: which names are tags (so that slots can be laid out before compiling).
+  auto consider = [&](const std::string& n) {
+    if (n.empty() || variable_index.count(n) || expr::IsReserved(n)) return;
+    if (options.catalog) {
+      if (options.catalog->Find(n)) add_tag(n);
+    } else if (!is_step(n) && IsIdentifier(n)) {
+      add_tag(n);
+    }
+  };
+  auto consider_text = [&](const std::string& text) {
+    for (const auto& u : expr::ScanNames(text))
+      if (u.attribute.empty()) consider(u.name);
+  };
+  for (const auto& sd : d.steps) {
+    for (const auto& a : sd.actions) {
+      if (a.qualifier == Qualifier::kN)
+        consider(a.text.substr(a.text.find_first_not_of(" \t\r\n") == std::string::npos
+                                   ? a.text.size()
+                                   : a.text.find_first_not_of(" \t\r\n")));
+      else
+        consider_text(a.text);
+    }
+    if (!sd.tag.empty()) consider(sd.tag);
+    consider_text(sd.value);
+    consider_text(sd.duration);
+  }
+  for (const auto& td : d.transitions) consider_text(td.condition);
+
+  SlotLayout& L = c.layout_;
+  L.tags_begin = 0;
+  L.variables_begin = static_cast<std::uint32_t>(c.tags_.size());
+  L.x_begin = L.variables_begin + static_cast<std::uint32_t>(d.variables.size());
+  L.t_begin = L.x_begin + static_cast<std::uint32_t>(ns);
+  L.n_begin = L.t_begin + static_cast<std::uint32_t>(ns);
+  L.size = L.n_begin + static_cast<std::uint32_t>(ns);
+
+  expr::Resolver resolver;
+  resolver.name = [&](std::string_view n) -> std::optional<expr::Symbol> {
+    std::string key(n);
+    if (auto it = variable_index.find(key); it != variable_index.end())
+      return expr::Symbol{L.variables_begin + static_cast<std::uint32_t>(it->second), true};
+    if (auto it = tag_index.find(key); it != tag_index.end())
+      return expr::Symbol{L.tags_begin + it->second, true};
+    return std::nullopt;
+  };
+  resolver.attribute = [&](std::string_view obj,
+                           std::string_view attr) -> std::optional<expr::Symbol> {
+    Index s = c.FindStep(obj);
+    if (s == kNone) return std::nullopt;
+    auto u = static_cast<std::uint32_t>(s);
+    if (attr == "x") return expr::Symbol{L.x_begin + u, false};
+    if (attr == "t") return expr::Symbol{L.t_begin + u, false};
+    if (attr == "n") return expr::Symbol{L.n_begin + u, false};
+    return std::nullopt;
+  };
+
+  // Explains an unknown name better than the compiler can.
+  auto report_diagnostics = [&](int line, const std::string& id, const std::string& what,
+                                const std::string& text,
+                                const std::vector<expr::Diagnostic>& diags) {
+    for (const auto& dg : diags) {
+      std::string msg = what + ", column " + std::to_string(dg.column) + ": " + dg.message;
+      report.Error(line, id, msg + "  in: " + text);
+    }
+  };
+  // Names the compiler will reject, with a precise reason.
+  auto explain_names = [&](int line, const std::string& id, const std::string& what,
+                           const std::string& text) {
+    for (const auto& u : expr::ScanNames(text)) {
+      if (!u.attribute.empty()) {
+        if (!is_step(u.name))
+          report.Error(line, id, what + ": '" + u.name + "." + u.attribute +
+                                     "': '" + u.name + "' is not a step");
+        else if (u.attribute != "x" && u.attribute != "t" && u.attribute != "n")
+          report.Error(line, id, what + ": step attribute '" + u.name + "." + u.attribute +
+                                     "' does not exist (use .x, .t or .n)");
+        continue;
+      }
+      if (variable_index.count(u.name) || tag_index.count(u.name)) continue;
+      if (is_step(u.name))
+        report.Error(line, id, what + ": '" + u.name + "' is a step; write " + u.name +
+                                   ".x for its activity or " + u.name + ".t for its time");
+      else if (options.catalog)
+        report.Error(line, id, what + ": unknown tag '" + u.name + "' (not in the tag table)");
+    }
+  };
+  auto compile_value = [&](int line, const std::string& id, const std::string& what,
+                           const std::string& text, expr::Program* out) {
+    std::vector<expr::Diagnostic> diags;
+    int before = report.errors();
+    explain_names(line, id, what, text);
+    auto p = expr::CompileValue(text, resolver, &diags);
+    if (p) {
+      *out = std::move(*p);
+    } else if (report.errors() == before) {
+      report_diagnostics(line, id, what, text, diags);
+    } else {
+      // Unknown names are already explained; report the remaining (syntax) problems.
+      std::vector<expr::Diagnostic> rest;
+      for (auto& dg : diags)
+        if (dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
+      report_diagnostics(line, id, what, text, rest);
+    }
+  };
+
+  for (std::size_t i = 0; i < ns; ++i) {
+    const StepDef& sd = d.steps[i];
+    Step& s = c.steps_[i];
+    for (const auto& a : sd.actions) {
+      std::string what = std::string("action ") + QualifierName(a.qualifier);
+      int line = a.where.line ? a.where.line : sd.where.line;
+      CompiledAction ca;
+      ca.qualifier = a.qualifier;
+      if (a.qualifier == Qualifier::kN) {
+        std::string n = a.text;
+        n.erase(0, n.find_first_not_of(" \t\r\n"));
+        n.erase(n.find_last_not_of(" \t\r\n") + 1);
+        auto sym = IsIdentifier(n) ? resolver.name(n) : std::nullopt;
+        if (!sym) {
+          if (!IsIdentifier(n))
+            report.Error(line, sd.id, "action N must name one boolean tag or variable, not '" +
+                                          a.text + "'");
+          else
+            report.Error(line, sd.id, "action N: unknown tag or variable '" + n + "'");
+          continue;
+        }
+        s.n_targets.push_back(sym->slot);
+        if (sym->slot < L.variables_begin) c.tags_[sym->slot].written = true;
+        continue;
+      }
+      std::vector<expr::Diagnostic> diags;
+      int before = report.errors();
+      explain_names(line, sd.id, what, a.text);
+      auto stmts = expr::CompileStatements(a.text, resolver, &diags);
+      if (!stmts) {
+        std::vector<expr::Diagnostic> rest;
+        for (auto& dg : diags)
+          if (report.errors() == before || dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
+        report_diagnostics(line, sd.id, what, a.text, rest);
+        continue;
+      }
+      for (const auto& st : *stmts)
+        if (st.target < L.variables_begin) c.tags_[st.target].written = true;
+      ca.statements = std::move(*stmts);
+      switch (a.qualifier) {
+        case Qualifier::kS: s.on_enter.push_back(std::move(ca)); break;
+        case Qualifier::kX: s.on_exit.push_back(std::move(ca)); break;
+        case Qualifier::kP: s.periodic.push_back(std::move(ca)); break;
+        case Qualifier::kA: s.on_abort.push_back(std::move(ca)); break;
+        case Qualifier::kN: break;
+      }
+    }
+    const bool element = sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp ||
+                         sd.kind == StepKind::kFunctionTable;
+    if (element) {
+      const char* kind = StepKindName(sd.kind);
+      if (sd.tag.empty()) {
+        report.Error(sd.where.line, sd.id, std::string(kind) + " has no tag");
+      } else {
+        auto sym = IsIdentifier(sd.tag) ? resolver.name(sd.tag) : std::nullopt;
+        if (!sym || sym->slot >= L.variables_begin) {
+          report.Error(sd.where.line, sd.id,
+                       std::string(kind) + ": " +
+                           (variable_index.count(sd.tag)
+                                ? "'" + sd.tag + "' is a chart variable; a " + kind +
+                                      " drives a tag"
+                                : "unknown tag '" + sd.tag + "'" +
+                                      (options.catalog ? " (not in the tag table)" : "")));
+        } else {
+          s.tag = sym->slot;
+          c.tags_[sym->slot].written = true;
+        }
+      }
+    }
+    if (sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp) {
+      const char* what = sd.kind == StepKind::kRamp ? "target" : "value";
+      if (sd.value.empty())
+        report.Error(sd.where.line, sd.id, std::string(StepKindName(sd.kind)) + " has no " + what);
+      else
+        compile_value(sd.where.line, sd.id, what, sd.value, &s.value);
+    }
+    if (sd.kind == StepKind::kRamp) {
+      if (sd.duration.empty())
+        report.Error(sd.where.line, sd.id, "ramp has no duration");
+      else
+        compile_value(sd.where.line, sd.id, "duration", sd.duration, &s.duration);
+    }
+    if (sd.kind == StepKind::kFunctionTable) {
+      if (sd.table.empty()) report.Error(sd.where.line, sd.id, "function table has no points");
+      for (std::size_t k = 0; k < sd.table.size(); ++k) {
+        const auto& p = sd.table[k];
+        if (!std::isfinite(p.t) || !std::isfinite(p.value) || p.t < 0)
+          report.Error(sd.where.line, sd.id,
+                       "function table point " + std::to_string(k + 1) +
+                           ": t must be a finite number >= 0 and value finite");
+        else if (k > 0 && p.t < sd.table[k - 1].t)
+          report.Error(sd.where.line, sd.id,
+                       "function table point " + std::to_string(k + 1) +
+                           ": times must not decrease");
+      }
+    } else if (!sd.table.empty()) {
+      report.Error(sd.where.line, sd.id, "only a functiontable has points");
+    }
+  }
+  for (std::size_t i = 0; i < nt; ++i) {
+    const TransitionDef& td = d.transitions[i];
+    Transition& t = c.transitions_[i];
+    std::vector<expr::Diagnostic> diags;
+    int before = report.errors();
+    explain_names(td.where.line, td.id, "condition", td.condition);
+    auto p = expr::CompileCondition(td.condition, resolver, &diags);
+    if (p) {
+      t.condition = std::move(*p);
+      t.condition_constant_true = t.condition.is_constant() && t.condition.Test(nullptr);
+    } else {
+      std::vector<expr::Diagnostic> rest;
+      for (auto& dg : diags)
+        if (report.errors() == before || dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
+      report_diagnostics(td.where.line, td.id, "condition", td.condition, rest);
+    }
+  }
+
+  // ---- Alternatives that cannot be exclusive -------------------------------------------------
+  if (d.options.alternatives == AlternativePolicy::kFireAll) {
+    for (std::size_t i = 0; i < ns; ++i) {
+      const auto& out = c.steps_[i].out;
+      for (std::size_t a = 0; a < out.size(); ++a)
+        for (std::size_t b = a + 1; b < out.size(); ++b) {
+          const auto& ta = d.transitions[static_cast<std::size_t>(out[a])];
+          const auto& tb = d.transitions[static_cast<std::size_t>(out[b])];
+          bool both_true = c.transitions_[static_cast<std::size_t>(out[a])].condition_constant_true &&
+                           c.transitions_[static_cast<std::size_t>(out[b])].condition_constant_true;
+          if (both_true || ta.condition == tb.condition)
+            report.Warning(tb.where.line, tb.id,
+                           "non-exclusive alternatives: '" + ta.id + "' and '" + tb.id +
+                               "' leave step '" + d.steps[i].id +
+                               "' on the same condition; under fire-all both fire");
+        }
+    }
+  }
+
+  // ---- Unsafe and unreachable structures (bounded state-space exploration per level) -------
+  if (report.errors() == 0) {
+    // Levels: kNone (top) and each macro step.
+    std::vector<Index> levels{kNone};
+    for (std::size_t i = 0; i < ns; ++i)
+      if (c.steps_[i].kind == StepKind::kMacro) levels.push_back(static_cast<Index>(i));
+    for (Index level : levels) {
+      std::vector<Index> start;
+      if (level == kNone)
+        start = c.initial_;
+      else
+        start = {c.steps_[static_cast<std::size_t>(level)].enter};
+      std::sort(start.begin(), start.end());
+      std::set<std::vector<Index>> seen{start};
+      std::deque<std::vector<Index>> work{start};
+      std::vector<char> enabled_ever(nt, 0);
+      std::set<std::pair<Index, Index>> unsafe_reported;
+      bool complete = true;
+      while (!work.empty()) {
+        if (seen.size() > options.max_markings) {
+          complete = false;
+          break;
+        }
+        std::vector<Index> m = std::move(work.front());
+        work.pop_front();
+        auto active = [&](Index s) { return std::binary_search(m.begin(), m.end(), s); };
+        for (Index s : m) {
+          const Step& st = c.steps_[static_cast<std::size_t>(s)];
+          for (const auto* list : {&st.out, &st.exceptions})
+            for (Index ti : *list) {
+              const Transition& t = c.transitions_[static_cast<std::size_t>(ti)];
+              if (t.from.empty() || t.from[0] != s) continue;
+              if (!std::all_of(t.from.begin(), t.from.end(), active)) continue;
+              enabled_ever[static_cast<std::size_t>(ti)] = 1;
+              std::vector<Index> next;
+              for (Index a : m)
+                if (std::find(t.from.begin(), t.from.end(), a) == t.from.end()) next.push_back(a);
+              for (Index to : t.to) {
+                if (std::binary_search(next.begin(), next.end(), to)) {
+                  if (unsafe_reported.insert({ti, to}).second)
+                    report.Error(
+                        d.transitions[static_cast<std::size_t>(ti)].where.line,
+                        d.transitions[static_cast<std::size_t>(ti)].id,
+                        "unsafe structure: firing this transition can activate step '" +
+                            d.steps[static_cast<std::size_t>(to)].id +
+                            "' while it is already active (parallel branches closed by an "
+                            "alternative join, or a jump out of a parallel branch)");
+                  continue;
+                }
+                next.insert(std::upper_bound(next.begin(), next.end(), to), to);
+              }
+              if (seen.insert(next).second) work.push_back(std::move(next));
+            }
+        }
+      }
+      if (!complete) {
+        report.Warning(level == kNone ? 1 : d.steps[static_cast<std::size_t>(level)].where.line,
+                       level == kNone ? "" : d.steps[static_cast<std::size_t>(level)].id,
+                       "structure check stopped after " + std::to_string(options.max_markings) +
+                           " reachable situations; unreachable joins not checked at this level");
+        continue;
+      }
+      for (std::size_t ti = 0; ti < nt; ++ti) {
+        const Transition& t = c.transitions_[ti];
+        if (t.parent != level || enabled_ever[ti] || t.from.empty()) continue;
+        bool from_reached = std::all_of(t.from.begin(), t.from.end(), [&](Index s) {
+          return reached[static_cast<std::size_t>(s)] != 0;
+        });
+        if (!from_reached) continue;  // already reported as unreachable steps
+        std::vector<std::string> names;
+        for (Index s : t.from) names.push_back(d.steps[static_cast<std::size_t>(s)].id);
+        report.Error(d.transitions[ti].where.line, d.transitions[ti].id,
+                     "unreachable structure: the transition can never be enabled, its steps " +
+                         Join(names, ", ") +
+                         " are never active together (alternative branches closed by a "
+                         "parallel join)");
+      }
+    }
+  }
+
+  if (report.errors() > 0) return nullptr;
+  return chart;
+}
+
+}  // namespace gradeflow::charts

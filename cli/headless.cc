@@ -1,0 +1,183 @@
+#include "cli/headless.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "engine/json.h"
+#include "engine/runtime.h"
+
+namespace gradeflow::cli {
+
+using engine::Command;
+using engine::CommandKind;
+using engine::Event;
+using engine::EventType;
+using engine::Instance;
+using engine::RunState;
+
+bool ParseScript(const std::string& text, const std::string& file, std::vector<Command>* out,
+                 std::vector<std::string>* errors) {
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  std::size_t before = errors->size();
+  while (std::getline(in, line)) {
+    ++n;
+    auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::string err;
+    auto c = engine::ParseCommand(line, &err);
+    if (!c) {
+      errors->push_back(file + ":" + std::to_string(n) + ": " + err);
+      continue;
+    }
+    if (!c->at) c->at = 0.0;
+    out->push_back(std::move(*c));
+  }
+  std::stable_sort(out->begin(), out->end(),
+                   [](const Command& a, const Command& b) { return *a.at < *b.at; });
+  return errors->size() == before;
+}
+
+bool LoadScript(const std::string& path, std::vector<Command>* out,
+                std::vector<std::string>* errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    errors->push_back(path + ": cannot open file");
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParseScript(ss.str(), path, out, errors);
+}
+
+std::string FormatEvent(const Instance& in, const Event& e) {
+  const auto& c = in.chart();
+  char head[64];
+  std::snprintf(head, sizeof head, "%10.3f s  #%-7lld ", e.time, static_cast<long long>(e.scan));
+  std::string s = head;
+  auto step = [&](charts::Index i) { return i == charts::kNone ? std::string("-") : c.step_id(i); };
+  auto tr = [&](charts::Index i) { return i == charts::kNone ? std::string("-") : c.transition_id(i); };
+  switch (e.type) {
+    case EventType::kActivated: return s + "activate    " + step(e.element);
+    case EventType::kDeactivated: return s + "deactivate  " + step(e.element);
+    case EventType::kAborted: return s + "abort       " + step(e.element);
+    case EventType::kFired: return s + "fire        " + tr(e.element);
+    case EventType::kRequest:
+      return s + "request     " + std::to_string(e.seq) + " " + tr(e.element) + ": " +
+             in.Describe(e.element);
+    case EventType::kWithdrawn:
+      return s + "withdraw    " + std::to_string(e.seq) + " " + tr(e.element);
+    case EventType::kAcknowledged:
+      return s + "acknowledge " + std::to_string(e.seq) + " " + tr(e.element);
+    case EventType::kAlarm: {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "alarm       %lld %s: active longer than %g s%s",
+                    static_cast<long long>(e.seq), step(e.element).c_str(), e.value,
+                    e.code ? " (path blocked until acknowledged)" : "");
+      return s + buf;
+    }
+    case EventType::kAlarmAcknowledged:
+      return s + "alarm ack   " + std::to_string(e.seq) + " " + step(e.element);
+    case EventType::kCommand: return s + "command     " + e.text;
+    case EventType::kRefused: return s + "refused     " + e.text + ": " + e.detail;
+    case EventType::kRunState:
+      return s + "state       " + engine::RunStateName(static_cast<RunState>(e.code));
+    case EventType::kMode:
+      return s + "mode        " +
+             (e.code == 255 ? std::string("inherit")
+                            : std::string(charts::ModeName(static_cast<charts::Mode>(e.code)))) +
+             (e.element != charts::kNone ? " in " + step(e.element) : std::string());
+    case EventType::kWarning:
+      return s + "warning     non-exclusive alternatives fired together: " + tr(e.element) +
+             ", " + tr(e.other);
+    case EventType::kError: return s + "error       " + e.text;
+  }
+  return s;
+}
+
+HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const HeadlessSinks& sinks) {
+  HeadlessResult res;
+  engine::Runtime rt(std::make_unique<engine::SimulatedClock>(o.period), o.period);
+  rt.Add(in);
+  auto drain = [&] {
+    for (const auto& e : in->events()) {
+      if (sinks.event) sinks.event(*in, e);
+      ++res.events;
+    }
+    in->ClearEvents();
+  };
+  if (in->state().mode != o.mode) {
+    Command m;
+    m.kind = CommandKind::kMode;
+    m.mode = o.mode;
+    m.confirm = true;
+    in->Apply(m);
+  }
+  if (o.start) {
+    Command s;
+    s.kind = CommandKind::kStart;
+    s.at = 0.0;
+    in->Apply(s);
+  }
+  drain();
+  std::size_t next_cmd = 0;
+  const double end = o.until ? *o.until : o.limit;
+  // Trend samples are due at k * every; compare with a tolerance of half a scan.
+  std::int64_t next_sample = 0;
+  double last_sample = -1;
+  const double half = o.period / 2;
+  for (;;) {
+    const double now = rt.now();
+    if (now > end + half) break;
+    while (next_cmd < o.script.size() && *o.script[next_cmd].at <= now + half) {
+      in->Apply(o.script[next_cmd], now);
+      ++next_cmd;
+    }
+    rt.Step();
+    drain();
+    if (sinks.trend && o.trend_every &&
+        now + half >= static_cast<double>(next_sample) * *o.trend_every) {
+      sinks.trend(now, in->table());
+      last_sample = now;
+      while (static_cast<double>(next_sample) * *o.trend_every <= now + half) ++next_sample;
+    }
+    res.end_time = now;
+    if (in->state().error) {
+      res.exit_code = kExitRuntimeError;
+      res.reason = "runtime error";
+      break;
+    }
+    const RunState rs = in->state().run_state;
+    if (!o.until && next_cmd >= o.script.size()) {
+      if (rs == RunState::kComplete) {
+        res.reason = "chart completed";
+        break;
+      }
+      if (rs == RunState::kStopped || rs == RunState::kAborted) {
+        res.exit_code = kExitNotCompleted;
+        res.reason = std::string("chart ") + engine::RunStateName(rs);
+        break;
+      }
+    }
+  }
+  res.base_scans = rt.scan();
+  if (res.reason.empty()) {
+    if (o.until) {
+      res.reason = "reached --until";
+    } else {
+      res.exit_code = kExitTimeLimit;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "time limit of %g s reached before the chart completed", o.limit);
+      res.reason = buf;
+    }
+  }
+  if (sinks.trend && o.trend_every && last_sample != res.end_time)
+    sinks.trend(res.end_time, in->table());
+  return res;
+}
+
+}  // namespace gradeflow::cli

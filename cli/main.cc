@@ -1,0 +1,269 @@
+// gradeflow: the command-line program (docs/cli.md).
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "charts/xml.h"
+#include "cli/headless.h"
+#include "engine/json.h"
+#include "tags/tag_table.h"
+
+namespace {
+
+using namespace gradeflow;
+
+void PrintProblems(const std::vector<charts::Problem>& problems, bool warnings) {
+  for (const auto& p : problems)
+    if (warnings || p.severity == charts::Problem::Severity::kError)
+      std::cerr << p.ToString() << "\n";
+}
+
+int CountErrors(const std::vector<charts::Problem>& problems) {
+  int n = 0;
+  for (const auto& p : problems) n += p.severity == charts::Problem::Severity::kError;
+  return n;
+}
+
+int Validate(const std::vector<std::string>& files, const std::string& tags_file) {
+  tags::TagTable table;
+  charts::TagCatalog catalog;
+  if (!tags_file.empty()) {
+    std::vector<std::string> errors;
+    if (!tags::LoadTagFile(tags_file, &table, &errors)) {
+      for (const auto& e : errors) std::cerr << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+    catalog = table.Catalog();
+  }
+  int bad = 0;
+  for (const auto& f : files) {
+    std::vector<charts::Problem> problems;
+    charts::ChartBuilder::Options opt;
+    opt.catalog = tags_file.empty() ? nullptr : &catalog;
+    auto chart = charts::LoadChartFile(f, opt, &problems);
+    PrintProblems(problems, true);
+    if (!chart) {
+      ++bad;
+      std::cerr << f << ": " << CountErrors(problems) << " error(s)\n";
+    } else {
+      std::cout << f << ": ok (" << chart->num_steps() << " steps, " << chart->num_transitions()
+                << " transitions, " << chart->tags().size() << " tags)\n";
+    }
+  }
+  return bad ? cli::kExitInvalidInput : cli::kExitOk;
+}
+
+struct RunArgs {
+  std::string chart;
+  std::string tags;
+  std::optional<double> until;
+  double limit{86400};
+  double period{0.01};
+  std::string mode{"auto"};
+  std::vector<std::string> sets;
+  std::string script;
+  std::string events;
+  std::string trend;
+  std::optional<double> every;
+  bool json{false};
+  bool quiet{false};
+  bool no_start{false};
+  std::string save_state;
+};
+
+int Run(const RunArgs& a) {
+  tags::TagTable table;
+  charts::TagCatalog catalog;
+  if (!a.tags.empty()) {
+    std::vector<std::string> errors;
+    if (!tags::LoadTagFile(a.tags, &table, &errors)) {
+      for (const auto& e : errors) std::cerr << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+    catalog = table.Catalog();
+  }
+  std::vector<charts::Problem> problems;
+  charts::ChartBuilder::Options opt;
+  opt.catalog = a.tags.empty() ? nullptr : &catalog;
+  auto chart = charts::LoadChartFile(a.chart, opt, &problems);
+  PrintProblems(problems, !a.json);
+  if (!chart) {
+    std::cerr << a.chart << ": " << CountErrors(problems) << " error(s)\n";
+    return cli::kExitInvalidInput;
+  }
+  if (a.tags.empty())
+    for (const auto& t : chart->tags()) table.Declare({t.name, charts::ValueType::kReal, "", "", {}, {}, 0});
+
+  for (const auto& s : a.sets) {
+    auto eq = s.find('=');
+    double v = 0;
+    std::optional<std::size_t> idx;
+    if (eq != std::string::npos) {
+      idx = table.Find(s.substr(0, eq));
+      try {
+        std::size_t used = 0;
+        std::string num = s.substr(eq + 1);
+        v = num == "true" ? 1 : num == "false" ? 0 : std::stod(num, &used);
+        if (num != "true" && num != "false" && used != num.size()) eq = std::string::npos;
+      } catch (...) {
+        eq = std::string::npos;
+      }
+    }
+    if (eq == std::string::npos || !std::isfinite(v)) {
+      std::cerr << "--set " << s << ": expected TAG=NUMBER\n";
+      return cli::kExitInvalidInput;
+    }
+    if (!idx) {
+      std::cerr << "--set " << s << ": unknown tag '" << s.substr(0, eq) << "'\n";
+      return cli::kExitInvalidInput;
+    }
+    table.Write(*idx, v, 0, "--set");
+  }
+
+  cli::HeadlessOptions ho;
+  ho.period = a.period;
+  ho.until = a.until;
+  ho.limit = a.limit;
+  ho.start = !a.no_start;
+  ho.mode = *charts::ParseMode(a.mode);
+  ho.trend_every = a.every;
+  if (!a.script.empty()) {
+    std::vector<std::string> errors;
+    if (!cli::LoadScript(a.script, &ho.script, &errors)) {
+      for (const auto& e : errors) std::cerr << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+  }
+
+  std::unique_ptr<engine::Instance> instance;
+  try {
+    engine::Instance::Options io;
+    io.name = "chart:" + chart->name();
+    instance = std::make_unique<engine::Instance>(chart, &table, io);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << a.chart << ": " << e.what() << "\n";
+    return cli::kExitInvalidInput;
+  }
+
+  std::ofstream events_out, trend_out;
+  if (!a.events.empty()) {
+    events_out.open(a.events);
+    if (!events_out) {
+      std::cerr << a.events << ": cannot write\n";
+      return cli::kExitInvalidInput;
+    }
+  }
+  if (!a.trend.empty()) {
+    trend_out.open(a.trend);
+    if (!trend_out) {
+      std::cerr << a.trend << ": cannot write\n";
+      return cli::kExitInvalidInput;
+    }
+    trend_out << "t";
+    for (std::size_t i = 0; i < table.size(); ++i) trend_out << "," << table.info(i).name;
+    trend_out << "\n";
+  }
+  cli::HeadlessSinks sinks;
+  const bool trace = !a.json && !a.quiet;
+  sinks.event = [&](const engine::Instance& in, const engine::Event& e) {
+    if (events_out.is_open()) events_out << engine::EventToJson(in, e).dump() << "\n";
+    if (trace) std::cout << cli::FormatEvent(in, e) << "\n";
+  };
+  if (trend_out.is_open()) {
+    sinks.trend = [&](double t, const tags::TagTable& tt) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.6g", t);
+      trend_out << buf;
+      for (std::size_t i = 0; i < tt.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%.10g", tt.value(i));
+        trend_out << "," << buf;
+      }
+      trend_out << "\n";
+    };
+  }
+  auto result = cli::RunHeadless(instance.get(), ho, sinks);
+
+  if (!a.save_state.empty()) {
+    std::ofstream st(a.save_state);
+    st << engine::StateToJson(instance->state()).dump() << "\n";
+  }
+  if (a.json) {
+    auto j = engine::Snapshot(*instance);
+    nlohmann::ordered_json out;
+    out["end_time"] = result.end_time;
+    out["reason"] = result.reason;
+    out["exit_code"] = result.exit_code;
+    out["base_scans"] = result.base_scans;
+    out["events"] = result.events;
+    out["run_state"] = j["run_state"];
+    out["mode"] = j["mode"];
+    nlohmann::ordered_json active = nlohmann::ordered_json::array();
+    for (const auto& s : j["active_steps"]) active.push_back(s["id"]);
+    out["active_steps"] = active;
+    nlohmann::ordered_json tv = nlohmann::ordered_json::object();
+    for (std::size_t i = 0; i < table.size(); ++i) tv[table.info(i).name] = table.value(i);
+    out["tags"] = tv;
+    out["variables"] = j["variables"];
+    out["requests"] = j["requests"];
+    out["alarms"] = j["alarms"];
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::cerr << "gradeflow run: " << result.reason << " at t = " << result.end_time << " s ("
+              << result.base_scans << " scans, state "
+              << engine::RunStateName(instance->state().run_state) << ")\n";
+  }
+  return result.exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gradeflow: operator-supervised grade changes with Grafcet charts"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gradeflow 0.1.0");
+
+  std::vector<std::string> validate_files;
+  std::string validate_tags;
+  auto* validate = app.add_subcommand("validate", "Check charts; list every problem");
+  validate->add_option("files", validate_files, "Chart XML files")->required();
+  validate->add_option("--tags", validate_tags, "Tag table (JSON); unknown tags become errors");
+
+  RunArgs ra;
+  auto* run = app.add_subcommand("run", "Run a chart headless in simulated time");
+  run->add_option("chart", ra.chart, "Chart XML file")->required();
+  run->add_option("--tags", ra.tags, "Tag table (JSON)");
+  run->add_option("--until", ra.until, "Run until this simulated time (s)")->check(CLI::NonNegativeNumber);
+  run->add_option("--limit", ra.limit, "Without --until: stop after this time (s)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  run->add_option("--period", ra.period, "Base scan period (s)")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  run->add_option("--mode", ra.mode, "Execution mode")
+      ->check(CLI::IsMember({"auto", "semi", "manual"}))->capture_default_str();
+  run->add_option("--set", ra.sets, "TAG=VALUE applied before the first scan");
+  run->add_option("--script", ra.script, "Timed commands, one JSON object per line");
+  run->add_option("--events", ra.events, "Write the event log (JSON lines)");
+  auto* trend = run->add_option("--trend", ra.trend, "Write a trend (CSV)");
+  run->add_option("--every", ra.every, "Trend sampling period (s)")->check(CLI::PositiveNumber)
+      ->needs(trend);
+  run->add_flag("--json", ra.json, "Print a JSON summary instead of the trace");
+  run->add_flag("--quiet", ra.quiet, "Print no trace");
+  run->add_flag("--no-start", ra.no_start, "Do not start the chart at t = 0 (the script does)");
+  run->add_option("--save-state", ra.save_state, "Write the final instance state (JSON)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : gradeflow::cli::kExitUsage;
+  }
+  if (!ra.trend.empty() && !ra.every) ra.every = 1.0;
+  if (*validate) return Validate(validate_files, validate_tags);
+  if (*run) return Run(ra);
+  return gradeflow::cli::kExitUsage;
+}

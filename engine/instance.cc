@@ -1,0 +1,980 @@
+#include "engine/instance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+
+namespace gradeflow::engine {
+
+using charts::Chart;
+using charts::CompiledAction;
+using charts::Step;
+using charts::StepKind;
+using charts::Transition;
+
+const char* RunStateName(RunState s) {
+  switch (s) {
+    case RunState::kIdle: return "idle";
+    case RunState::kRunning: return "running";
+    case RunState::kHeld: return "held";
+    case RunState::kComplete: return "complete";
+    case RunState::kStopped: return "stopped";
+    case RunState::kAborted: return "aborted";
+  }
+  return "?";
+}
+
+std::optional<RunState> ParseRunState(std::string_view s) {
+  for (int k = 0; k <= static_cast<int>(RunState::kAborted); ++k)
+    if (s == RunStateName(static_cast<RunState>(k))) return static_cast<RunState>(k);
+  return std::nullopt;
+}
+
+const char* EventTypeName(EventType t) {
+  switch (t) {
+    case EventType::kActivated: return "activation";
+    case EventType::kDeactivated: return "deactivation";
+    case EventType::kAborted: return "abort";
+    case EventType::kFired: return "firing";
+    case EventType::kRequest: return "request";
+    case EventType::kWithdrawn: return "withdrawal";
+    case EventType::kAcknowledged: return "acknowledgement";
+    case EventType::kAlarm: return "alarm";
+    case EventType::kAlarmAcknowledged: return "alarm-acknowledgement";
+    case EventType::kCommand: return "command";
+    case EventType::kRefused: return "refusal";
+    case EventType::kRunState: return "run-state";
+    case EventType::kMode: return "mode";
+    case EventType::kWarning: return "warning";
+    case EventType::kError: return "error";
+  }
+  return "?";
+}
+
+namespace {
+
+inline std::size_t U(Index i) { return static_cast<std::size_t>(i); }
+
+double Coerce(charts::ValueType t, double v) { return tags::Coerce(t, v); }
+
+constexpr double kTimeEpsilon = 1e-9;
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+}  // namespace
+
+Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Options options)
+    : chart_(std::move(chart)), table_(table), options_(std::move(options)) {
+  if (!chart_) throw std::invalid_argument("Instance: no chart");
+  if (!table_) throw std::invalid_argument("Instance: no tag table");
+  const Chart& c = *chart_;
+  const auto& L = c.layout();
+  std::string missing;
+  for (const auto& t : c.tags()) {
+    auto i = table_->Find(t.name);
+    if (!i) {
+      missing += (missing.empty() ? "" : ", ") + t.name;
+      continue;
+    }
+    binding_.push_back(*i);
+    slot_type_.push_back(table_->info(*i).type);
+  }
+  if (!missing.empty())
+    throw std::invalid_argument("the tag table lacks tags the chart uses: " + missing);
+  for (const auto& v : c.def().variables) slot_type_.push_back(v.type);
+  initial_slots_.assign(L.size, 0.0);
+  for (std::size_t i = 0; i < c.def().variables.size(); ++i)
+    initial_slots_[L.variables_begin + i] = c.def().variables[i].initial;
+
+  const std::size_t ns = c.num_steps();
+  claimed_.assign(ns, -1);
+  claimed_by_.assign(ns, kNone);
+  deactivated_.assign(ns, -1);
+  aborting_.assign(ns, -1);
+  dirty_stamp_.assign(L.variables_begin, -1);
+  dirty_.reserve(L.variables_begin);
+  n_stamp_.assign(L.x_begin, -1);
+  n_dirty_.reserve(L.x_begin);
+  marked_.reserve(c.num_transitions());
+  fire_.reserve(c.num_transitions());
+  events_.reserve(options_.event_capacity);
+  state_.macro_mode.assign(ns, 0);
+  ResetState();
+  state_.run_state = RunState::kIdle;
+}
+
+void Instance::ResetState() {
+  const Chart& c = *chart_;
+  const std::size_t ns = c.num_steps();
+  auto& s = state_;
+  s.initialise = false;
+  s.chart_time = 0;
+  s.active.assign(ns, 0);
+  s.active_list.clear();
+  s.active_list.reserve(ns);
+  s.activated_at.assign(ns, 0.0);
+  std::vector<double> slots = initial_slots_;
+  // Keep the tag image as the table has it.
+  for (std::size_t i = 0; i < binding_.size(); ++i) slots[i] = table_->value(binding_[i]);
+  s.slots = std::move(slots);
+  s.ramp_start.assign(ns, 0.0);
+  s.ramp_target.assign(ns, 0.0);
+  s.ramp_duration.assign(ns, 0.0);
+  s.table_cursor.assign(ns, 0);
+  s.element_value.assign(ns, 0.0);
+  s.n_count.assign(c.layout().x_begin, 0);
+  s.supervision_from.assign(ns, 0.0);
+  s.timed_out.assign(ns, 0);
+  s.suggestion.assign(c.layout().variables_begin, 0.0);
+  s.suggested_by.assign(c.layout().variables_begin, kNone);
+  s.requests.clear();
+  s.requests.reserve(c.num_transitions());
+  s.alarms.clear();
+  s.alarms.reserve(64);
+  s.forced_fire.clear();
+  s.forced_fire.reserve(16);
+  s.forced_step.clear();
+  s.forced_step.reserve(16);
+  s.error = false;
+}
+
+void Instance::Restore(const InstanceState& st) {
+  const Chart& c = *chart_;
+  const std::size_t ns = c.num_steps();
+  const auto& L = c.layout();
+  auto check = [&](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("state does not fit the chart: ") + what);
+  };
+  check(st.active.size() == ns && st.activated_at.size() == ns && st.ramp_start.size() == ns &&
+            st.ramp_target.size() == ns && st.ramp_duration.size() == ns &&
+            st.table_cursor.size() == ns && st.element_value.size() == ns &&
+            st.supervision_from.size() == ns && st.timed_out.size() == ns &&
+            st.macro_mode.size() == ns,
+        "per-step arrays");
+  check(st.slots.size() == L.size, "slots");
+  check(st.n_count.size() == L.x_begin, "N counts");
+  check(st.suggestion.size() == L.variables_begin && st.suggested_by.size() == L.variables_begin,
+        "suggestions");
+  for (Index s : st.active_list) check(s >= 0 && U(s) < ns && st.active[U(s)], "active list");
+  check(std::is_sorted(st.active_list.begin(), st.active_list.end()), "active list order");
+  for (const auto& r : st.requests)
+    check(r.transition >= 0 && U(r.transition) < c.num_transitions(), "requests");
+  for (const auto& a : st.alarms) check(a.step >= 0 && U(a.step) < ns, "alarms");
+  for (Index t : st.forced_fire) check(t >= 0 && U(t) < c.num_transitions(), "forced firings");
+  for (const auto& fs : st.forced_step) check(fs.first >= 0 && U(fs.first) < ns, "forced steps");
+  for (std::size_t i = 0; i < ns; ++i)
+    check(st.table_cursor[i] >= 0 &&
+              (c.step(static_cast<Index>(i)).table.empty() ||
+               U(st.table_cursor[i]) < c.step(static_cast<Index>(i)).table.size()),
+          "table cursors");
+  state_ = st;
+  state_.active_list.reserve(ns);
+  state_.requests.reserve(c.num_transitions());
+  dirty_.clear();
+  n_dirty_.clear();
+}
+
+// ---- Modes ------------------------------------------------------------------------------------
+
+Mode Instance::EffectiveModeOfStep(Index step) const {
+  for (Index p = chart_->step(step).parent; p != kNone; p = chart_->step(p).parent) {
+    if (state_.macro_mode[U(p)]) return static_cast<Mode>(state_.macro_mode[U(p)] - 1);
+    if (chart_->step(p).mode) return *chart_->step(p).mode;
+  }
+  return state_.mode;
+}
+
+Mode Instance::EffectiveModeOfTransition(Index transition) const {
+  for (Index p = chart_->transition(transition).parent; p != kNone; p = chart_->step(p).parent) {
+    if (state_.macro_mode[U(p)]) return static_cast<Mode>(state_.macro_mode[U(p)] - 1);
+    if (chart_->step(p).mode) return *chart_->step(p).mode;
+  }
+  return state_.mode;
+}
+
+bool Instance::Enabled(Index ti) const {
+  const Transition& t = chart_->transition(ti);
+  for (Index s : t.from) {
+    if (!state_.active[U(s)]) return false;
+    if (!t.exception) {
+      const Step& st = chart_->step(s);
+      if (st.kind == StepKind::kMacro && !state_.active[U(st.exit)]) return false;
+    }
+  }
+  return true;
+}
+
+bool Instance::Blocked(Index step) const {
+  for (const auto& a : state_.alarms)
+    if (a.step == step && a.blocking && !a.acknowledged) return true;
+  return false;
+}
+
+Request* Instance::FindRequest(Index transition) {
+  for (auto& r : state_.requests)
+    if (r.transition == transition) return &r;
+  return nullptr;
+}
+
+// ---- Events -----------------------------------------------------------------------------------
+
+void Instance::Emit(EventType type, Index element, Index other, std::int64_t seq, double value,
+                    std::uint8_t code) {
+  Event& e = events_.emplace_back();
+  e.type = type;
+  e.scan = state_.scan;
+  e.time = event_time_;
+  e.element = element;
+  e.other = other;
+  e.seq = seq;
+  e.value = value;
+  e.code = code;
+}
+
+void Instance::SetRunState(RunState s) {
+  state_.run_state = s;
+  Emit(EventType::kRunState, kNone, kNone, 0, 0, static_cast<std::uint8_t>(s));
+}
+
+// ---- Writing ----------------------------------------------------------------------------------
+
+void Instance::Assign(expr::Slot slot, double v, Index step) {
+  const auto& L = chart_->layout();
+  if (slot < L.variables_begin) {
+    if (step != kNone && EffectiveModeOfStep(step) == Mode::kManual) {
+      state_.suggestion[slot] = v;
+      state_.suggested_by[slot] = step;
+      return;
+    }
+    state_.slots[slot] = Coerce(slot_type_[slot], v);
+    if (dirty_stamp_[slot] != stamp_) {
+      dirty_stamp_[slot] = stamp_;
+      dirty_.push_back(slot);
+    }
+  } else {
+    state_.slots[slot] = Coerce(slot_type_[slot], v);
+  }
+}
+
+void Instance::RunActions(const std::vector<CompiledAction>& actions, Index step) {
+  for (const auto& a : actions)
+    for (const auto& st : a.statements) Assign(st.target, st.value.Evaluate(state_.slots.data()), step);
+}
+
+void Instance::WriteOutputs() {
+  for (std::uint32_t slot : dirty_) {
+    table_->Write(binding_[slot], state_.slots[slot], event_time_, options_.name);
+    dirty_stamp_[slot] = -1;
+  }
+  dirty_.clear();
+}
+
+void Instance::UpdateElement(Index si, bool entering) {
+  const Step& st = chart_->step(si);
+  auto& s = state_;
+  const double* slots = s.slots.data();
+  switch (st.kind) {
+    case StepKind::kStepChange:
+      if (entering) {
+        s.element_value[U(si)] = st.value.Evaluate(slots);
+        Assign(st.tag, s.element_value[U(si)], si);
+      }
+      break;
+    case StepKind::kRamp: {
+      if (entering) {
+        s.ramp_start[U(si)] = s.slots[st.tag];
+        s.ramp_target[U(si)] = st.value.Evaluate(slots);
+        s.ramp_duration[U(si)] = st.duration.Evaluate(slots);
+        s.element_value[U(si)] = s.ramp_start[U(si)];
+        return;  // written by the periodic phase of this scan
+      }
+      const double tau = s.chart_time - s.activated_at[U(si)];
+      const double d = s.ramp_duration[U(si)];
+      double v;
+      if (!(d > 0) || tau >= d - kTimeEpsilon)
+        v = s.ramp_target[U(si)];
+      else
+        v = s.ramp_start[U(si)] + (s.ramp_target[U(si)] - s.ramp_start[U(si)]) * (tau / d);
+      s.element_value[U(si)] = v;
+      Assign(st.tag, v, si);
+      break;
+    }
+    case StepKind::kFunctionTable: {
+      if (entering) {
+        s.table_cursor[U(si)] = 0;
+        return;
+      }
+      const auto& tab = st.table;
+      const double tau = s.chart_time - s.activated_at[U(si)];
+      auto c = static_cast<std::size_t>(s.table_cursor[U(si)]);
+      while (c + 1 < tab.size() && tab[c + 1].t <= tau + kTimeEpsilon) ++c;
+      s.table_cursor[U(si)] = static_cast<std::int32_t>(c);
+      double v;
+      if (tau < tab[c].t || c + 1 >= tab.size()) {
+        v = tab[c].value;
+      } else {
+        const double span = tab[c + 1].t - tab[c].t;
+        v = span > 0 ? tab[c].value + (tab[c + 1].value - tab[c].value) * ((tau - tab[c].t) / span)
+                     : tab[c + 1].value;
+      }
+      s.element_value[U(si)] = v;
+      Assign(st.tag, v, si);
+      break;
+    }
+    case StepKind::kStep:
+    case StepKind::kMacro:
+      break;
+  }
+}
+
+// ---- Activation -------------------------------------------------------------------------------
+
+void Instance::Activate(Index si) {
+  auto& s = state_;
+  if (s.active[U(si)]) return;  // already active: a step holds one token
+  const Step& st = chart_->step(si);
+  const auto& L = chart_->layout();
+  s.active[U(si)] = 1;
+  s.active_list.insert(std::upper_bound(s.active_list.begin(), s.active_list.end(), si), si);
+  s.activated_at[U(si)] = s.chart_time;
+  s.slots[L.x_begin + U(si)] = 1;
+  s.slots[L.t_begin + U(si)] = 0;
+  s.slots[L.n_begin + U(si)] += 1;
+  s.supervision_from[U(si)] = s.chart_time;
+  s.timed_out[U(si)] = 0;
+  Emit(EventType::kActivated, si);
+  RunActions(st.on_enter, si);
+  for (expr::Slot n : st.n_targets) {
+    ++s.n_count[n];
+    if (n_stamp_[n] != stamp_) {
+      n_stamp_[n] = stamp_;
+      n_dirty_.push_back(n);
+    }
+  }
+  UpdateElement(si, true);
+  if (st.kind == StepKind::kMacro) Activate(st.enter);
+}
+
+void Instance::Deactivate(Index si, bool abort) {
+  auto& s = state_;
+  if (!s.active[U(si)]) return;
+  const Step& st = chart_->step(si);
+  const auto& L = chart_->layout();
+  if (st.kind == StepKind::kMacro) {
+    // The first active step after the macro step within its inside is a direct child: a deeper
+    // step is active only with its own macro step, which comes before it.
+    for (;;) {
+      auto it = std::upper_bound(s.active_list.begin(), s.active_list.end(), si);
+      if (it == s.active_list.end() || *it >= st.inside_end) break;
+      Deactivate(*it, abort);
+    }
+  }
+  // A ramp or function table left in the scan its end is reached writes its final value first
+  // (its transition may test the same instant); left earlier, it leaves the tag where it is.
+  if (!abort && (st.kind == StepKind::kRamp || st.kind == StepKind::kFunctionTable)) {
+    const double tau = s.chart_time - s.activated_at[U(si)];
+    const double end = st.kind == StepKind::kRamp ? s.ramp_duration[U(si)] : st.table.back().t;
+    if (tau >= end - kTimeEpsilon) UpdateElement(si, false);
+  }
+  s.active[U(si)] = 0;
+  s.active_list.erase(std::lower_bound(s.active_list.begin(), s.active_list.end(), si));
+  s.slots[L.x_begin + U(si)] = 0;
+  s.slots[L.t_begin + U(si)] = s.chart_time - s.activated_at[U(si)];
+  deactivated_[U(si)] = stamp_;
+  Emit(abort ? EventType::kAborted : EventType::kDeactivated, si);
+  RunActions(abort ? st.on_abort : st.on_exit, si);
+  for (expr::Slot n : st.n_targets) {
+    --s.n_count[n];
+    if (n_stamp_[n] != stamp_) {
+      n_stamp_[n] = stamp_;
+      n_dirty_.push_back(n);
+    }
+  }
+}
+
+// ---- Scan phases ------------------------------------------------------------------------------
+
+void Instance::ReadInputs() {
+  auto& s = state_;
+  for (std::size_t i = 0; i < binding_.size(); ++i) s.slots[i] = table_->value(binding_[i]);
+  const auto t_begin = chart_->layout().t_begin;
+  for (Index a : s.active_list) s.slots[t_begin + U(a)] = s.chart_time - s.activated_at[U(a)];
+}
+
+void Instance::Supervise() {
+  auto& s = state_;
+  for (Index a : s.active_list) {
+    const Step& st = chart_->step(a);
+    if (!st.max_time || s.timed_out[U(a)]) continue;
+    if (s.chart_time - s.supervision_from[U(a)] + kTimeEpsilon >= *st.max_time) {
+      s.timed_out[U(a)] = 1;
+      Alarm al;
+      al.seq = s.next_alarm++;
+      al.step = a;
+      al.raised = s.clock;
+      al.blocking = st.on_timeout == charts::TimeoutAction::kBlock;
+      s.alarms.push_back(al);
+      Emit(EventType::kAlarm, a, kNone, al.seq, *st.max_time, al.blocking ? 1 : 0);
+    }
+  }
+}
+
+void Instance::Mark() {
+  auto& s = state_;
+  marked_.clear();
+  const double* slots = s.slots.data();
+  auto consider = [&](Index ti) {
+    const Transition& t = chart_->transition(ti);
+    if (!Enabled(ti)) return;
+    for (Index f : t.from)
+      if (Blocked(f)) return;
+    const Mode mode = EffectiveModeOfTransition(ti);
+    if (mode == Mode::kManual) return;
+    const bool cond = t.condition_constant_true || t.condition.Test(slots);
+    if (mode == Mode::kSemi && t.confirm) {
+      Request* r = FindRequest(ti);
+      if (cond) {
+        if (!r) {
+          Request nr;
+          nr.seq = s.next_request++;
+          nr.transition = ti;
+          nr.since = s.clock;
+          nr.since_scan = s.scan;
+          s.requests.push_back(nr);
+          Emit(EventType::kRequest, ti, kNone, nr.seq);
+        } else if (r->acknowledged) {
+          marked_.push_back(ti);
+        }
+      } else if (r) {
+        Emit(EventType::kWithdrawn, ti, kNone, r->seq);
+        s.requests.erase(s.requests.begin() + (r - s.requests.data()));
+      }
+      return;
+    }
+    if (cond) marked_.push_back(ti);
+  };
+  for (Index a : s.active_list) {
+    const Step& st = chart_->step(a);
+    for (Index ti : st.exceptions) consider(ti);
+    for (Index ti : st.out)
+      if (chart_->transition(ti).from[0] == a) consider(ti);
+  }
+  for (Index ti : s.forced_fire)
+    if (Enabled(ti) && std::find(marked_.begin(), marked_.end(), ti) == marked_.end())
+      marked_.push_back(ti);
+  s.forced_fire.clear();
+  std::sort(marked_.begin(), marked_.end());
+}
+
+void Instance::Resolve() {
+  ++stamp_;
+  fire_.clear();
+  if (marked_.empty()) return;
+  // Exception transitions abort their macro step: nothing inside it, and no ordinary transition
+  // from it, fires.
+  bool any_exception = false;
+  for (Index ti : marked_)
+    if (chart_->transition(ti).exception) {
+      aborting_[U(chart_->transition(ti).from[0])] = stamp_;
+      any_exception = true;
+    }
+  if (any_exception) {
+    auto lost = [&](Index ti) {
+      const Transition& t = chart_->transition(ti);
+      Index f = t.from[0];
+      if (!t.exception && aborting_[U(f)] == stamp_) return true;
+      for (Index p = chart_->step(f).parent; p != kNone; p = chart_->step(p).parent)
+        if (aborting_[U(p)] == stamp_) return true;
+      return false;
+    };
+    marked_.erase(std::remove_if(marked_.begin(), marked_.end(), lost), marked_.end());
+  }
+  const auto policy = chart_->options().alternatives;
+  if (policy == charts::AlternativePolicy::kPriority) {
+    std::stable_sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
+      const Transition& ta = chart_->transition(a);
+      const Transition& tb = chart_->transition(b);
+      if (ta.exception != tb.exception) return ta.exception;
+      auto pa = ta.has_priority ? ta.priority : INT64_MAX;
+      auto pb = tb.has_priority ? tb.priority : INT64_MAX;
+      return pa < pb;
+    });
+  } else {
+    std::stable_sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
+      return chart_->transition(a).exception && !chart_->transition(b).exception;
+    });
+  }
+  for (Index ti : marked_) {
+    const Transition& t = chart_->transition(ti);
+    Index conflict = kNone;
+    for (Index f : t.from)
+      if (claimed_[U(f)] == stamp_) {
+        conflict = claimed_by_[U(f)];
+        break;
+      }
+    if (conflict != kNone) {
+      if (policy == charts::AlternativePolicy::kFireAll) {
+        Emit(EventType::kWarning, conflict, ti);
+      } else {
+        continue;  // lost to a higher-priority alternative
+      }
+    }
+    for (Index f : t.from) {
+      if (claimed_[U(f)] != stamp_) {
+        claimed_[U(f)] = stamp_;
+        claimed_by_[U(f)] = ti;
+      }
+    }
+    fire_.push_back(ti);
+  }
+  std::sort(fire_.begin(), fire_.end());
+}
+
+void Instance::Fire() {
+  auto& s = state_;
+  for (Index ti : fire_) Emit(EventType::kFired, ti);
+  for (Index ti : fire_) {
+    const Transition& t = chart_->transition(ti);
+    for (Index f : t.from) Deactivate(f, t.exception);
+  }
+  for (Index ti : fire_)
+    for (Index to : chart_->transition(ti).to) Activate(to);
+  // Requests of fired transitions are consumed.
+  for (Index ti : fire_) {
+    if (Request* r = FindRequest(ti)) s.requests.erase(s.requests.begin() + (r - s.requests.data()));
+  }
+}
+
+void Instance::Periodic() {
+  auto& s = state_;
+  for (std::size_t k = 0; k < s.active_list.size(); ++k) {
+    Index a = s.active_list[k];
+    const Step& st = chart_->step(a);
+    if (!st.periodic.empty()) RunActions(st.periodic, a);
+    if (st.kind == StepKind::kRamp || st.kind == StepKind::kFunctionTable) UpdateElement(a, false);
+  }
+  // N actions: true while some active step holds the name.
+  for (std::uint32_t n : n_dirty_) {
+    n_stamp_[n] = -1;
+    Index holder = kNone;
+    // The mode of a holder decides whether a tag is written: find one active holder, if any.
+    for (Index a : s.active_list) {
+      const auto& nt = chart_->step(a).n_targets;
+      if (std::find(nt.begin(), nt.end(), n) != nt.end()) {
+        holder = a;
+        break;
+      }
+    }
+    Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, holder);
+  }
+  n_dirty_.clear();
+}
+
+bool Instance::Completed() const {
+  for (Index a : state_.active_list) {
+    const Step& st = chart_->step(a);
+    if (st.parent != kNone) continue;
+    if (!st.out.empty() || !st.exceptions.empty()) return false;
+    if (st.kind == StepKind::kMacro && !state_.active[U(st.exit)]) return false;
+  }
+  return true;
+}
+
+ScanResult Instance::Scan(double now) noexcept {
+  ScanResult r;
+  auto& s = state_;
+  ++s.scan;
+  double dt = now - s.clock;
+  if (!(dt > 0)) dt = 0;
+  s.clock = now;
+  event_time_ = now;
+  if (s.run_state != RunState::kRunning) return r;
+  r.ran = true;
+  const std::size_t events_before = events_.size();
+  ++stamp_;
+  if (s.initialise) {
+    s.initialise = false;
+    ReadInputs();
+    for (Index i : chart_->initial_steps()) Activate(i);
+  } else {
+    s.chart_time += dt;
+    ReadInputs();
+    Supervise();
+    const bool stable = chart_->options().evolution == charts::EvolutionPolicy::kUntilStable;
+    int iterations = 0;
+    for (;;) {
+      Mark();
+      Resolve();
+      if (fire_.empty()) break;
+      Fire();
+      r.fired += static_cast<int>(fire_.size());
+      if (!stable) break;
+      if (++iterations >= chart_->options().max_iterations) {
+        Event& e = events_.emplace_back();
+        e.type = EventType::kError;
+        e.scan = s.scan;
+        e.time = event_time_;
+        e.text = "evolution did not stabilise within " +
+                 std::to_string(chart_->options().max_iterations) +
+                 " iterations (until-stable): the chart loops on true conditions";
+        s.error = true;
+        r.error = true;
+        break;
+      }
+    }
+    ++stamp_;
+    for (const auto& [step, on] : s.forced_step) {
+      if (on) Activate(step);
+      else Deactivate(step, false);
+    }
+    s.forced_step.clear();
+    // Requests whose transition is no longer enabled, or no longer semi-automatic, go.
+    for (std::size_t k = 0; k < s.requests.size();) {
+      Index ti = s.requests[k].transition;
+      if (!Enabled(ti) || EffectiveModeOfTransition(ti) != Mode::kSemi) {
+        Emit(EventType::kWithdrawn, ti, kNone, s.requests[k].seq);
+        s.requests.erase(s.requests.begin() + static_cast<std::ptrdiff_t>(k));
+      } else {
+        ++k;
+      }
+    }
+  }
+  Periodic();
+  WriteOutputs();
+  for (std::size_t k = events_before; k < events_.size(); ++k) {
+    if (events_[k].type == EventType::kActivated) ++r.activated;
+    if (events_[k].type == EventType::kDeactivated || events_[k].type == EventType::kAborted)
+      ++r.deactivated;
+  }
+  if (r.error) {
+    SetRunState(RunState::kHeld);
+  } else if (Completed()) {
+    SetRunState(RunState::kComplete);
+    r.completed = true;
+  }
+  return r;
+}
+
+// ---- Commands ---------------------------------------------------------------------------------
+
+std::vector<std::string> Instance::ValidCommands() const {
+  switch (state_.run_state) {
+    case RunState::kIdle: return {"start", "abort", "mode", "set"};
+    case RunState::kRunning:
+      return {"hold", "stop", "abort", "acknowledge", "fire", "step", "mode", "set"};
+    case RunState::kHeld: return {"resume", "stop", "abort", "acknowledge", "mode", "set"};
+    case RunState::kComplete:
+    case RunState::kStopped:
+    case RunState::kAborted: return {"reset", "set"};
+  }
+  return {};
+}
+
+void Instance::AbortAll() {
+  ++stamp_;
+  while (!state_.active_list.empty()) Deactivate(state_.active_list.front(), true);
+  n_dirty_.clear();
+  state_.requests.clear();
+  state_.forced_fire.clear();
+  state_.forced_step.clear();
+  WriteOutputs();
+}
+
+std::vector<WritePreview> Instance::Suggestions() const {
+  std::vector<WritePreview> out;
+  const auto& s = state_;
+  for (Index a : s.active_list) {
+    const Step& st = chart_->step(a);
+    if (st.kind == StepKind::kStepChange || st.kind == StepKind::kRamp ||
+        st.kind == StepKind::kFunctionTable) {
+      WritePreview p;
+      p.step = a;
+      p.tag = chart_->tags()[st.tag].name;
+      p.value = s.element_value[U(a)];
+      if (st.kind == StepKind::kRamp) {
+        const double tau = s.chart_time - s.activated_at[U(a)];
+        const double d = s.ramp_duration[U(a)];
+        p.value = (!(d > 0) || tau >= d - kTimeEpsilon)
+                      ? s.ramp_target[U(a)]
+                      : s.ramp_start[U(a)] + (s.ramp_target[U(a)] - s.ramp_start[U(a)]) * (tau / d);
+      }
+      p.present = table_->value(binding_[st.tag]);
+      out.push_back(p);
+    }
+  }
+  for (std::size_t slot = 0; slot < s.suggested_by.size(); ++slot) {
+    Index by = s.suggested_by[slot];
+    if (by == kNone || !s.active[U(by)]) continue;
+    const Step& st = chart_->step(by);
+    if (st.kind != StepKind::kStep && st.kind != StepKind::kMacro && st.tag == slot) continue;
+    WritePreview p;
+    p.step = by;
+    p.tag = chart_->tags()[slot].name;
+    p.value = s.suggestion[slot];
+    p.present = table_->value(binding_[slot]);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::string Instance::Describe(Index ti) const {
+  const Chart& c = *chart_;
+  std::string out;
+  auto unit = [&](expr::Slot tag) {
+    const auto& u = table_->info(binding_[tag]).unit;
+    return u.empty() ? std::string() : " " + u;
+  };
+  std::function<std::string(Index)> describe = [&](Index si) -> std::string {
+    const Step& st = c.step(si);
+    const double* slots = state_.slots.data();
+    const std::string& id = c.step_id(si);
+    switch (st.kind) {
+      case StepKind::kStepChange:
+        return "set " + c.tags()[st.tag].name + " to " + Num(st.value.Evaluate(slots)) +
+               unit(st.tag);
+      case StepKind::kRamp:
+        return "ramp " + c.tags()[st.tag].name + " from " + Num(slots[st.tag]) + " to " +
+               Num(st.value.Evaluate(slots)) + unit(st.tag) + " over " +
+               Num(st.duration.Evaluate(slots)) + " s";
+      case StepKind::kFunctionTable:
+        return c.tags()[st.tag].name + " follows a table of " + std::to_string(st.table.size()) +
+               " points from " + Num(st.table.front().value) + " to " +
+               Num(st.table.back().value) + unit(st.tag) + " over " + Num(st.table.back().t) +
+               " s";
+      case StepKind::kMacro:
+        return "enter " + id + ": " + describe(st.enter);
+      case StepKind::kStep: {
+        std::string a;
+        for (const auto& act : c.def().steps[U(si)].actions)
+          if (act.qualifier == charts::Qualifier::kS) a += (a.empty() ? "" : "; ") + act.text;
+        return a.empty() ? "activate " + id : id + ": " + a;
+      }
+    }
+    return id;
+  };
+  for (Index to : c.transition(ti).to) out += (out.empty() ? "" : "; ") + describe(to);
+  return out;
+}
+
+CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
+  auto& s = state_;
+  const double at = now ? std::max(*now, s.clock) : s.clock;
+  event_time_ = at;
+  const Chart& c = *chart_;
+  CommandResult res;
+  const std::string text = CommandToJson(cmd);
+  auto refuse = [&](std::string why) {
+    res.status = CommandResult::Status::kRefused;
+    res.message = std::move(why);
+    res.valid = ValidCommands();
+    Event& e = events_.emplace_back();
+    e.type = EventType::kRefused;
+    e.scan = s.scan;
+    e.time = at;
+    e.text = text;
+    e.detail = res.message;
+    return res;
+  };
+  auto valid_here = [&] {
+    auto v = ValidCommands();
+    return std::find(v.begin(), v.end(), CommandName(cmd.kind)) != v.end();
+  };
+  if (!valid_here()) {
+    std::string list;
+    for (const auto& v : ValidCommands()) list += (list.empty() ? "" : ", ") + v;
+    return refuse(std::string("command '") + CommandName(cmd.kind) + "' is not valid in state '" +
+                  RunStateName(s.run_state) + "'; valid: " + list);
+  }
+  auto accept = [&] {
+    res.status = CommandResult::Status::kAccepted;
+    Event& e = events_.emplace_back();
+    e.type = EventType::kCommand;
+    e.scan = s.scan;
+    e.time = at;
+    e.text = text;
+  };
+  ++stamp_;
+  switch (cmd.kind) {
+    case CommandKind::kStart:
+      accept();
+      ResetState();
+      s.initialise = true;
+      SetRunState(RunState::kRunning);
+      break;
+    case CommandKind::kHold:
+      accept();
+      SetRunState(RunState::kHeld);
+      break;
+    case CommandKind::kResume:
+      accept();
+      SetRunState(RunState::kRunning);
+      break;
+    case CommandKind::kStop:
+      accept();
+      s.requests.clear();
+      SetRunState(RunState::kStopped);
+      break;
+    case CommandKind::kAbort:
+      accept();
+      AbortAll();
+      SetRunState(RunState::kAborted);
+      break;
+    case CommandKind::kReset:
+      accept();
+      ResetState();
+      SetRunState(RunState::kIdle);
+      break;
+    case CommandKind::kAcknowledge: {
+      if (cmd.request) {
+        Request* r = nullptr;
+        for (auto& q : s.requests)
+          if (q.seq == *cmd.request) r = &q;
+        if (!r) {
+          std::string pending;
+          for (const auto& q : s.requests)
+            pending += (pending.empty() ? "" : ", ") + std::to_string(q.seq) + " (" +
+                       c.transition_id(q.transition) + ")";
+          return refuse("no pending request " + std::to_string(*cmd.request) +
+                        (pending.empty() ? "; none is pending" : "; pending: " + pending));
+        }
+        if (r->acknowledged)
+          return refuse("request " + std::to_string(r->seq) + " is already acknowledged");
+        accept();
+        r->acknowledged = true;
+        Emit(EventType::kAcknowledged, r->transition, kNone, r->seq);
+      } else {
+        auto it = std::find_if(s.alarms.begin(), s.alarms.end(),
+                               [&](const Alarm& a) { return a.seq == *cmd.alarm; });
+        if (it == s.alarms.end()) {
+          std::string pending;
+          for (const auto& a : s.alarms)
+            pending += (pending.empty() ? "" : ", ") + std::to_string(a.seq) + " (" +
+                       c.step_id(a.step) + ")";
+          return refuse("no alarm " + std::to_string(*cmd.alarm) +
+                        (pending.empty() ? "; none is raised" : "; raised: " + pending));
+        }
+        accept();
+        Index step = it->step;
+        std::int64_t seq = it->seq;
+        s.alarms.erase(it);
+        // As in S7-GRAPH, the acknowledgement restarts the supervision time.
+        s.supervision_from[U(step)] = s.chart_time;
+        s.timed_out[U(step)] = 0;
+        Emit(EventType::kAlarmAcknowledged, step, kNone, seq);
+      }
+      break;
+    }
+    case CommandKind::kFire: {
+      Index ti = c.FindTransition(cmd.transition);
+      if (ti == kNone) return refuse("unknown transition '" + cmd.transition + "'");
+      if (EffectiveModeOfTransition(ti) != Mode::kManual)
+        return refuse("transition '" + cmd.transition + "' is in " +
+                      charts::ModeName(EffectiveModeOfTransition(ti)) +
+                      " mode; the operator fires transitions in manual mode");
+      if (!Enabled(ti)) {
+        std::string inactive;
+        for (Index f : c.transition(ti).from)
+          if (!s.active[U(f)]) inactive += (inactive.empty() ? "" : ", ") + c.step_id(f);
+        return refuse("transition '" + cmd.transition + "' is not enabled" +
+                      (inactive.empty() ? std::string(": the exit step of its macro step is not active")
+                                        : ": inactive preceding steps " + inactive));
+      }
+      accept();
+      s.forced_fire.push_back(ti);
+      break;
+    }
+    case CommandKind::kStep: {
+      Index si = c.FindStep(cmd.step);
+      if (si == kNone) return refuse("unknown step '" + cmd.step + "'");
+      if (EffectiveModeOfStep(si) != Mode::kManual)
+        return refuse("step '" + cmd.step + "' is in " +
+                      charts::ModeName(EffectiveModeOfStep(si)) +
+                      " mode; steps are switched on and off in manual mode");
+      if (cmd.on && s.active[U(si)]) return refuse("step '" + cmd.step + "' is already active");
+      if (!cmd.on && !s.active[U(si)]) return refuse("step '" + cmd.step + "' is not active");
+      Index p = c.step(si).parent;
+      if (cmd.on && p != kNone && !s.active[U(p)])
+        return refuse("step '" + cmd.step + "' is inside macro step '" + c.step_id(p) +
+                      "', which is not active");
+      accept();
+      s.forced_step.emplace_back(si, cmd.on);
+      break;
+    }
+    case CommandKind::kMode: {
+      Index macro = kNone;
+      if (!cmd.macro.empty()) {
+        macro = c.FindStep(cmd.macro);
+        if (macro == kNone || c.step(macro).kind != StepKind::kMacro)
+          return refuse("'" + cmd.macro + "' is not a macro step");
+      }
+      auto in_scope = [&](Index step) {
+        if (macro == kNone) return true;
+        return step > macro && step < c.step(macro).inside_end;
+      };
+      // Modes of the active steps in scope, before and after.
+      std::vector<Mode> before;
+      for (Index a : s.active_list)
+        if (in_scope(a)) before.push_back(EffectiveModeOfStep(a));
+      const Mode saved_mode = s.mode;
+      const std::vector<std::uint8_t> saved_macro_modes = s.macro_mode;
+      if (macro == kNone) s.mode = cmd.mode;
+      else s.macro_mode[U(macro)] = cmd.clear ? 0 : static_cast<std::uint8_t>(1 + static_cast<int>(cmd.mode));
+      std::vector<Index> resumed;  // active steps in scope that leave manual mode
+      std::size_t k = 0;
+      for (Index a : s.active_list)
+        if (in_scope(a)) {
+          if (before[k] == Mode::kManual && EffectiveModeOfStep(a) != Mode::kManual)
+            resumed.push_back(a);
+          ++k;
+        }
+      if (!resumed.empty() && !cmd.confirm) {
+        // Show what will be written before it is confirmed.
+        s.mode = saved_mode;
+        s.macro_mode = saved_macro_modes;
+        res.status = CommandResult::Status::kNeedsConfirmation;
+        for (const auto& p : Suggestions())
+          if (std::find(resumed.begin(), resumed.end(), p.step) != resumed.end())
+            res.preview.push_back(p);
+        res.message = "leaving manual mode writes " + std::to_string(res.preview.size()) +
+                      " value(s); repeat with \"confirm\": true";
+        return res;
+      }
+      accept();
+      Emit(EventType::kMode, macro, kNone, 0, 0,
+           static_cast<std::uint8_t>(cmd.clear ? 255 : static_cast<int>(cmd.mode)));
+      // Active elements leaving manual write their present value now; N actions are asserted.
+      for (Index a : resumed) {
+        const Step& st = c.step(a);
+        if (st.kind == StepKind::kStepChange) Assign(st.tag, s.element_value[U(a)], a);
+        for (expr::Slot n : st.n_targets) Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, a);
+      }
+      for (auto& by : s.suggested_by)
+        if (by != kNone && std::find(resumed.begin(), resumed.end(), by) != resumed.end()) by = kNone;
+      WriteOutputs();
+      break;
+    }
+    case CommandKind::kSet: {
+      auto idx = table_->Find(cmd.tag);
+      if (!idx) return refuse("unknown tag '" + cmd.tag + "'");
+      const auto& info = table_->info(*idx);
+      if ((info.min && cmd.value < *info.min) || (info.max && cmd.value > *info.max))
+        return refuse("value " + Num(cmd.value) + " for '" + cmd.tag + "' is outside [" +
+                      (info.min ? Num(*info.min) : std::string("-inf")) + ", " +
+                      (info.max ? Num(*info.max) : std::string("inf")) + "]");
+      accept();
+      table_->Write(*idx, cmd.value, at, cmd.user.empty() ? "operator" : cmd.user);
+      for (std::size_t i = 0; i < binding_.size(); ++i)
+        if (binding_[i] == *idx) s.slots[i] = table_->value(*idx);
+      break;
+    }
+  }
+  return res;
+}
+
+}  // namespace gradeflow::engine

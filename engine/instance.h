@@ -1,0 +1,246 @@
+#pragma once
+/// @file
+/// A running chart: the Grafcet interpreter. An Instance executes one immutable charts::Chart
+/// against a tags::TagTable. Its whole execution state is one plain value, InstanceState, that
+/// can be copied, saved and restored exactly. The semantics are documented in docs/semantics.md.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "charts/chart.h"
+#include "engine/command.h"
+#include "tags/tag_table.h"
+
+namespace gradeflow::engine {
+
+using charts::Index;
+using charts::kNone;
+using charts::Mode;
+
+/// Run states, one table for the whole product (docs/semantics.md, "Run states").
+enum class RunState : std::uint8_t { kIdle, kRunning, kHeld, kComplete, kStopped, kAborted };
+const char* RunStateName(RunState s);
+std::optional<RunState> ParseRunState(std::string_view s);
+
+enum class EventType : std::uint8_t {
+  kActivated,     ///< step activated (element: step)
+  kDeactivated,   ///< step deactivated by a firing (element: step)
+  kAborted,       ///< step deactivated by an abort (element: step)
+  kFired,         ///< transition fired (element: transition)
+  kRequest,       ///< semi-automatic: acknowledgement requested (element: transition, seq)
+  kWithdrawn,     ///< request withdrawn: condition false again or transition disabled
+  kAcknowledged,  ///< request acknowledged (element: transition, seq)
+  kAlarm,         ///< supervision alarm raised (element: step, seq, value: max time)
+  kAlarmAcknowledged,  ///< (element: step, seq)
+  kCommand,       ///< an operator command was accepted (text: the command as JSON)
+  kRefused,       ///< an operator command was refused (text: command, detail: reason)
+  kRunState,      ///< run state changed (code: new RunState)
+  kMode,          ///< mode changed (code: new Mode; element: macro step or none)
+  kWarning,       ///< e.g. non-exclusive alternatives fired together (element, other: transitions)
+  kError,         ///< runtime error, e.g. evolution did not stabilise (text)
+};
+const char* EventTypeName(EventType t);
+
+/// One entry of the event log. Events made inside a scan carry no text and never allocate.
+struct Event {
+  EventType type{EventType::kActivated};
+  std::int64_t scan{0};
+  double time{0};      ///< clock time of the scan (s)
+  Index element{kNone};
+  Index other{kNone};
+  std::int64_t seq{0};
+  double value{0};
+  std::uint8_t code{0};
+  std::string text;
+  std::string detail;
+};
+
+/// A pending acknowledgement request (semi-automatic mode).
+struct Request {
+  std::int64_t seq{0};
+  Index transition{kNone};
+  double since{0};  ///< clock time the request was made
+  std::int64_t since_scan{0};
+  bool acknowledged{false};
+  bool operator==(const Request&) const = default;
+};
+
+/// A supervision alarm: a step stayed active longer than its max-time.
+struct Alarm {
+  std::int64_t seq{0};
+  Index step{kNone};
+  double raised{0};
+  bool blocking{false};
+  bool acknowledged{false};
+  bool operator==(const Alarm&) const = default;
+};
+
+/// The complete execution state of an instance: a value. Everything an instance knows is here,
+/// so saving and restoring it reproduces the run exactly.
+struct InstanceState {
+  RunState run_state{RunState::kIdle};
+  Mode mode{Mode::kAuto};
+  /// Per step (macro steps only are meaningful): 0 none, 1 + Mode: operator override.
+  std::vector<std::uint8_t> macro_mode;
+  std::int64_t scan{0};        ///< scans executed by this instance
+  double clock{0};             ///< clock time of the last scan (s)
+  double chart_time{0};        ///< runs only while running (s); step times count in it
+  bool initialise{false};      ///< the next scan activates the initial steps
+  std::vector<std::uint8_t> active;     ///< per step
+  std::vector<Index> active_list;       ///< active steps, sorted
+  std::vector<double> activated_at;     ///< chart time of last activation, per step
+  std::vector<double> slots;            ///< tag image, variables, step x, t, n
+  std::vector<double> ramp_start, ramp_target, ramp_duration;  ///< per step
+  std::vector<std::int32_t> table_cursor;  ///< function table: current segment, per step
+  std::vector<double> element_value;    ///< last value written or suggested by an element
+  std::vector<std::int32_t> n_count;    ///< per tag/variable slot: active N actions holding it
+  std::vector<double> supervision_from; ///< chart time supervision counts from, per step
+  std::vector<std::uint8_t> timed_out;  ///< per step: alarm raised for this activation
+  std::vector<double> suggestion;       ///< manual mode: suggested value per tag slot
+  std::vector<Index> suggested_by;      ///< step that made the suggestion, per tag slot
+  std::vector<Request> requests;
+  std::vector<Alarm> alarms;
+  std::int64_t next_request{1};
+  std::int64_t next_alarm{1};
+  std::vector<Index> forced_fire;                ///< operator firings for the next scan
+  std::vector<std::pair<Index, bool>> forced_step;  ///< operator step on/off for the next scan
+  bool error{false};                    ///< a runtime error stopped the evolution
+
+  bool operator==(const InstanceState&) const = default;
+};
+
+/// What a scan did.
+struct ScanResult {
+  int fired{0};
+  int activated{0};
+  int deactivated{0};
+  bool ran{false};        ///< the chart evolved (it was running)
+  bool completed{false};  ///< the chart completed in this scan
+  bool error{false};      ///< a runtime error happened in this scan
+};
+
+/// Per active element, what switching from manual to automatic will write.
+struct WritePreview {
+  Index step{kNone};
+  std::string tag;
+  double value{0};    ///< the value it will write
+  double present{0};  ///< the tag's present value
+  double distance() const { return value - present; }
+};
+
+/// Outcome of an operator command.
+struct CommandResult {
+  enum class Status : std::uint8_t { kAccepted, kRefused, kNeedsConfirmation };
+  Status status{Status::kRefused};
+  std::string message;
+  std::vector<std::string> valid;      ///< commands valid in the present state (when refused)
+  std::vector<WritePreview> preview;   ///< mode change from manual (when confirmation needed)
+  bool accepted() const { return status == Status::kAccepted; }
+};
+
+class Instance {
+ public:
+  struct Options {
+    /// Name written as the owner of the tags the chart writes.
+    std::string name{"chart"};
+    /// Initial capacity of the event buffer (events beyond it allocate).
+    std::size_t event_capacity{4096};
+  };
+
+  /// Binds the chart to a tag table: every tag of the chart must exist in it.
+  /// @throws std::invalid_argument naming the missing tags.
+  Instance(std::shared_ptr<const charts::Chart> chart, tags::TagTable* table, Options options);
+
+  const charts::Chart& chart() const { return *chart_; }
+  const std::shared_ptr<const charts::Chart>& chart_ptr() const { return chart_; }
+  const InstanceState& state() const { return state_; }
+  const tags::TagTable& table() const { return *table_; }
+  const Options& options() const { return options_; }
+
+  /// Executes one scan at clock time `now` (seconds, non-decreasing). Never throws; allocates
+  /// only when the event buffer or an operator queue outgrows its capacity.
+  ScanResult Scan(double now) noexcept;
+
+  /// Applies an operator command between scans. Effects on the marking happen in the next scan
+  /// (fire, step on/off, acknowledgements); run-state changes happen now. `now` is the time the
+  /// command is applied (for the event log; default: the time of the last scan).
+  CommandResult Apply(const Command& command, std::optional<double> now = std::nullopt);
+
+  /// Replaces the execution state. @throws std::invalid_argument when it does not fit the chart.
+  void Restore(const InstanceState& state);
+
+  /// Events since the last ClearEvents().
+  const std::vector<Event>& events() const { return events_; }
+  void ClearEvents() { events_.clear(); }
+
+  /// The mode that applies to a step or transition (instance mode, overridden by macro steps).
+  Mode EffectiveModeOfStep(Index step) const;
+  Mode EffectiveModeOfTransition(Index transition) const;
+
+  /// True when every preceding step is active (and, for a macro step, its exit step).
+  bool Enabled(Index transition) const;
+
+  /// Text for a request: what the next steps will do ("ramp u1 from 2.89 to 2.62 V over 45 s").
+  std::string Describe(Index transition) const;
+
+  /// What each active element suggests now (manual) or writes (otherwise).
+  std::vector<WritePreview> Suggestions() const;
+
+  /// Commands valid in the present run state.
+  std::vector<std::string> ValidCommands() const;
+
+ private:
+  // Scan phases.
+  void ReadInputs();
+  void Supervise();
+  void Mark();
+  void Resolve();
+  void Fire();
+  void Periodic();
+  void WriteOutputs();
+  bool Completed() const;
+
+  void Activate(Index s);
+  void Deactivate(Index s, bool abort);
+  void RunActions(const std::vector<charts::CompiledAction>& actions, Index step);
+  void Assign(expr::Slot slot, double v, Index step);
+  void UpdateElement(Index s, bool entering);
+  void Emit(EventType type, Index element, Index other = kNone, std::int64_t seq = 0,
+            double value = 0, std::uint8_t code = 0);
+  void SetRunState(RunState s);
+  void AbortAll();
+  void ResetState();
+  Request* FindRequest(Index transition);
+  bool Blocked(Index step) const;
+
+  std::shared_ptr<const charts::Chart> chart_;
+  tags::TagTable* table_;
+  Options options_;
+  InstanceState state_;
+  std::vector<Event> events_;
+
+  // Immutable after construction.
+  std::vector<std::size_t> binding_;       ///< chart tag -> table index
+  std::vector<charts::ValueType> slot_type_;  ///< tags and variables
+  std::vector<double> initial_slots_;
+
+  // Scratch, reused every scan (not part of the state).
+  std::vector<Index> marked_;
+  std::vector<Index> fire_;
+  std::vector<std::int64_t> claimed_;       ///< per step: stamp of the claiming pass
+  std::vector<std::int64_t> deactivated_;   ///< per step: stamp when deactivated this pass
+  std::vector<std::int64_t> aborting_;      ///< per step (macro): stamp of an exception firing
+  std::vector<Index> claimed_by_;
+  std::vector<std::int64_t> dirty_stamp_;   ///< per tag: stamp when written
+  std::vector<std::uint32_t> dirty_;
+  std::vector<std::int64_t> n_stamp_;       ///< per slot: N counts changed this scan
+  std::vector<std::uint32_t> n_dirty_;
+  std::vector<Index> scratch_steps_;
+  std::int64_t stamp_{0};
+  double event_time_{0};  ///< time stamped on events and writes: the scan's or the command's
+};
+
+}  // namespace gradeflow::engine

@@ -1,0 +1,297 @@
+#include "engine/json.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace gradeflow::engine {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+namespace {
+
+// Doubles that JSON cannot hold (NaN, infinities) are written as strings.
+json D(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+double ReadD(const json& j, const char* field) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    const auto s = j.get<std::string>();
+    if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (s == "inf") return std::numeric_limits<double>::infinity();
+    if (s == "-inf") return -std::numeric_limits<double>::infinity();
+  }
+  throw std::invalid_argument(std::string("state field '") + field + "' holds a non-number");
+}
+
+json DV(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v) a.push_back(D(x));
+  return a;
+}
+
+const json& Field(const json& j, const char* name) {
+  if (!j.is_object() || !j.contains(name))
+    throw std::invalid_argument(std::string("state lacks field '") + name + "'");
+  return j.at(name);
+}
+
+std::vector<double> ReadDV(const json& j, const char* name) {
+  const json& a = Field(j, name);
+  if (!a.is_array()) throw std::invalid_argument(std::string("state field '") + name + "' is not an array");
+  std::vector<double> v;
+  v.reserve(a.size());
+  for (const auto& x : a) v.push_back(ReadD(x, name));
+  return v;
+}
+
+template <class T>
+std::vector<T> ReadIV(const json& j, const char* name) {
+  const json& a = Field(j, name);
+  if (!a.is_array()) throw std::invalid_argument(std::string("state field '") + name + "' is not an array");
+  std::vector<T> v;
+  v.reserve(a.size());
+  for (const auto& x : a) {
+    if (!x.is_number_integer())
+      throw std::invalid_argument(std::string("state field '") + name + "' holds a non-integer");
+    v.push_back(static_cast<T>(x.get<std::int64_t>()));
+  }
+  return v;
+}
+
+std::int64_t ReadI(const json& j, const char* name) {
+  const json& x = Field(j, name);
+  if (!x.is_number_integer())
+    throw std::invalid_argument(std::string("state field '") + name + "' is not an integer");
+  return x.get<std::int64_t>();
+}
+
+bool ReadB(const json& j, const char* name) {
+  const json& x = Field(j, name);
+  if (!x.is_boolean()) throw std::invalid_argument(std::string("state field '") + name + "' is not a boolean");
+  return x.get<bool>();
+}
+
+}  // namespace
+
+ordered_json EventToJson(const Instance& instance, const Event& e) {
+  const auto& c = instance.chart();
+  ordered_json j;
+  j["t"] = e.time;
+  j["scan"] = e.scan;
+  j["type"] = EventTypeName(e.type);
+  auto step = [&](Index i) { return i == kNone ? std::string() : c.step_id(i); };
+  auto transition = [&](Index i) { return i == kNone ? std::string() : c.transition_id(i); };
+  switch (e.type) {
+    case EventType::kActivated:
+    case EventType::kDeactivated:
+    case EventType::kAborted:
+      j["step"] = step(e.element);
+      break;
+    case EventType::kFired:
+      j["transition"] = transition(e.element);
+      break;
+    case EventType::kRequest:
+      j["transition"] = transition(e.element);
+      j["request"] = e.seq;
+      j["description"] = instance.Describe(e.element);
+      break;
+    case EventType::kWithdrawn:
+    case EventType::kAcknowledged:
+      j["transition"] = transition(e.element);
+      j["request"] = e.seq;
+      break;
+    case EventType::kAlarm:
+      j["step"] = step(e.element);
+      j["alarm"] = e.seq;
+      j["max_time"] = e.value;
+      j["blocking"] = e.code != 0;
+      break;
+    case EventType::kAlarmAcknowledged:
+      j["step"] = step(e.element);
+      j["alarm"] = e.seq;
+      break;
+    case EventType::kCommand:
+      j["command"] = json::parse(e.text);
+      break;
+    case EventType::kRefused:
+      j["command"] = json::parse(e.text);
+      j["reason"] = e.detail;
+      break;
+    case EventType::kRunState:
+      j["state"] = RunStateName(static_cast<RunState>(e.code));
+      break;
+    case EventType::kMode:
+      j["mode"] = e.code == 255 ? "inherit" : charts::ModeName(static_cast<Mode>(e.code));
+      if (e.element != kNone) j["macro"] = step(e.element);
+      break;
+    case EventType::kWarning:
+      j["message"] = "non-exclusive alternatives fired together";
+      j["transitions"] = {transition(e.element), transition(e.other)};
+      break;
+    case EventType::kError:
+      j["message"] = e.text;
+      break;
+  }
+  return j;
+}
+
+json StateToJson(const InstanceState& s) {
+  json j;
+  j["format"] = "gradeflow-instance-state-1";
+  j["run_state"] = RunStateName(s.run_state);
+  j["mode"] = charts::ModeName(s.mode);
+  j["macro_mode"] = s.macro_mode;
+  j["scan"] = s.scan;
+  j["clock"] = D(s.clock);
+  j["chart_time"] = D(s.chart_time);
+  j["initialise"] = s.initialise;
+  j["active"] = s.active;
+  j["active_list"] = s.active_list;
+  j["activated_at"] = DV(s.activated_at);
+  j["slots"] = DV(s.slots);
+  j["ramp_start"] = DV(s.ramp_start);
+  j["ramp_target"] = DV(s.ramp_target);
+  j["ramp_duration"] = DV(s.ramp_duration);
+  j["table_cursor"] = s.table_cursor;
+  j["element_value"] = DV(s.element_value);
+  j["n_count"] = s.n_count;
+  j["supervision_from"] = DV(s.supervision_from);
+  j["timed_out"] = s.timed_out;
+  j["suggestion"] = DV(s.suggestion);
+  j["suggested_by"] = s.suggested_by;
+  json rq = json::array();
+  for (const auto& r : s.requests)
+    rq.push_back({{"seq", r.seq}, {"transition", r.transition}, {"since", D(r.since)},
+                  {"since_scan", r.since_scan}, {"acknowledged", r.acknowledged}});
+  j["requests"] = rq;
+  json al = json::array();
+  for (const auto& a : s.alarms)
+    al.push_back({{"seq", a.seq}, {"step", a.step}, {"raised", D(a.raised)},
+                  {"blocking", a.blocking}, {"acknowledged", a.acknowledged}});
+  j["alarms"] = al;
+  j["next_request"] = s.next_request;
+  j["next_alarm"] = s.next_alarm;
+  j["forced_fire"] = s.forced_fire;
+  json fs = json::array();
+  for (const auto& [step, on] : s.forced_step) fs.push_back({step, on});
+  j["forced_step"] = fs;
+  j["error"] = s.error;
+  return j;
+}
+
+InstanceState StateFromJson(const json& j) {
+  if (!j.is_object() || j.value("format", "") != "gradeflow-instance-state-1")
+    throw std::invalid_argument("not a gradeflow instance state (format gradeflow-instance-state-1)");
+  InstanceState s;
+  auto rs = ParseRunState(Field(j, "run_state").get<std::string>());
+  if (!rs) throw std::invalid_argument("state field 'run_state' is not a run state");
+  s.run_state = *rs;
+  auto m = charts::ParseMode(Field(j, "mode").get<std::string>());
+  if (!m) throw std::invalid_argument("state field 'mode' is not a mode");
+  s.mode = *m;
+  s.macro_mode = ReadIV<std::uint8_t>(j, "macro_mode");
+  s.scan = ReadI(j, "scan");
+  s.clock = ReadD(Field(j, "clock"), "clock");
+  s.chart_time = ReadD(Field(j, "chart_time"), "chart_time");
+  s.initialise = ReadB(j, "initialise");
+  s.active = ReadIV<std::uint8_t>(j, "active");
+  s.active_list = ReadIV<Index>(j, "active_list");
+  s.activated_at = ReadDV(j, "activated_at");
+  s.slots = ReadDV(j, "slots");
+  s.ramp_start = ReadDV(j, "ramp_start");
+  s.ramp_target = ReadDV(j, "ramp_target");
+  s.ramp_duration = ReadDV(j, "ramp_duration");
+  s.table_cursor = ReadIV<std::int32_t>(j, "table_cursor");
+  s.element_value = ReadDV(j, "element_value");
+  s.n_count = ReadIV<std::int32_t>(j, "n_count");
+  s.supervision_from = ReadDV(j, "supervision_from");
+  s.timed_out = ReadIV<std::uint8_t>(j, "timed_out");
+  s.suggestion = ReadDV(j, "suggestion");
+  s.suggested_by = ReadIV<Index>(j, "suggested_by");
+  for (const auto& r : Field(j, "requests")) {
+    Request q;
+    q.seq = ReadI(r, "seq");
+    q.transition = static_cast<Index>(ReadI(r, "transition"));
+    q.since = ReadD(Field(r, "since"), "since");
+    q.since_scan = ReadI(r, "since_scan");
+    q.acknowledged = ReadB(r, "acknowledged");
+    s.requests.push_back(q);
+  }
+  for (const auto& a : Field(j, "alarms")) {
+    Alarm al;
+    al.seq = ReadI(a, "seq");
+    al.step = static_cast<Index>(ReadI(a, "step"));
+    al.raised = ReadD(Field(a, "raised"), "raised");
+    al.blocking = ReadB(a, "blocking");
+    al.acknowledged = ReadB(a, "acknowledged");
+    s.alarms.push_back(al);
+  }
+  s.next_request = ReadI(j, "next_request");
+  s.next_alarm = ReadI(j, "next_alarm");
+  s.forced_fire = ReadIV<Index>(j, "forced_fire");
+  for (const auto& f : Field(j, "forced_step")) {
+    if (!f.is_array() || f.size() != 2 || !f[0].is_number_integer() || !f[1].is_boolean())
+      throw std::invalid_argument("state field 'forced_step' is malformed");
+    s.forced_step.emplace_back(f[0].get<Index>(), f[1].get<bool>());
+  }
+  s.error = ReadB(j, "error");
+  return s;
+}
+
+ordered_json Snapshot(const Instance& in) {
+  const auto& c = in.chart();
+  const auto& s = in.state();
+  ordered_json j;
+  j["chart"] = c.name();
+  j["run_state"] = RunStateName(s.run_state);
+  j["mode"] = charts::ModeName(s.mode);
+  j["scan"] = s.scan;
+  j["time"] = s.clock;
+  j["chart_time"] = s.chart_time;
+  ordered_json active = ordered_json::array();
+  for (Index a : s.active_list) {
+    ordered_json st;
+    st["id"] = c.step_id(a);
+    st["since"] = s.chart_time - s.activated_at[static_cast<std::size_t>(a)];
+    st["mode"] = charts::ModeName(in.EffectiveModeOfStep(a));
+    active.push_back(st);
+  }
+  j["active_steps"] = active;
+  ordered_json macro_modes = ordered_json::object();
+  for (std::size_t i = 0; i < s.macro_mode.size(); ++i)
+    if (s.macro_mode[i]) macro_modes[c.step_id(static_cast<Index>(i))] =
+        charts::ModeName(static_cast<Mode>(s.macro_mode[i] - 1));
+  j["macro_modes"] = macro_modes;
+  ordered_json rq = ordered_json::array();
+  for (const auto& r : s.requests)
+    rq.push_back({{"request", r.seq},
+                  {"transition", c.transition_id(r.transition)},
+                  {"since", r.since},
+                  {"acknowledged", r.acknowledged},
+                  {"description", in.Describe(r.transition)}});
+  j["requests"] = rq;
+  ordered_json al = ordered_json::array();
+  for (const auto& a : s.alarms)
+    al.push_back({{"alarm", a.seq}, {"step", c.step_id(a.step)}, {"raised", a.raised},
+                  {"blocking", a.blocking}});
+  j["alarms"] = al;
+  ordered_json sug = ordered_json::array();
+  for (const auto& p : in.Suggestions())
+    sug.push_back({{"step", c.step_id(p.step)}, {"tag", p.tag}, {"value", p.value},
+                   {"present", p.present}, {"distance", p.distance()}});
+  j["suggestions"] = sug;
+  ordered_json vars = ordered_json::object();
+  const auto& L = c.layout();
+  for (std::size_t i = 0; i < c.def().variables.size(); ++i)
+    vars[c.def().variables[i].name] = D(s.slots[L.variables_begin + i]);
+  j["variables"] = vars;
+  return j;
+}
+
+}  // namespace gradeflow::engine

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Installs everything gradeflow's build, tests, fuzzers and benchmarks need, from Debian 12
+# packages. Idempotent: when every package is already installed it only queries dpkg and exits.
+# Usable on a fresh Debian 12 machine and in CI. Runs as root, or through sudo otherwise.
+#
+#   scripts/setup.sh            install what is missing
+#   scripts/setup.sh --check    only report what is missing (exit 1 if anything is)
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain and build
+  build-essential cmake ninja-build ccache pkg-config git g++
+  clang libclang-rt-14-dev          # clang + compiler-rt: libFuzzer and sanitizers with clang
+  # test and benchmark frameworks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # libraries
+  libtinyxml2-dev nlohmann-json3-dev libcli11-dev
+  libmuparser-dev                   # reference evaluator in tests/benchmarks
+  # tools
+  libxml2-utils                     # xmllint: schema checks (tests/schema/check_examples.sh)
+  python3
+)
+
+check_only=0
+case "${1:-}" in
+  --check) check_only=1 ;;
+  "") ;;
+  -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+  *) echo "setup.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
+esac
+
+# A package counts as present only when dpkg reports it fully installed.
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$pkg" 2>/dev/null || true)
+  if [[ "$status" != ii* ]]; then
+    missing+=("$pkg")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup.sh: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "setup.sh: missing: ${missing[*]}"
+if ((check_only)); then
+  exit 1
+fi
+
+if [[ "$(id -u)" -eq 0 ]]; then
+  SUDO=()
+elif command -v sudo >/dev/null 2>&1; then
+  SUDO=(sudo)
+else
+  echo "setup.sh: not root and sudo is not available; install as root: apt-get install ${missing[*]}" >&2
+  exit 1
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+# Recommends are kept on purpose: clang's bring llvm-14 (llvm-symbolizer for sanitizer reports).
+"${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -q
+"${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+
+# Verify: fail loudly if apt claimed success but something is still not installed.
+still=()
+for pkg in "${missing[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$pkg" 2>/dev/null || true)
+  [[ "$status" == ii* ]] || still+=("$pkg")
+done
+if ((${#still[@]} > 0)); then
+  echo "setup.sh: still missing after install: ${still[*]}" >&2
+  exit 1
+fi
+echo "setup.sh: installed ${#missing[@]} package(s)"

@@ -1,0 +1,155 @@
+#include "tags/tag_table.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace gradeflow::tags {
+
+const char* QualityName(Quality q) {
+  switch (q) {
+    case Quality::kGood: return "good";
+    case Quality::kUncertain: return "uncertain";
+    case Quality::kBad: return "bad";
+  }
+  return "?";
+}
+
+double Coerce(charts::ValueType type, double v) {
+  switch (type) {
+    case charts::ValueType::kReal: return v;
+    case charts::ValueType::kInt: return std::isfinite(v) ? std::trunc(v) : 0.0;
+    case charts::ValueType::kBool: return (v != 0 && !std::isnan(v)) ? 1.0 : 0.0;
+  }
+  return v;
+}
+
+namespace {
+bool ValidName(std::string_view s) {
+  if (s.empty()) return false;
+  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  if (!alpha(s[0])) return false;
+  for (char c : s)
+    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
+  return true;
+}
+}  // namespace
+
+std::size_t TagTable::Declare(TagInfo info) {
+  if (!ValidName(info.name))
+    throw std::invalid_argument("invalid tag name '" + info.name + "'");
+  if (index_.count(info.name)) throw std::invalid_argument("duplicate tag '" + info.name + "'");
+  std::size_t i = info_.size();
+  index_.emplace(info.name, i);
+  value_.push_back(Coerce(info.type, info.initial));
+  stamp_.push_back(0);
+  quality_.push_back(Quality::kGood);
+  owner_.emplace_back();
+  info_.push_back(std::move(info));
+  return i;
+}
+
+std::optional<std::size_t> TagTable::Find(std::string_view name) const {
+  auto it = index_.find(std::string(name));
+  if (it == index_.end()) return std::nullopt;
+  return it->second;
+}
+
+void TagTable::Write(std::size_t i, double v, double time, std::string_view owner) {
+  value_[i] = Coerce(info_[i].type, v);
+  stamp_[i] = time;
+  if (owner_[i] != owner) owner_[i].assign(owner);
+}
+
+charts::TagCatalog TagTable::Catalog() const {
+  charts::TagCatalog c;
+  for (const auto& t : info_) c.tags.push_back({t.name, t.type, t.unit});
+  return c;
+}
+
+bool ParseTagJson(std::string_view json, const std::string& file, TagTable* table,
+                  std::vector<std::string>* errors) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(json);
+  } catch (const nlohmann::json::parse_error& e) {
+    errors->push_back(file + ": malformed JSON: " + e.what());
+    return false;
+  }
+  if (!doc.is_object() || !doc.contains("tags") || !doc["tags"].is_array()) {
+    errors->push_back(file + ": expected an object with a \"tags\" array");
+    return false;
+  }
+  std::size_t before = errors->size();
+  const auto& list = doc["tags"];
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const auto& t = list[k];
+    std::string where = file + ": tags[" + std::to_string(k) + "]";
+    if (!t.is_object()) {
+      errors->push_back(where + ": expected an object");
+      continue;
+    }
+    for (const auto& [key, val] : t.items()) {
+      (void)val;
+      if (key != "name" && key != "value" && key != "type" && key != "unit" &&
+          key != "description" && key != "min" && key != "max")
+        errors->push_back(where + ": unknown field \"" + key + "\"");
+    }
+    if (!t.contains("name") || !t["name"].is_string()) {
+      errors->push_back(where + ": \"name\" must be a string");
+      continue;
+    }
+    TagInfo info;
+    info.name = t["name"].get<std::string>();
+    where += " (" + info.name + ")";
+    auto number = [&](const char* key) -> std::optional<double> {
+      if (!t.contains(key)) return std::nullopt;
+      const auto& v = t[key];
+      if (v.is_boolean()) return v.get<bool>() ? 1.0 : 0.0;
+      if (!v.is_number()) {
+        errors->push_back(where + ": \"" + key + "\" must be a number");
+        return std::nullopt;
+      }
+      return v.get<double>();
+    };
+    if (t.contains("type")) {
+      std::string ty = t["type"].is_string() ? t["type"].get<std::string>() : "";
+      if (ty == "real") info.type = charts::ValueType::kReal;
+      else if (ty == "int") info.type = charts::ValueType::kInt;
+      else if (ty == "bool") info.type = charts::ValueType::kBool;
+      else errors->push_back(where + ": \"type\" must be real, int or bool");
+    }
+    if (t.contains("unit")) {
+      if (t["unit"].is_string()) info.unit = t["unit"].get<std::string>();
+      else errors->push_back(where + ": \"unit\" must be a string");
+    }
+    if (t.contains("description") && t["description"].is_string())
+      info.description = t["description"].get<std::string>();
+    info.initial = number("value").value_or(0);
+    info.min = number("min");
+    info.max = number("max");
+    if (info.min && info.max && *info.min > *info.max)
+      errors->push_back(where + ": min is greater than max");
+    try {
+      table->Declare(std::move(info));
+    } catch (const std::invalid_argument& e) {
+      errors->push_back(where + ": " + e.what());
+    }
+  }
+  return errors->size() == before;
+}
+
+bool LoadTagFile(const std::string& path, TagTable* table, std::vector<std::string>* errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    errors->push_back(path + ": cannot open file");
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParseTagJson(ss.str(), path, table, errors);
+}
+
+}  // namespace gradeflow::tags

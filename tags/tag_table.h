@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// The tag table: the one surface through which charts, the DCS simulation and operators
+/// exchange process values. A tag has a name, a value, a type, a unit, limits, the time of its
+/// last change, a quality and the name of its last writer.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "charts/chart.h"
+
+namespace gradeflow::tags {
+
+enum class Quality : std::uint8_t { kGood, kUncertain, kBad };
+const char* QualityName(Quality q);
+
+struct TagInfo {
+  std::string name;
+  charts::ValueType type{charts::ValueType::kReal};
+  std::string unit;
+  std::string description;
+  std::optional<double> min;
+  std::optional<double> max;
+  double initial{0};
+};
+
+/// Name → value table. Tags are declared up front; their number does not change while the
+/// table is in use, so indices stay valid and reading or writing never allocates.
+class TagTable {
+ public:
+  TagTable() = default;
+
+  /// Declares a tag. @returns its index. @throws std::invalid_argument for a bad or duplicate name.
+  std::size_t Declare(TagInfo info);
+
+  /// @returns the index of a tag, or std::nullopt.
+  std::optional<std::size_t> Find(std::string_view name) const;
+
+  std::size_t size() const { return info_.size(); }
+  const TagInfo& info(std::size_t i) const { return info_[i]; }
+  double value(std::size_t i) const { return value_[i]; }
+  double timestamp(std::size_t i) const { return stamp_[i]; }
+  Quality quality(std::size_t i) const { return quality_[i]; }
+  const std::string& owner(std::size_t i) const { return owner_[i]; }
+
+  /// Writes a value (converted to the tag's type: int truncates, bool is 0 or 1).
+  void Write(std::size_t i, double v, double time, std::string_view owner);
+  void SetQuality(std::size_t i, Quality q) { quality_[i] = q; }
+
+  /// The catalog used to check charts against this table.
+  charts::TagCatalog Catalog() const;
+
+ private:
+  std::vector<TagInfo> info_;
+  std::vector<double> value_;
+  std::vector<double> stamp_;
+  std::vector<Quality> quality_;
+  std::vector<std::string> owner_;
+  std::unordered_map<std::string, std::size_t> index_;
+};
+
+/// Converts a value to a type: int truncates toward zero, bool is 1 when true (non-zero, not NaN).
+double Coerce(charts::ValueType type, double v);
+
+/// Reads a tag table file (docs/chart-format.md, "Tag tables"):
+/// {"tags": [{"name": "u1", "value": 2.89, "type": "real", "unit": "V", "min": 0, "max": 10}]}.
+/// @returns false with every problem (file and position) in *errors.
+bool LoadTagFile(const std::string& path, TagTable* table, std::vector<std::string>* errors);
+bool ParseTagJson(std::string_view json, const std::string& file, TagTable* table,
+                  std::vector<std::string>* errors);
+
+}  // namespace gradeflow::tags
