@@ -35,6 +35,4 @@ if(GRADEFLOW_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(GRADEFLOW_BENCH)
-  add_subdirectory(bench)
-endif()
+add_subdirectory(bench)  # the chart generator is used by tests too; benchmarks when GRADEFLOW_BENCH

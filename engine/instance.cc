@@ -100,6 +100,7 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   dirty_stamp_.assign(L.variables_begin, -1);
   dirty_.reserve(L.variables_begin);
   n_stamp_.assign(L.x_begin, -1);
+  n_before_.assign(L.x_begin, 0);
   n_dirty_.reserve(L.x_begin);
   marked_.reserve(c.num_transitions());
   fire_.reserve(c.num_transitions());
@@ -176,7 +177,9 @@ void Instance::Restore(const InstanceState& st) {
   state_ = st;
   state_.active_list.reserve(ns);
   state_.requests.reserve(c.num_transitions());
+  for (std::uint32_t slot : dirty_) dirty_stamp_[slot] = -1;
   dirty_.clear();
+  for (std::uint32_t n : n_dirty_) n_stamp_[n] = -1;
   n_dirty_.clear();
 }
 
@@ -333,6 +336,14 @@ void Instance::UpdateElement(Index si, bool entering) {
   }
 }
 
+void Instance::TouchN(expr::Slot n) {
+  if (n_stamp_[n] == -1) {
+    n_stamp_[n] = 0;
+    n_before_[n] = state_.n_count[n];
+    n_dirty_.push_back(n);
+  }
+}
+
 // ---- Activation -------------------------------------------------------------------------------
 
 void Instance::Activate(Index si) {
@@ -351,11 +362,8 @@ void Instance::Activate(Index si) {
   Emit(EventType::kActivated, si);
   RunActions(st.on_enter, si);
   for (expr::Slot n : st.n_targets) {
+    TouchN(n);
     ++s.n_count[n];
-    if (n_stamp_[n] != stamp_) {
-      n_stamp_[n] = stamp_;
-      n_dirty_.push_back(n);
-    }
   }
   UpdateElement(si, true);
   if (st.kind == StepKind::kMacro) Activate(st.enter);
@@ -390,11 +398,8 @@ void Instance::Deactivate(Index si, bool abort) {
   Emit(abort ? EventType::kAborted : EventType::kDeactivated, si);
   RunActions(abort ? st.on_abort : st.on_exit, si);
   for (expr::Slot n : st.n_targets) {
+    TouchN(n);
     --s.n_count[n];
-    if (n_stamp_[n] != stamp_) {
-      n_stamp_[n] = stamp_;
-      n_dirty_.push_back(n);
-    }
   }
 }
 
@@ -497,17 +502,21 @@ void Instance::Resolve() {
   }
   const auto policy = chart_->options().alternatives;
   if (policy == charts::AlternativePolicy::kPriority) {
-    std::stable_sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
+    // A total order (ties by document order), so std::sort is deterministic and needs no buffer.
+    std::sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
       const Transition& ta = chart_->transition(a);
       const Transition& tb = chart_->transition(b);
       if (ta.exception != tb.exception) return ta.exception;
       auto pa = ta.has_priority ? ta.priority : INT64_MAX;
       auto pb = tb.has_priority ? tb.priority : INT64_MAX;
-      return pa < pb;
+      if (pa != pb) return pa < pb;
+      return a < b;
     });
-  } else {
-    std::stable_sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
-      return chart_->transition(a).exception && !chart_->transition(b).exception;
+  } else if (any_exception) {
+    std::sort(marked_.begin(), marked_.end(), [&](Index a, Index b) {
+      const bool ea = chart_->transition(a).exception, eb = chart_->transition(b).exception;
+      if (ea != eb) return ea;
+      return a < b;
     });
   }
   for (Index ti : marked_) {
@@ -559,9 +568,15 @@ void Instance::Periodic() {
     if (!st.periodic.empty()) RunActions(st.periodic, a);
     if (st.kind == StepKind::kRamp || st.kind == StepKind::kFunctionTable) UpdateElement(a, false);
   }
+  UpdateN();
+}
+
+void Instance::UpdateN() {
+  auto& s = state_;
   // N actions: true while some active step holds the name.
   for (std::uint32_t n : n_dirty_) {
     n_stamp_[n] = -1;
+    if ((n_before_[n] > 0) == (s.n_count[n] > 0)) continue;  // held before and after, or neither
     Index holder = kNone;
     // The mode of a holder decides whether a tag is written: find one active holder, if any.
     for (Index a : s.active_list) {
@@ -679,7 +694,7 @@ std::vector<std::string> Instance::ValidCommands() const {
 void Instance::AbortAll() {
   ++stamp_;
   while (!state_.active_list.empty()) Deactivate(state_.active_list.front(), true);
-  n_dirty_.clear();
+  UpdateN();
   state_.requests.clear();
   state_.forced_fire.clear();
   state_.forced_step.clear();

@@ -208,6 +208,8 @@ class Instance {
   void RunActions(const std::vector<charts::CompiledAction>& actions, Index step);
   void Assign(expr::Slot slot, double v, Index step);
   void UpdateElement(Index s, bool entering);
+  void TouchN(expr::Slot n);
+  void UpdateN();
   void Emit(EventType type, Index element, Index other = kNone, std::int64_t seq = 0,
             double value = 0, std::uint8_t code = 0);
   void SetRunState(RunState s);
@@ -236,7 +238,8 @@ class Instance {
   std::vector<Index> claimed_by_;
   std::vector<std::int64_t> dirty_stamp_;   ///< per tag: stamp when written
   std::vector<std::uint32_t> dirty_;
-  std::vector<std::int64_t> n_stamp_;       ///< per slot: N counts changed this scan
+  std::vector<std::int64_t> n_stamp_;       ///< per slot: -1, or touched since the last N phase
+  std::vector<std::int32_t> n_before_;      ///< per slot: N count before it was touched
   std::vector<std::uint32_t> n_dirty_;
   std::vector<Index> scratch_steps_;
   std::int64_t stamp_{0};

@@ -13,3 +13,6 @@ endfunction()
 
 add_subdirectory(charts)
 add_subdirectory(engine)
+
+add_test(NAME schema_examples
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/schema/check_examples.sh ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,19 @@
+# Tests of the chart model, the expression language and the XML reader/writer.
+
+gradeflow_test(expression_test
+  SOURCES expression_test.cc
+  LIBS gradeflow_charts)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+gradeflow_test(expression_muparser_test
+  SOURCES expression_muparser_test.cc
+  LIBS gradeflow_charts PkgConfig::MUPARSER)
+
+gradeflow_test(loader_test
+  SOURCES loader_test.cc
+  LIBS gradeflow_charts)
+
+gradeflow_test(roundtrip_test
+  SOURCES roundtrip_test.cc
+  LIBS gradeflow_charts)
