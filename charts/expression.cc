@@ -1211,22 +1211,10 @@ double Program::Evaluate(const double* slots) const noexcept {
 
 bool Program::Test(const double* slots) const noexcept {
   if (code_.empty()) return false;
-  const Instruction* pc = code_.data();
-  // Fast path for the most common shape of a transition condition, `slot CMP const`: one
-  // instruction and kReturn (every compiled program has at least two instructions).
-  if (pc[1].op == Op::kReturn) {
-    switch (pc->op) {
-      case Op::kGeSK: return slots[pc->a] >= pc->k;
-      case Op::kGtSK: return slots[pc->a] > pc->k;
-      case Op::kLeSK: return slots[pc->a] <= pc->k;
-      case Op::kLtSK: return slots[pc->a] < pc->k;
-      case Op::kEqSK: return slots[pc->a] == pc->k;
-      case Op::kNeSK: return slots[pc->a] != pc->k;
-      case Op::kSlot: return Truth(slots[pc->a]);
-      default: break;
-    }
-  }
-  return Truth(Execute(pc, slots));
+  // No special case for one-instruction programs (`S12.t >= 30`): measured, a fast path in
+  // front of the loop made a realistic mix of conditions slower (one more unpredictable branch)
+  // and saved under half a nanosecond on the single case.
+  return Truth(Execute(code_.data(), slots));
 }
 
 bool Program::is_constant() const noexcept { return reads_.empty(); }

@@ -1,0 +1,209 @@
+// Unit tests of the engine's boundaries: the command schema, binding, state save/restore,
+// request descriptions, refusals and the manual-mode hand-back preview.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "charts/xml.h"
+#include "engine/command.h"
+#include "engine/instance.h"
+#include "engine/json.h"
+
+namespace gradeflow {
+namespace {
+
+using engine::Command;
+using engine::CommandKind;
+using engine::Instance;
+
+std::shared_ptr<const charts::Chart> Build(const std::string& body) {
+  std::string xml = std::string("<chart xmlns=\"urn:gradeflow:chart:1\" version=\"1.0\" name=\"t\">") +
+                    body + "</chart>";
+  std::vector<charts::Problem> problems;
+  auto c = charts::LoadChartXml(xml, {}, &problems);
+  EXPECT_TRUE(c) << (problems.empty() ? "" : problems[0].ToString());
+  return c;
+}
+
+tags::TagTable TableFor(const charts::Chart& c) {
+  tags::TagTable t;
+  for (const auto& tag : c.tags()) {
+    tags::TagInfo info;
+    info.name = tag.name;
+    info.unit = tag.name[0] == 'u' ? "V" : "";
+    info.min = -100;
+    info.max = 100;
+    t.Declare(info);
+  }
+  return t;
+}
+
+Command Cmd(const char* json) {
+  std::string err;
+  auto c = engine::ParseCommand(json, &err);
+  EXPECT_TRUE(c) << err;
+  return c.value_or(Command{});
+}
+
+std::string ParseError(const char* json) {
+  std::string err;
+  auto c = engine::ParseCommand(json, &err);
+  EXPECT_FALSE(c) << json;
+  return err;
+}
+
+TEST(CommandSchema, RefusesMalformedCommandsNamingTheField) {
+  EXPECT_NE(ParseError("{").find("malformed JSON"), std::string::npos);
+  EXPECT_NE(ParseError("[1]").find("JSON object"), std::string::npos);
+  EXPECT_NE(ParseError("{}").find("\"cmd\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"jump"})").find("unknown command \"jump\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"start","speed":3})").find("unknown field \"speed\""),
+            std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"acknowledge"})").find("exactly one of"), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"acknowledge","request":1,"alarm":2})").find("exactly one of"),
+            std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"acknowledge","request":0})").find("positive integer"),
+            std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"set","tag":"u1"})").find("\"value\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"mode","mode":"fast"})").find("\"mode\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"fire"})").find("\"transition\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"step","step":"S1"})").find("\"on\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"hold","t":-1})").find("\"t\""), std::string::npos);
+}
+
+TEST(CommandSchema, PrintsWhatItParses) {
+  for (const char* j :
+       {R"({"cmd":"start","user":"op1","reason":"shift start"})", R"({"cmd":"acknowledge","request":3})",
+        R"({"cmd":"acknowledge","alarm":2})", R"({"cmd":"fire","transition":"T1"})",
+        R"({"cmd":"step","step":"S2","on":false})", R"({"cmd":"mode","mode":"semi","macro":"M"})",
+        R"({"cmd":"mode","mode":"auto","confirm":true})", R"({"cmd":"set","t":2.5,"tag":"u1","value":2.5})"}) {
+    Command c = Cmd(j);
+    Command again = Cmd(engine::CommandToJson(c).c_str());
+    EXPECT_EQ(engine::CommandToJson(c), engine::CommandToJson(again));
+    EXPECT_EQ(nlohmann::json::parse(engine::CommandToJson(c)), nlohmann::json::parse(j)) << j;
+  }
+}
+
+TEST(Instance, BindingNamesMissingTags) {
+  auto chart = Build(R"(<step id="S0" initial="true"><action qualifier="S">u1 = 1; u2 = 2</action></step>)");
+  tags::TagTable t;
+  t.Declare({"u1", charts::ValueType::kReal, "", "", {}, {}, 0});
+  try {
+    Instance in(chart, &t, {});
+    FAIL() << "expected a binding error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("u2"), std::string::npos);
+  }
+}
+
+TEST(Instance, RefusedCommandChangesNothing) {
+  auto chart = Build(R"(<step id="S0" initial="true"/><transition id="T" from="S0" to="S1" condition="a"/><step id="S1"/>)");
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  auto before = in.state();
+  auto r = in.Apply(Cmd(R"({"cmd":"hold"})"));
+  EXPECT_EQ(r.status, engine::CommandResult::Status::kRefused);
+  EXPECT_NE(r.message.find("'idle'"), std::string::npos);
+  EXPECT_NE(r.message.find("valid: start"), std::string::npos);
+  EXPECT_EQ(r.valid, (std::vector<std::string>{"start", "abort", "mode", "set"}));
+  EXPECT_EQ(in.state(), before);
+  ASSERT_EQ(in.events().size(), 1u);
+  EXPECT_EQ(in.events()[0].type, engine::EventType::kRefused);
+  r = in.Apply(Cmd(R"({"cmd":"set","tag":"a","value":1000})"));
+  EXPECT_NE(r.message.find("outside"), std::string::npos);
+  EXPECT_EQ(table.value(*table.Find("a")), 0);
+}
+
+TEST(InstanceState, JsonRoundTripIsExact) {
+  auto chart = Build(R"(
+    <variable name="v" initial="0.1"/>
+    <step id="S0" initial="true"><action qualifier="P">v = v / 3; u = 1 / 3</action></step>
+    <transition id="T" from="S0" to="R" condition="S0.t &gt;= 0.05"/>
+    <ramp id="R" tag="u" target="2.62" duration="0.3"/>)");
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  for (int k = 0; k < 10; ++k) in.Scan(0.01 * k);
+  auto s = in.state();
+  s.slots.back() = std::numeric_limits<double>::quiet_NaN();  // NaN survives too
+  auto text = engine::StateToJson(s).dump();
+  auto back = engine::StateFromJson(nlohmann::json::parse(text));
+  EXPECT_TRUE(std::isnan(back.slots.back()));
+  back.slots.back() = s.slots.back() = 0;
+  EXPECT_EQ(back, s);
+}
+
+TEST(InstanceState, RestoreRefusesAStateOfAnotherChart) {
+  auto a = Build(R"(<step id="S0" initial="true"/>)");
+  auto b = Build(R"(<step id="S0" initial="true"/><transition id="T" from="S0" to="S1"/><step id="S1"/>)");
+  auto ta = TableFor(*a), tb = TableFor(*b);
+  Instance ia(a, &ta, {}), ib(b, &tb, {});
+  EXPECT_THROW(ib.Restore(ia.state()), std::invalid_argument);
+  EXPECT_THROW(engine::StateFromJson(nlohmann::json::parse(R"({"format":"x"})")),
+               std::invalid_argument);
+  auto j = engine::StateToJson(ia.state());
+  j.erase("slots");
+  try {
+    engine::StateFromJson(j);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("slots"), std::string::npos);
+  }
+}
+
+TEST(Requests, DescribeWhatTheNextStepsWillDo) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="T1" from="S0" to="R C F"/>
+    <ramp id="R" tag="u1" target="2.62" duration="45"/>
+    <stepchange id="C" tag="u2" value="3.15"/>
+    <functiontable id="F" tag="h1_sp"><point t="0" value="12.4"/><point t="90" value="14.1"/></functiontable>
+    <transition id="T2" from="R C F" to="M"/>
+    <macrostep id="M"><step id="E" enter="true"><action qualifier="S">u1 = 2.5</action></step>
+      <transition id="TM" from="E" to="X"/><step id="X" exit="true"/></macrostep>)");
+  auto table = TableFor(*chart);
+  table.Write(*table.Find("u1"), 2.89, 0, "test");
+  Instance in(chart, &table, {});
+  EXPECT_EQ(in.Describe(chart->FindTransition("T1")),
+            "ramp u1 from 2.89 to 2.62 V over 45 s; set u2 to 3.15 V; "
+            "h1_sp follows a table of 2 points from 12.4 to 14.1 over 90 s");
+  EXPECT_EQ(in.Describe(chart->FindTransition("T2")), "enter M: E: u1 = 2.5");
+}
+
+TEST(Modes, LeavingManualShowsWhatWillBeWrittenFirst) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="T1" from="S0" to="C R" condition="go"/>
+    <stepchange id="C" tag="u2" value="3.15"/>
+    <ramp id="R" tag="u1" target="3" duration="1"/>
+    <transition id="T2" from="C R" to="S1" condition="false"/><step id="S1"/>)");
+  auto table = TableFor(*chart);
+  table.Write(*table.Find("u1"), 2.0, 0, "test");
+  table.Write(*table.Find("u2"), 3.0, 0, "test");
+  Instance in(chart, &table, {});
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"mode","mode":"manual"})")).accepted());
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.Scan(0);
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"T1"})")).accepted());
+  for (int k = 1; k <= 51; ++k) in.Scan(0.01 * k);  // half way through the ramp
+  EXPECT_EQ(table.value(*table.Find("u2")), 3.0) << "manual mode writes nothing";
+  EXPECT_EQ(table.value(*table.Find("u1")), 2.0);
+  auto r = in.Apply(Cmd(R"({"cmd":"mode","mode":"auto"})"));
+  ASSERT_EQ(r.status, engine::CommandResult::Status::kNeedsConfirmation);
+  ASSERT_EQ(r.preview.size(), 2u);
+  EXPECT_EQ(r.preview[0].tag, "u2");
+  EXPECT_DOUBLE_EQ(r.preview[0].value, 3.15);
+  EXPECT_DOUBLE_EQ(r.preview[0].distance(), 0.15);
+  EXPECT_EQ(r.preview[1].tag, "u1");
+  EXPECT_NEAR(r.preview[1].value, 2.5, 1e-9);
+  EXPECT_EQ(in.state().mode, engine::Mode::kManual) << "not applied before confirmation";
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"mode","mode":"auto","confirm":true})")).accepted());
+  EXPECT_DOUBLE_EQ(table.value(*table.Find("u2")), 3.15);
+  in.Scan(0.52);
+  EXPECT_NEAR(table.value(*table.Find("u1")), 2.5, 0.02);
+}
+
+}  // namespace
+}  // namespace gradeflow

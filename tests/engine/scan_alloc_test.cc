@@ -1,0 +1,112 @@
+// A scan does not allocate (docs/semantics.md; the benchmark goal "no allocation in a scan"):
+// global operator new is counted while Instance::Scan runs on generated charts that keep
+// firing, with ramps, step changes, S/P/N actions and 100 parallel branches.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "bench/chart_gen.h"
+#include "charts/xml.h"
+#include "engine/instance.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace gradeflow {
+namespace {
+
+long AllocationsDuringScans(const charts::ChartDef& def, engine::Mode mode, int scans) {
+  std::vector<charts::Problem> problems;
+  charts::ChartBuilder builder(def);
+  auto chart = builder.Build({}, &problems);
+  EXPECT_TRUE(chart) << (problems.empty() ? "" : problems[0].ToString());
+  if (!chart) return -1;
+  tags::TagTable table;
+  for (const auto& t : chart->tags()) table.Declare({t.name, charts::ValueType::kReal, "", "", {}, {}, 1.0});
+  engine::Instance in(chart, &table, {});
+  engine::Command c;
+  c.kind = engine::CommandKind::kMode;
+  c.mode = mode;
+  in.Apply(c);
+  c.kind = engine::CommandKind::kStart;
+  in.Apply(c);
+  double t = 0;
+  int fired = 0;
+  for (int k = 0; k < 200; ++k) {  // warm up
+    in.Scan(t);
+    t += 0.01;
+    in.ClearEvents();
+  }
+  g_allocations = 0;
+  for (int k = 0; k < scans; ++k) {
+    g_counting = true;
+    auto r = in.Scan(t);
+    g_counting = false;
+    fired += r.fired;
+    t += 0.01;
+    in.ClearEvents();
+  }
+  EXPECT_GT(fired, scans) << "the chart should keep firing";
+  return g_allocations.load();
+}
+
+TEST(ScanAllocation, CounterSeesAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(1000);
+  g_counting = false;
+  delete v;
+  EXPECT_EQ(g_allocations.load(), 2);  // the vector object and its buffer
+}
+
+TEST(ScanAllocation, AutomaticScanDoesNotAllocate) {
+  bench::GeneratedChartOptions o;
+  o.steps = 2000;
+  o.branches = 100;
+  EXPECT_EQ(AllocationsDuringScans(bench::GenerateChart(o), engine::Mode::kAuto, 3000), 0);
+}
+
+TEST(ScanAllocation, ManualScanDoesNotAllocate) {
+  bench::GeneratedChartOptions o;
+  o.steps = 500;
+  o.branches = 20;
+  // Manual mode: nothing fires by itself; suggestions are computed without allocation.
+  std::vector<charts::Problem> problems;
+  charts::ChartBuilder builder(bench::GenerateChart(o));
+  auto chart = builder.Build({}, &problems);
+  ASSERT_TRUE(chart);
+  tags::TagTable table;
+  for (const auto& t : chart->tags()) table.Declare({t.name, charts::ValueType::kReal, "", "", {}, {}, 1.0});
+  engine::Instance in(chart, &table, {});
+  engine::Command c;
+  c.kind = engine::CommandKind::kStart;
+  in.Apply(c);
+  in.Scan(0);
+  in.Scan(0.01);  // the split fires: 20 branches active
+  c.kind = engine::CommandKind::kMode;
+  c.mode = engine::Mode::kManual;
+  ASSERT_TRUE(in.Apply(c).accepted());
+  in.ClearEvents();
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 2; k < 1000; ++k) in.Scan(0.01 * k);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(in.state().active_list.size(), 20u);
+}
+
+}  // namespace
+}  // namespace gradeflow
