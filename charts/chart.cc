@@ -141,6 +141,12 @@ class Reporter {
   int errors_{0};
 };
 
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
 std::string Join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -421,9 +427,7 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
   for (const auto& sd : d.steps) {
     for (const auto& a : sd.actions) {
       if (a.qualifier == Qualifier::kN)
-        consider(a.text.substr(a.text.find_first_not_of(" \t\r\n") == std::string::npos
-                                   ? a.text.size()
-                                   : a.text.find_first_not_of(" \t\r\n")));
+        consider(Trim(a.text));
       else
         consider_text(a.text);
     }
@@ -491,23 +495,28 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
         report.Error(line, id, what + ": unknown tag '" + u.name + "' (not in the tag table)");
     }
   };
-  auto compile_value = [&](int line, const std::string& id, const std::string& what,
-                           const std::string& text, expr::Program* out) {
+  // Compiles one text: names are explained first (more precisely than the compiler can), then
+  // the compiler's diagnostics are reported, less those about names already explained.
+  auto compile = [&](int line, const std::string& id, const std::string& what,
+                     const std::string& text, auto&& compiler) {
     std::vector<expr::Diagnostic> diags;
-    int before = report.errors();
+    const int before = report.errors();
     explain_names(line, id, what, text);
-    auto p = expr::CompileValue(text, resolver, &diags);
-    if (p) {
-      *out = std::move(*p);
-    } else if (report.errors() == before) {
-      report_diagnostics(line, id, what, text, diags);
-    } else {
-      // Unknown names are already explained; report the remaining (syntax) problems.
+    auto result = compiler(text, resolver, &diags);
+    if (!result) {
+      const bool explained = report.errors() != before;
       std::vector<expr::Diagnostic> rest;
       for (auto& dg : diags)
-        if (dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
+        if (!explained || (dg.message.rfind("unknown name", 0) != 0 &&
+                           dg.message.rfind("unknown attribute", 0) != 0))
+          rest.push_back(dg);
       report_diagnostics(line, id, what, text, rest);
     }
+    return result;
+  };
+  auto compile_value = [&](int line, const std::string& id, const std::string& what,
+                           const std::string& text, expr::Program* out) {
+    if (auto p = compile(line, id, what, text, expr::CompileValue)) *out = std::move(*p);
   };
 
   for (std::size_t i = 0; i < ns; ++i) {
@@ -519,9 +528,7 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       CompiledAction ca;
       ca.qualifier = a.qualifier;
       if (a.qualifier == Qualifier::kN) {
-        std::string n = a.text;
-        n.erase(0, n.find_first_not_of(" \t\r\n"));
-        n.erase(n.find_last_not_of(" \t\r\n") + 1);
+        const std::string n = Trim(a.text);
         auto sym = IsIdentifier(n) ? resolver.name(n) : std::nullopt;
         if (!sym) {
           if (!IsIdentifier(n))
@@ -535,17 +542,8 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
         if (sym->slot < L.variables_begin) c.tags_[sym->slot].written = true;
         continue;
       }
-      std::vector<expr::Diagnostic> diags;
-      int before = report.errors();
-      explain_names(line, sd.id, what, a.text);
-      auto stmts = expr::CompileStatements(a.text, resolver, &diags);
-      if (!stmts) {
-        std::vector<expr::Diagnostic> rest;
-        for (auto& dg : diags)
-          if (report.errors() == before || dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
-        report_diagnostics(line, sd.id, what, a.text, rest);
-        continue;
-      }
+      auto stmts = compile(line, sd.id, what, a.text, expr::CompileStatements);
+      if (!stmts) continue;
       for (const auto& st : *stmts)
         if (st.target < L.variables_begin) c.tags_[st.target].written = true;
       ca.statements = std::move(*stmts);
@@ -612,18 +610,9 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
   for (std::size_t i = 0; i < nt; ++i) {
     const TransitionDef& td = d.transitions[i];
     Transition& t = c.transitions_[i];
-    std::vector<expr::Diagnostic> diags;
-    int before = report.errors();
-    explain_names(td.where.line, td.id, "condition", td.condition);
-    auto p = expr::CompileCondition(td.condition, resolver, &diags);
-    if (p) {
+    if (auto p = compile(td.where.line, td.id, "condition", td.condition, expr::CompileCondition)) {
       t.condition = std::move(*p);
       t.condition_constant_true = t.condition.is_constant() && t.condition.Test(nullptr);
-    } else {
-      std::vector<expr::Diagnostic> rest;
-      for (auto& dg : diags)
-        if (report.errors() == before || dg.message.rfind("unknown", 0) != 0) rest.push_back(dg);
-      report_diagnostics(td.where.line, td.id, "condition", td.condition, rest);
     }
   }
 

@@ -69,8 +69,10 @@ inline double GtF(double x, double y) noexcept { return Bool(x > y); }
 inline double GeF(double x, double y) noexcept { return Bool(x >= y); }
 inline double EqF(double x, double y) noexcept { return Bool(x == y); }
 inline double NeF(double x, double y) noexcept { return Bool(x != y); }
-inline double AndF(double x, double y) noexcept { return Bool(Truth(x) & Truth(y)); }
-inline double OrF(double x, double y) noexcept { return Bool(Truth(x) | Truth(y)); }
+// Both operands are always evaluated (no side effects), so `&`/`|` avoid branches.
+inline int Bit(bool b) noexcept { return static_cast<int>(b); }
+inline double AndF(double x, double y) noexcept { return Bool(Bit(Truth(x)) & Bit(Truth(y))); }
+inline double OrF(double x, double y) noexcept { return Bool(Bit(Truth(x)) | Bit(Truth(y))); }
 /// min/max: NaN in, NaN out; between equal values the first one is kept.
 inline double MinF(double x, double y) noexcept { return (y < x || std::isnan(y)) ? y : x; }
 inline double MaxF(double x, double y) noexcept { return (y > x || std::isnan(y)) ? y : x; }
@@ -87,6 +89,7 @@ inline double SignF(double v) noexcept { return v > 0 ? 1.0 : (v < 0 ? -1.0 : v)
   double stack[Program::kMaxStack];
   double* sp = stack;
   double acc = 0.0;
+  // clang-format off
 #define GRADEFLOW_BINARY(NAME, F)                          \
   case Op::k##NAME: {                                      \
     const double x = *--sp;                                \
@@ -97,8 +100,8 @@ inline double SignF(double v) noexcept { return v > 0 ? 1.0 : (v < 0 ? -1.0 : v)
   case Op::k##NAME##K: acc = F(acc, pc->k); break;
 #define GRADEFLOW_COMPARE(NAME, CMP)                                              \
   case Op::k##NAME##SK: *sp++ = acc; acc = Bool(slots[pc->a] CMP pc->k); break;   \
-  case Op::kAnd##NAME##SK: acc = Bool(Truth(acc) & (slots[pc->a] CMP pc->k)); break; \
-  case Op::kOr##NAME##SK: acc = Bool(Truth(acc) | (slots[pc->a] CMP pc->k)); break;
+  case Op::kAnd##NAME##SK: acc = Bool(Bit(Truth(acc)) & Bit(slots[pc->a] CMP pc->k)); break; \
+  case Op::kOr##NAME##SK: acc = Bool(Bit(Truth(acc)) | Bit(slots[pc->a] CMP pc->k)); break;
 #define GRADEFLOW_UNARY(NAME, EXPR) \
   case Op::k##NAME: acc = EXPR; break;
   for (;; ++pc) {
@@ -165,6 +168,7 @@ inline double SignF(double v) noexcept { return v > 0 ? 1.0 : (v < 0 ? -1.0 : v)
 #undef GRADEFLOW_BINARY
 #undef GRADEFLOW_COMPARE
 #undef GRADEFLOW_UNARY
+  // clang-format on
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -187,32 +191,49 @@ constexpr Op Shift(Op op, int by) { return static_cast<Op>(Code(op) + by); }
 constexpr int BinaryForm(Op op) { return (Code(op) - Code(kFirstBinary)) % 3; }
 constexpr bool IsBinary(Op op) { return op >= kFirstBinary && op <= kLastBinary; }
 /// The stack form (kLt) of a stack-form comparison, or false.
-constexpr bool IsCompare(Op op) {
-  return op >= Op::kLt && op <= Op::kNe && BinaryForm(op) == 0;
-}
+constexpr bool IsCompare(Op op) { return op >= Op::kLt && op <= Op::kNe && BinaryForm(op) == 0; }
 /// kLt -> kLtSK etc.
 constexpr Op CompareSK(Op cmp) { return Shift(Op::kLtSK, (Code(cmp) - Code(Op::kLt)) / 3); }
 /// `a CMP b` == `b FLIP(CMP) a`.
 constexpr Op FlipCompare(Op cmp) {
   switch (cmp) {
-    case Op::kLt: return Op::kGt;
-    case Op::kLe: return Op::kGe;
-    case Op::kGt: return Op::kLt;
-    case Op::kGe: return Op::kLe;
-    default: return cmp;  // == and != are symmetric
+    case Op::kLt:
+      return Op::kGt;
+    case Op::kLe:
+      return Op::kGe;
+    case Op::kGt:
+      return Op::kLt;
+    case Op::kGe:
+      return Op::kLe;
+    default:
+      return cmp;  // == and != are symmetric
   }
 }
 /// The operator that computes `l OP r` from (r, l), or kReturn when there is none.
 constexpr Op Swapped(Op op) {
   switch (op) {
-    case Op::kAdd: case Op::kMul: case Op::kEq: case Op::kNe: case Op::kAnd: case Op::kOr:
+    case Op::kAdd:
+    case Op::kMul:
+    case Op::kEq:
+    case Op::kNe:
+    case Op::kAnd:
+    case Op::kOr:
       return op;
-    case Op::kLt: case Op::kLe: case Op::kGt: case Op::kGe: return FlipCompare(op);
-    case Op::kSub: return Op::kRSub;
-    case Op::kDiv: return Op::kRDiv;
-    case Op::kRSub: return Op::kSub;
-    case Op::kRDiv: return Op::kDiv;
-    default: return Op::kReturn;
+    case Op::kLt:
+    case Op::kLe:
+    case Op::kGt:
+    case Op::kGe:
+      return FlipCompare(op);
+    case Op::kSub:
+      return Op::kRSub;
+    case Op::kDiv:
+      return Op::kRDiv;
+    case Op::kRSub:
+      return Op::kSub;
+    case Op::kRDiv:
+      return Op::kDiv;
+    default:
+      return Op::kReturn;
   }
 }
 
@@ -249,21 +270,21 @@ struct Function {
 };
 
 constexpr Function kFunctions[] = {
-    {"abs", FnKind::kUnary, Op::kAbs, 1},       {"sqrt", FnKind::kUnary, Op::kSqrt, 1},
-    {"exp", FnKind::kUnary, Op::kExp, 1},       {"ln", FnKind::kUnary, Op::kLn, 1},
-    {"log", FnKind::kUnary, Op::kLn, 1},        {"log10", FnKind::kUnary, Op::kLog10, 1},
-    {"log2", FnKind::kUnary, Op::kLog2, 1},     {"sin", FnKind::kUnary, Op::kSin, 1},
-    {"cos", FnKind::kUnary, Op::kCos, 1},       {"tan", FnKind::kUnary, Op::kTan, 1},
-    {"asin", FnKind::kUnary, Op::kAsin, 1},     {"acos", FnKind::kUnary, Op::kAcos, 1},
-    {"atan", FnKind::kUnary, Op::kAtan, 1},     {"atan2", FnKind::kBinary, Op::kAtan2, 2},
-    {"sinh", FnKind::kUnary, Op::kSinh, 1},     {"cosh", FnKind::kUnary, Op::kCosh, 1},
-    {"tanh", FnKind::kUnary, Op::kTanh, 1},     {"floor", FnKind::kUnary, Op::kFloor, 1},
-    {"ceil", FnKind::kUnary, Op::kCeil, 1},     {"round", FnKind::kUnary, Op::kRound, 1},
-    {"trunc", FnKind::kUnary, Op::kTrunc, 1},   {"sign", FnKind::kUnary, Op::kSign, 1},
-    {"pow", FnKind::kBinary, Op::kPow, 2},      {"min", FnKind::kMin, Op::kMin, -1},
-    {"max", FnKind::kMax, Op::kMax, -1},        {"sum", FnKind::kSum, Op::kAdd, -1},
-    {"avg", FnKind::kAvg, Op::kAdd, -1},        {"clamp", FnKind::kClamp, Op::kMin, 3},
-    {"if", FnKind::kIf, Op::kSelect, 3},        {"hypot", FnKind::kBinary, Op::kHypot, 2},
+    {"abs", FnKind::kUnary, Op::kAbs, 1},     {"sqrt", FnKind::kUnary, Op::kSqrt, 1},
+    {"exp", FnKind::kUnary, Op::kExp, 1},     {"ln", FnKind::kUnary, Op::kLn, 1},
+    {"log", FnKind::kUnary, Op::kLn, 1},      {"log10", FnKind::kUnary, Op::kLog10, 1},
+    {"log2", FnKind::kUnary, Op::kLog2, 1},   {"sin", FnKind::kUnary, Op::kSin, 1},
+    {"cos", FnKind::kUnary, Op::kCos, 1},     {"tan", FnKind::kUnary, Op::kTan, 1},
+    {"asin", FnKind::kUnary, Op::kAsin, 1},   {"acos", FnKind::kUnary, Op::kAcos, 1},
+    {"atan", FnKind::kUnary, Op::kAtan, 1},   {"atan2", FnKind::kBinary, Op::kAtan2, 2},
+    {"sinh", FnKind::kUnary, Op::kSinh, 1},   {"cosh", FnKind::kUnary, Op::kCosh, 1},
+    {"tanh", FnKind::kUnary, Op::kTanh, 1},   {"floor", FnKind::kUnary, Op::kFloor, 1},
+    {"ceil", FnKind::kUnary, Op::kCeil, 1},   {"round", FnKind::kUnary, Op::kRound, 1},
+    {"trunc", FnKind::kUnary, Op::kTrunc, 1}, {"sign", FnKind::kUnary, Op::kSign, 1},
+    {"pow", FnKind::kBinary, Op::kPow, 2},    {"min", FnKind::kMin, Op::kMin, -1},
+    {"max", FnKind::kMax, Op::kMax, -1},      {"sum", FnKind::kSum, Op::kAdd, -1},
+    {"avg", FnKind::kAvg, Op::kAdd, -1},      {"clamp", FnKind::kClamp, Op::kMin, 3},
+    {"if", FnKind::kIf, Op::kSelect, 3},      {"hypot", FnKind::kBinary, Op::kHypot, 2},
     {"fmod", FnKind::kBinary, Op::kMod, 2},
 };
 
@@ -332,7 +353,7 @@ std::size_t Utf8Length(std::string_view s, std::size_t i) {
 /// Source text made safe to show in a message: printable ASCII and valid UTF-8 as they are,
 /// other bytes as \xHH; long text is cut.
 std::string Printable(std::string_view s) {
-  constexpr std::size_t kMax = 40;
+  constexpr std::size_t kMax = 80;
   std::string out;
   std::size_t i = 0;
   while (i < s.size() && i < kMax) {
@@ -360,6 +381,7 @@ std::string Quoted(std::string_view s) { return "'" + Printable(s) + "'"; }
 // ---------------------------------------------------------------------------------------------
 // Lexer.
 
+// clang-format off
 enum class Tok : std::uint8_t {
   kEnd, kError, kNumber, kName, kAttr,
   kAnd, kOr, kNot, kTrue, kFalse, kPi,
@@ -367,6 +389,7 @@ enum class Tok : std::uint8_t {
   kLParen, kRParen, kComma, kSemicolon, kQuestion, kColon,
   kLt, kLe, kGt, kGe, kEq, kNe, kAssign,
 };
+// clang-format on
 
 struct Token {
   Tok kind{Tok::kEnd};
@@ -378,9 +401,7 @@ struct Token {
 
 constexpr std::size_t kMaxText = std::size_t{1} << 24;
 
-bool IsIdentStart(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
-}
+bool IsIdentStart(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool IsIdentChar(char c) { return IsIdentStart(c) || (c >= '0' && c <= '9'); }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 bool IsSpace(char c) {
@@ -395,6 +416,46 @@ Tok KeywordKind(std::string_view w) {
   if (w == "false") return Tok::kFalse;
   if (w == "pi") return Tok::kPi;
   return Tok::kName;
+}
+
+/// The token of a one-character operator or punctuation mark, or kError.
+Tok Punctuation(char c) {
+  switch (c) {
+    case '+':
+      return Tok::kPlus;
+    case '-':
+      return Tok::kMinus;
+    case '*':
+      return Tok::kStar;
+    case '/':
+      return Tok::kSlash;
+    case '%':
+      return Tok::kPercent;
+    case '^':
+      return Tok::kCaret;
+    case '(':
+      return Tok::kLParen;
+    case ')':
+      return Tok::kRParen;
+    case ',':
+      return Tok::kComma;
+    case ';':
+      return Tok::kSemicolon;
+    case '?':
+      return Tok::kQuestion;
+    case ':':
+      return Tok::kColon;
+    case '<':
+      return Tok::kLt;
+    case '>':
+      return Tok::kGt;
+    case '=':
+      return Tok::kAssign;
+    case '!':
+      return Tok::kNot;
+    default:
+      return Tok::kError;
+  }
 }
 
 /// Splits text (at most kMaxText bytes) into tokens, ending with kEnd. Lexical errors go to
@@ -471,51 +532,33 @@ std::vector<Token> Lex(std::string_view text, DiagSink* diags) {
         i = dot + 1;
         continue;
       }
-      out.push_back({KeywordKind(word), static_cast<int>(start), static_cast<int>(word.size()),
-                     0, 0.0});
+      out.push_back(
+          {KeywordKind(word), static_cast<int>(start), static_cast<int>(word.size()), 0, 0.0});
       continue;
     }
-    switch (c) {
-      case '+': emit(Tok::kPlus, 1); continue;
-      case '-': emit(Tok::kMinus, 1); continue;
-      case '*': emit(Tok::kStar, 1); continue;
-      case '/': emit(Tok::kSlash, 1); continue;
-      case '%': emit(Tok::kPercent, 1); continue;
-      case '^': emit(Tok::kCaret, 1); continue;
-      case '(': emit(Tok::kLParen, 1); continue;
-      case ')': emit(Tok::kRParen, 1); continue;
-      case ',': emit(Tok::kComma, 1); continue;
-      case ';': emit(Tok::kSemicolon, 1); continue;
-      case '?': emit(Tok::kQuestion, 1); continue;
-      case ':': emit(Tok::kColon, 1); continue;
-      case '<': next == '=' ? emit(Tok::kLe, 2) : emit(Tok::kLt, 1); continue;
-      case '>': next == '=' ? emit(Tok::kGe, 2) : emit(Tok::kGt, 1); continue;
-      case '=': next == '=' ? emit(Tok::kEq, 2) : emit(Tok::kAssign, 1); continue;
-      case '!': next == '=' ? emit(Tok::kNe, 2) : emit(Tok::kNot, 1); continue;
-      case '&':
-        if (next == '&') {
-          emit(Tok::kAnd, 2);
-        } else {
-          error(start, 1, "unexpected character '&'; use 'and' or '&&'");
-          i = start + 1;
-        }
-        continue;
-      case '|':
-        if (next == '|') {
-          emit(Tok::kOr, 2);
-        } else {
-          error(start, 1, "unexpected character '|'; use 'or' or '||'");
-          i = start + 1;
-        }
-        continue;
-      default: {
-        std::size_t len = 1;
-        if (static_cast<unsigned char>(c) >= 0x80) len = std::max<std::size_t>(1, Utf8Length(text, i));
-        error(start, len, "unexpected character " + Quoted(text.substr(start, len)));
-        i = start + len;
-        continue;
-      }
+    if (next == '=' && (c == '<' || c == '>' || c == '=' || c == '!')) {
+      emit(c == '<' ? Tok::kLe : c == '>' ? Tok::kGe : c == '=' ? Tok::kEq : Tok::kNe, 2);
+      continue;
     }
+    if ((c == '&' || c == '|') && next == c) {
+      emit(c == '&' ? Tok::kAnd : Tok::kOr, 2);
+      continue;
+    }
+    if (const Tok kind = Punctuation(c); kind != Tok::kError) {
+      emit(kind, 1);
+      continue;
+    }
+    if (c == '&' || c == '|') {
+      error(start, 1,
+            std::string("unexpected character '") + c + "'; use " +
+                (c == '&' ? "'and' or '&&'" : "'or' or '||'"));
+      i = start + 1;
+      continue;
+    }
+    std::size_t len = 1;
+    if (static_cast<unsigned char>(c) >= 0x80) len = std::max<std::size_t>(1, Utf8Length(text, i));
+    error(start, len, "unexpected character " + Quoted(text.substr(start, len)));
+    i = start + len;
   }
   out.push_back({Tok::kEnd, static_cast<int>(n), 0, 0, 0.0});
   return out;
@@ -615,7 +658,8 @@ class Builder {
       };
       switch (x.kind) {
         case NodeKind::kConst:
-        case NodeKind::kSlot: break;
+        case NodeKind::kSlot:
+          break;
         case NodeKind::kUnary:
           if (is_const(x.a)) constant(Run({{Op::kConst, 0, child(x.a).value}, {x.op, 0, 0}, {}}));
           break;
@@ -667,19 +711,26 @@ class Builder {
       return p;
     };
     switch (x.kind) {
-      case NodeKind::kConst: return children({}, {Op::kConst, 0, x.value});
-      case NodeKind::kSlot: return children({}, {Op::kSlot, x.slot, 0.0});
-      case NodeKind::kUnary: return children({x.a}, {x.op, 0, 0.0});
-      case NodeKind::kSelect: return children({x.a, x.b, x.c}, {Op::kSelect, 0, 0.0});
-      case NodeKind::kBinary: break;
+      case NodeKind::kConst:
+        return children({}, {Op::kConst, 0, x.value});
+      case NodeKind::kSlot:
+        return children({}, {Op::kSlot, x.slot, 0.0});
+      case NodeKind::kUnary:
+        return children({x.a}, {x.op, 0, 0.0});
+      case NodeKind::kSelect:
+        return children({x.a, x.b, x.c}, {Op::kSelect, 0, 0.0});
+      case NodeKind::kBinary:
+        break;
     }
     const Node& l = nodes_[static_cast<std::size_t>(x.a)];
     const Node& r = nodes_[static_cast<std::size_t>(x.b)];
     if (auto sk = SlotCompareConst(x)) return children({}, *sk);
     if (x.op == Op::kAnd || x.op == Op::kOr) {
       const int shift = x.op == Op::kAnd ? 6 : 12;
-      if (auto sk = SlotCompareConst(r)) return children({x.a}, {Shift(sk->op, shift), sk->a, sk->k});
-      if (auto sk = SlotCompareConst(l)) return children({x.b}, {Shift(sk->op, shift), sk->a, sk->k});
+      if (auto sk = SlotCompareConst(r))
+        return children({x.a}, {Shift(sk->op, shift), sk->a, sk->k});
+      if (auto sk = SlotCompareConst(l))
+        return children({x.b}, {Shift(sk->op, shift), sk->a, sk->k});
     }
     if (IsLeaf(r)) return children({x.a}, Fused(x.op, r));
     const Op swapped = Swapped(x.op);
@@ -746,7 +797,8 @@ class Parser {
       return std::nullopt;
     }
     int root = ParseExpr();
-    if (root >= 0 && Peek().kind != Tok::kEnd) root = Fail(Peek(), "unexpected " + Describe(Peek()));
+    if (root >= 0 && Peek().kind != Tok::kEnd)
+      root = Fail(Peek(), "unexpected " + Describe(Peek()));
     if (root < 0) ScanRest(false);
     if (!diags_->empty()) return std::nullopt;
     return Builder(&nodes_, diags_).Build(root);
@@ -837,7 +889,8 @@ class Parser {
     const auto dot = static_cast<std::size_t>(t.dot);
     const auto begin = static_cast<std::size_t>(t.pos);
     const auto end = begin + static_cast<std::size_t>(t.len);
-    return resolver_.attribute(text_.substr(begin, dot - begin), text_.substr(dot + 1, end - dot - 1));
+    return resolver_.attribute(text_.substr(begin, dot - begin),
+                               text_.substr(dot + 1, end - dot - 1));
   }
 
   /// Counts one level of nesting; false (and an error) when too deep.
@@ -918,7 +971,11 @@ class Parser {
           Error(target, "cannot assign to " + Quoted(name) + ": not assignable");
         break;
       }
-      case Tok::kAnd: case Tok::kOr: case Tok::kNot: case Tok::kTrue: case Tok::kFalse:
+      case Tok::kAnd:
+      case Tok::kOr:
+      case Tok::kNot:
+      case Tok::kTrue:
+      case Tok::kFalse:
       case Tok::kPi:
         if (Text(target) == "&&" || Text(target) == "||" || Text(target) == "!")
           return Stop(target, "expected a name to assign to, found " + Describe(target));
@@ -943,7 +1000,8 @@ class Parser {
     }
     if (diags_->size() != errors_before) return true;  // reported; nothing to build
     std::optional<Program> value = Builder(&nodes_, diags_).Build(root);
-    if (value && symbol) out->push_back({symbol->slot, std::string(Text(target)), std::move(*value)});
+    if (value && symbol)
+      out->push_back({symbol->slot, std::string(Text(target)), std::move(*value)});
     return true;
   }
 
@@ -994,14 +1052,22 @@ class Parser {
 
   static std::optional<Op> CompareOp(Tok kind) {
     switch (kind) {
-      case Tok::kLt: return Op::kLt;
-      case Tok::kLe: return Op::kLe;
-      case Tok::kGt: return Op::kGt;
-      case Tok::kGe: return Op::kGe;
-      case Tok::kEq: return Op::kEq;
-      case Tok::kAssign: return Op::kEq;  // reported; parsed as == to find further errors
-      case Tok::kNe: return Op::kNe;
-      default: return std::nullopt;
+      case Tok::kLt:
+        return Op::kLt;
+      case Tok::kLe:
+        return Op::kLe;
+      case Tok::kGt:
+        return Op::kGt;
+      case Tok::kGe:
+        return Op::kGe;
+      case Tok::kEq:
+        return Op::kEq;
+      case Tok::kAssign:
+        return Op::kEq;  // reported; parsed as == to find further errors
+      case Tok::kNe:
+        return Op::kNe;
+      default:
+        return std::nullopt;
     }
   }
 
@@ -1013,8 +1079,9 @@ class Parser {
       if (!op) break;
       const Token t = Next();
       if (!first)
-        Error(t, "unexpected " + Describe(t) + ": comparisons cannot be chained; combine them "
-                 "with 'and'");
+        Error(t, "unexpected " + Describe(t) +
+                     ": comparisons cannot be chained; combine them "
+                     "with 'and'");
       else if (t.kind == Tok::kAssign)
         Error(t, "'=' is assignment; use '==' to compare");
       first = false;
@@ -1040,10 +1107,17 @@ class Parser {
       if (l < 0) return -1;
       Op op;
       switch (Peek().kind) {
-        case Tok::kStar: op = Op::kMul; break;
-        case Tok::kSlash: op = Op::kDiv; break;
-        case Tok::kPercent: op = Op::kMod; break;
-        default: return l;
+        case Tok::kStar:
+          op = Op::kMul;
+          break;
+        case Tok::kSlash:
+          op = Op::kDiv;
+          break;
+        case Tok::kPercent:
+          op = Op::kMod;
+          break;
+        default:
+          return l;
       }
       const Token t = Next();
       const int r = ParseUnary();
@@ -1075,10 +1149,18 @@ class Parser {
   int ParsePrimary() {
     const Token t = Peek();
     switch (t.kind) {
-      case Tok::kNumber: Next(); return Constant(t.value, t.pos);
-      case Tok::kTrue: Next(); return Constant(1.0, t.pos);
-      case Tok::kFalse: Next(); return Constant(0.0, t.pos);
-      case Tok::kPi: Next(); return Constant(std::numbers::pi, t.pos);
+      case Tok::kNumber:
+        Next();
+        return Constant(t.value, t.pos);
+      case Tok::kTrue:
+        Next();
+        return Constant(1.0, t.pos);
+      case Tok::kFalse:
+        Next();
+        return Constant(0.0, t.pos);
+      case Tok::kPi:
+        Next();
+        return Constant(std::numbers::pi, t.pos);
       case Tok::kName: {
         Next();
         const std::string_view name = Text(t);
@@ -1120,7 +1202,8 @@ class Parser {
         Next();
         return e;
       }
-      default: return Fail(t, "unexpected " + Describe(t));
+      default:
+        return Fail(t, "unexpected " + Describe(t));
     }
   }
 
@@ -1155,8 +1238,10 @@ class Parser {
       return Placeholder(pos);
     }
     switch (f->kind) {
-      case FnKind::kUnary: return Unary(f->op, args[0], pos);
-      case FnKind::kBinary: return Binary(f->op, args[0], args[1], pos);
+      case FnKind::kUnary:
+        return Unary(f->op, args[0], pos);
+      case FnKind::kBinary:
+        return Binary(f->op, args[0], args[1], pos);
       case FnKind::kMin:
       case FnKind::kMax:
       case FnKind::kSum:
@@ -1170,7 +1255,8 @@ class Parser {
       }
       case FnKind::kClamp:  // clamp(x, lo, hi) = min(max(x, lo), hi)
         return Binary(Op::kMin, Binary(Op::kMax, args[0], args[1], pos), args[2], pos);
-      case FnKind::kIf: return Select(args[0], args[1], args[2], pos);
+      case FnKind::kIf:
+        return Select(args[0], args[1], args[2], pos);
     }
     return Placeholder(pos);
   }

@@ -61,6 +61,10 @@ double Coerce(charts::ValueType t, double v) { return tags::Coerce(t, v); }
 
 constexpr double kTimeEpsilon = 1e-9;
 
+// Chart time and step times have a resolution of one nanosecond: sums and differences of
+// times are rounded to it, so that a step activated at 3.8 s reads S.t = 0.5 exactly at 4.3 s.
+inline double SnapTime(double t) { return std::round(t * 1e9) / 1e9; }
+
 std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -101,6 +105,7 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   dirty_.reserve(L.variables_begin);
   n_stamp_.assign(L.x_begin, -1);
   n_before_.assign(L.x_begin, 0);
+  n_toucher_.assign(L.x_begin, kNone);
   n_dirty_.reserve(L.x_begin);
   marked_.reserve(c.num_transitions());
   fire_.reserve(c.num_transitions());
@@ -181,6 +186,10 @@ void Instance::Restore(const InstanceState& st) {
   dirty_.clear();
   for (std::uint32_t n : n_dirty_) n_stamp_[n] = -1;
   n_dirty_.clear();
+}
+
+double Instance::Since(Index step) const {
+  return SnapTime(state_.chart_time - state_.activated_at[U(step)]);
 }
 
 // ---- Modes ------------------------------------------------------------------------------------
@@ -297,7 +306,7 @@ void Instance::UpdateElement(Index si, bool entering) {
         s.element_value[U(si)] = s.ramp_start[U(si)];
         return;  // written by the periodic phase of this scan
       }
-      const double tau = s.chart_time - s.activated_at[U(si)];
+      const double tau = Since(si);
       const double d = s.ramp_duration[U(si)];
       double v;
       if (!(d > 0) || tau >= d - kTimeEpsilon)
@@ -314,7 +323,7 @@ void Instance::UpdateElement(Index si, bool entering) {
         return;
       }
       const auto& tab = st.table;
-      const double tau = s.chart_time - s.activated_at[U(si)];
+      const double tau = Since(si);
       auto c = static_cast<std::size_t>(s.table_cursor[U(si)]);
       while (c + 1 < tab.size() && tab[c + 1].t <= tau + kTimeEpsilon) ++c;
       s.table_cursor[U(si)] = static_cast<std::int32_t>(c);
@@ -336,12 +345,13 @@ void Instance::UpdateElement(Index si, bool entering) {
   }
 }
 
-void Instance::TouchN(expr::Slot n) {
+void Instance::TouchN(expr::Slot n, Index step) {
   if (n_stamp_[n] == -1) {
     n_stamp_[n] = 0;
     n_before_[n] = state_.n_count[n];
     n_dirty_.push_back(n);
   }
+  n_toucher_[n] = step;
 }
 
 // ---- Activation -------------------------------------------------------------------------------
@@ -362,7 +372,7 @@ void Instance::Activate(Index si) {
   Emit(EventType::kActivated, si);
   RunActions(st.on_enter, si);
   for (expr::Slot n : st.n_targets) {
-    TouchN(n);
+    TouchN(n, si);
     ++s.n_count[n];
   }
   UpdateElement(si, true);
@@ -386,19 +396,19 @@ void Instance::Deactivate(Index si, bool abort) {
   // A ramp or function table left in the scan its end is reached writes its final value first
   // (its transition may test the same instant); left earlier, it leaves the tag where it is.
   if (!abort && (st.kind == StepKind::kRamp || st.kind == StepKind::kFunctionTable)) {
-    const double tau = s.chart_time - s.activated_at[U(si)];
+    const double tau = Since(si);
     const double end = st.kind == StepKind::kRamp ? s.ramp_duration[U(si)] : st.table.back().t;
     if (tau >= end - kTimeEpsilon) UpdateElement(si, false);
   }
   s.active[U(si)] = 0;
   s.active_list.erase(std::lower_bound(s.active_list.begin(), s.active_list.end(), si));
   s.slots[L.x_begin + U(si)] = 0;
-  s.slots[L.t_begin + U(si)] = s.chart_time - s.activated_at[U(si)];
+  s.slots[L.t_begin + U(si)] = Since(si);
   deactivated_[U(si)] = stamp_;
   Emit(abort ? EventType::kAborted : EventType::kDeactivated, si);
   RunActions(abort ? st.on_abort : st.on_exit, si);
   for (expr::Slot n : st.n_targets) {
-    TouchN(n);
+    TouchN(n, si);
     --s.n_count[n];
   }
 }
@@ -409,7 +419,7 @@ void Instance::ReadInputs() {
   auto& s = state_;
   for (std::size_t i = 0; i < binding_.size(); ++i) s.slots[i] = table_->value(binding_[i]);
   const auto t_begin = chart_->layout().t_begin;
-  for (Index a : s.active_list) s.slots[t_begin + U(a)] = s.chart_time - s.activated_at[U(a)];
+  for (Index a : s.active_list) s.slots[t_begin + U(a)] = Since(a);
 }
 
 void Instance::Supervise() {
@@ -417,7 +427,7 @@ void Instance::Supervise() {
   for (Index a : s.active_list) {
     const Step& st = chart_->step(a);
     if (!st.max_time || s.timed_out[U(a)]) continue;
-    if (s.chart_time - s.supervision_from[U(a)] + kTimeEpsilon >= *st.max_time) {
+    if (SnapTime(s.chart_time - s.supervision_from[U(a)]) + kTimeEpsilon >= *st.max_time) {
       s.timed_out[U(a)] = 1;
       Alarm al;
       al.seq = s.next_alarm++;
@@ -437,8 +447,9 @@ void Instance::Mark() {
   auto consider = [&](Index ti) {
     const Transition& t = chart_->transition(ti);
     if (!Enabled(ti)) return;
-    for (Index f : t.from)
-      if (Blocked(f)) return;
+    if (!t.exception)  // a supervision alarm never blocks an exception transition
+      for (Index f : t.from)
+        if (Blocked(f)) return;
     const Mode mode = EffectiveModeOfTransition(ti);
     if (mode == Mode::kManual) return;
     const bool cond = t.condition_constant_true || t.condition.Test(slots);
@@ -586,7 +597,8 @@ void Instance::UpdateN() {
         break;
       }
     }
-    Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, holder);
+    // Released by every step: the mode of the step that released it last decides.
+    Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, holder != kNone ? holder : n_toucher_[n]);
   }
   n_dirty_.clear();
 }
@@ -618,7 +630,7 @@ ScanResult Instance::Scan(double now) noexcept {
     ReadInputs();
     for (Index i : chart_->initial_steps()) Activate(i);
   } else {
-    s.chart_time += dt;
+    s.chart_time = SnapTime(s.chart_time + dt);
     ReadInputs();
     Supervise();
     const bool stable = chart_->options().evolution == charts::EvolutionPolicy::kUntilStable;
@@ -627,10 +639,7 @@ ScanResult Instance::Scan(double now) noexcept {
       Mark();
       Resolve();
       if (fire_.empty()) break;
-      Fire();
-      r.fired += static_cast<int>(fire_.size());
-      if (!stable) break;
-      if (++iterations >= chart_->options().max_iterations) {
+      if (iterations == chart_->options().max_iterations) {
         Event& e = events_.emplace_back();
         e.type = EventType::kError;
         e.scan = s.scan;
@@ -642,6 +651,10 @@ ScanResult Instance::Scan(double now) noexcept {
         r.error = true;
         break;
       }
+      Fire();
+      ++iterations;
+      r.fired += static_cast<int>(fire_.size());
+      if (!stable) break;
     }
     ++stamp_;
     for (const auto& [step, on] : s.forced_step) {
@@ -713,7 +726,7 @@ std::vector<WritePreview> Instance::Suggestions() const {
       p.tag = chart_->tags()[st.tag].name;
       p.value = s.element_value[U(a)];
       if (st.kind == StepKind::kRamp) {
-        const double tau = s.chart_time - s.activated_at[U(a)];
+        const double tau = Since(a);
         const double d = s.ramp_duration[U(a)];
         p.value = (!(d > 0) || tau >= d - kTimeEpsilon)
                       ? s.ramp_target[U(a)]
@@ -878,8 +891,10 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
         Index step = it->step;
         std::int64_t seq = it->seq;
         s.alarms.erase(it);
-        // As in S7-GRAPH, the acknowledgement restarts the supervision time.
-        s.supervision_from[U(step)] = s.chart_time;
+        // As in S7-GRAPH, the acknowledgement restarts the supervision time, from the moment
+        // of the acknowledgement (chart time does not advance while held).
+        s.supervision_from[U(step)] =
+            s.run_state == RunState::kRunning ? SnapTime(s.chart_time + (at - s.clock)) : s.chart_time;
         s.timed_out[U(step)] = 0;
         Emit(EventType::kAlarmAcknowledged, step, kNone, seq);
       }

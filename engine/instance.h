@@ -208,7 +208,8 @@ class Instance {
   void RunActions(const std::vector<charts::CompiledAction>& actions, Index step);
   void Assign(expr::Slot slot, double v, Index step);
   void UpdateElement(Index s, bool entering);
-  void TouchN(expr::Slot n);
+  void TouchN(expr::Slot n, Index step);
+  double Since(Index step) const;  ///< chart time since the step's last activation
   void UpdateN();
   void Emit(EventType type, Index element, Index other = kNone, std::int64_t seq = 0,
             double value = 0, std::uint8_t code = 0);
@@ -240,6 +241,7 @@ class Instance {
   std::vector<std::uint32_t> dirty_;
   std::vector<std::int64_t> n_stamp_;       ///< per slot: -1, or touched since the last N phase
   std::vector<std::int32_t> n_before_;      ///< per slot: N count before it was touched
+  std::vector<Index> n_toucher_;            ///< per slot: step that last changed its N count
   std::vector<std::uint32_t> n_dirty_;
   std::vector<Index> scratch_steps_;
   std::int64_t stamp_{0};

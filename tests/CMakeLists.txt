@@ -13,6 +13,11 @@ endfunction()
 
 add_subdirectory(charts)
 add_subdirectory(engine)
+add_subdirectory(cli)
+if(GRADEFLOW_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 add_test(NAME schema_examples
   COMMAND ${PROJECT_SOURCE_DIR}/tests/schema/check_examples.sh ${PROJECT_SOURCE_DIR})
+add_subdirectory(conformance)

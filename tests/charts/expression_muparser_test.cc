@@ -8,12 +8,12 @@
 // and both are also compared with a direct evaluation of the tree.
 //
 // Where the two languages differ on purpose the samples are skipped (counted, and the count is
-// bounded): muparser's min/max do not propagate a NaN in a later argument, its abs(-0) is -0 and
-// its sum starts from +0. muparser has no `not`, `!` or `%` and treats NaN as true in && and ||;
-// the generator therefore feeds logic operators and conditions only with comparisons and logic
-// (never NaN), and `not c` is written `(c==0)` for muparser.
-
-#include "charts/expression.h"
+// bounded): muparser's min/max do not propagate a NaN in a later argument, its abs(-0) is -0,
+// its sum starts from +0, and its optimizer computes `c*x` as `x*c + 0`, which turns a -0
+// product into +0 (so samples where a product or quotient is -0 are skipped). muparser has no
+// `not`, `!` or `%` and treats NaN as true in && and ||; the generator therefore feeds logic
+// operators and conditions only with comparisons and logic (never NaN), and `not c` is written
+// `(c==0)` for muparser.
 
 #include <gtest/gtest.h>
 #include <muParser.h>
@@ -26,6 +26,8 @@
 #include <string>
 #include <vector>
 
+#include "charts/expression.h"
+
 namespace gradeflow::expr {
 namespace {
 
@@ -34,7 +36,7 @@ struct Variable {
   const char* name;
   const char* mu_name;
 };
-constexpr Variable kVariables[] = {{"x0", "x0"},     {"x1", "x1"},     {"x2", "x2"},
+constexpr Variable kVariables[] = {{"x0", "x0"},         {"x1", "x1"},     {"x2", "x2"},
                                    {"level1", "level1"}, {"S1.t", "S1_t"}, {"S2.x", "S2_x"}};
 constexpr int kVariableCount = static_cast<int>(std::size(kVariables));
 
@@ -65,11 +67,22 @@ struct Tree {
 };
 
 // Precedence levels of the gradeflow grammar (higher binds tighter).
-enum Level { kTernaryL = 1, kOrL, kAndL, kNotL, kCompareL, kSumL, kProductL, kUnaryL, kPowerL, kPrimaryL };
+enum Level {
+  kTernaryL = 1,
+  kOrL,
+  kAndL,
+  kNotL,
+  kCompareL,
+  kSumL,
+  kProductL,
+  kUnaryL,
+  kPowerL,
+  kPrimaryL
+};
 
-const char* const kUnaryFunctions[] = {"sin", "cos", "tan", "exp", "sqrt", "abs", "ln", "log",
-                                       "log10", "log2", "asin", "acos", "atan", "sinh", "cosh",
-                                       "tanh"};
+const char* const kUnaryFunctions[] = {"sin",  "cos",  "tan",   "exp",  "sqrt", "abs",
+                                       "ln",   "log",  "log10", "log2", "asin", "acos",
+                                       "atan", "sinh", "cosh",  "tanh"};
 const char* const kVariadic[] = {"min", "max", "sum", "avg"};
 
 class Generator {
@@ -79,26 +92,37 @@ class Generator {
   Tree Number(int depth) {
     if (depth <= 0 || Chance(0.25)) return Leaf();
     switch (Pick(10)) {
-      case 0: return Node(Kind::kNeg, "-", {Number(depth - 1)});
-      case 1: case 2: case 3: {
+      case 0:
+        return Node(Kind::kNeg, "-", {Number(depth - 1)});
+      case 1:
+      case 2:
+      case 3: {
         static const char* const ops[] = {"+", "-", "*", "/", "^"};
         std::string op = ops[Pick(5)];
         if (op == "^") return Node(Kind::kBinary, op, {Number(depth - 1), Small(depth - 1)});
         return Node(Kind::kBinary, op, {Number(depth - 1), Number(depth - 1)});
       }
-      case 4: return Node(Kind::kCall, kUnaryFunctions[Pick(std::size(kUnaryFunctions))],
-                          {Number(depth - 1)});
+      case 4: {
+        // (Random choices in separate statements: argument order is unspecified.)
+        const char* f = kUnaryFunctions[Pick(std::size(kUnaryFunctions))];
+        return Node(Kind::kCall, f, {Number(depth - 1)});
+      }
       case 5: {
         std::vector<Tree> args;
         const int n = 1 + Pick(4);
         for (int i = 0; i < n; ++i) args.push_back(Number(depth - 1));
-        return Node(Kind::kCall, kVariadic[Pick(std::size(kVariadic))], std::move(args));
+        const char* f = kVariadic[Pick(std::size(kVariadic))];
+        return Node(Kind::kCall, f, std::move(args));
       }
-      case 6: return Node(Kind::kCall, "atan2", {Number(depth - 1), Number(depth - 1)});
-      case 7: return Node(Kind::kTernary, "?", {Boolean(depth - 1), Number(depth - 1),
-                                                  Number(depth - 1)});
-      case 8: return Boolean(depth - 1);
-      default: return Leaf();
+      case 6:
+        return Node(Kind::kCall, "atan2", {Number(depth - 1), Number(depth - 1)});
+      case 7:
+        return Node(Kind::kTernary, "?",
+                    {Boolean(depth - 1), Number(depth - 1), Number(depth - 1)});
+      case 8:
+        return Boolean(depth - 1);
+      default:
+        return Leaf();
     }
   }
 
@@ -112,20 +136,28 @@ class Generator {
       return Node(Kind::kCompare, op, {Number(d), Number(d)});
     }
     switch (Pick(3)) {
-      case 0: return Node(Kind::kLogic, "and", {Boolean(depth - 1), Boolean(depth - 1)});
-      case 1: return Node(Kind::kLogic, "or", {Boolean(depth - 1), Boolean(depth - 1)});
-      default: return Node(Kind::kNot, "not", {Boolean(depth - 1)});
+      case 0:
+        return Node(Kind::kLogic, "and", {Boolean(depth - 1), Boolean(depth - 1)});
+      case 1:
+        return Node(Kind::kLogic, "or", {Boolean(depth - 1), Boolean(depth - 1)});
+      default:
+        return Node(Kind::kNot, "not", {Boolean(depth - 1)});
     }
   }
 
   /// Random variable values: small integers, fractions, larger numbers, exact zeros.
   double Value() {
     switch (Pick(5)) {
-      case 0: return static_cast<double>(Pick(7)) - 3.0;
-      case 1: return std::uniform_real_distribution<double>(-5, 5)(rng_);
-      case 2: return std::uniform_real_distribution<double>(0, 200)(rng_);
-      case 3: return 0.0;
-      default: return std::uniform_real_distribution<double>(-1, 1)(rng_);
+      case 0:
+        return static_cast<double>(Pick(7)) - 3.0;
+      case 1:
+        return std::uniform_real_distribution<double>(-5, 5)(rng_);
+      case 2:
+        return std::uniform_real_distribution<double>(0, 200)(rng_);
+      case 3:
+        return 0.0;
+      default:
+        return std::uniform_real_distribution<double>(-1, 1)(rng_);
     }
   }
 
@@ -180,6 +212,13 @@ std::string Literal(double v) {
   return buffer;
 }
 
+/// Concatenation by appending (GCC 12 at -O3 warns falsely on `"(" + std::string&&`).
+std::string Join(std::initializer_list<std::string_view> parts) {
+  std::string s;
+  for (std::string_view p : parts) s.append(p);
+  return s;
+}
+
 /// gradeflow syntax with minimal parentheses (and a few redundant ones).
 struct Printed {
   std::string text;
@@ -199,41 +238,52 @@ class GradeflowPrinter {
  private:
   std::string At(const Tree& t, int level) {
     Printed p = Print(t);
-    return p.level < level ? "(" + p.text + ")" : p.text;
+    return p.level < level ? Join({"(", p.text, ")"}) : p.text;
   }
+  // Join({...}) evaluates its parts left to right, so the random choices are deterministic.
   Printed Raw(const Tree& t) {
     switch (t.kind) {
-      case Kind::kVar: return {kVariables[t.var].name, kPrimaryL};
-      case Kind::kNum: return {Literal(t.num), kPrimaryL};
-      case Kind::kNeg: return {"-" + At(t.kids[0], kUnaryL), kUnaryL};
+      case Kind::kVar:
+        return {kVariables[t.var].name, kPrimaryL};
+      case Kind::kNum:
+        return {Literal(t.num), kPrimaryL};
+      case Kind::kNeg:
+        return {Join({"-", At(t.kids[0], kUnaryL)}), kUnaryL};
       case Kind::kBinary:
         if (t.op == "+" || t.op == "-")
-          return {At(t.kids[0], kSumL) + " " + t.op + " " + At(t.kids[1], kProductL), kSumL};
+          return {Join({At(t.kids[0], kSumL), " ", t.op, " ", At(t.kids[1], kProductL)}), kSumL};
         if (t.op == "*" || t.op == "/")
-          return {At(t.kids[0], kProductL) + t.op + At(t.kids[1], kUnaryL), kProductL};
-        return {At(t.kids[0], kPrimaryL) + "^" + At(t.kids[1], kUnaryL), kPowerL};
+          return {Join({At(t.kids[0], kProductL), t.op, At(t.kids[1], kUnaryL)}), kProductL};
+        return {Join({At(t.kids[0], kPrimaryL), "^", At(t.kids[1], kUnaryL)}), kPowerL};
       case Kind::kCompare:
-        return {At(t.kids[0], kSumL) + " " + t.op + " " + At(t.kids[1], kSumL), kCompareL};
+        return {Join({At(t.kids[0], kSumL), " ", t.op, " ", At(t.kids[1], kSumL)}), kCompareL};
       case Kind::kLogic:
         if (t.op == "and")
-          return {At(t.kids[0], kAndL) + (g_->Chance(0.5) ? " and " : " && ") +
-                      At(t.kids[1], kNotL),
+          return {Join({At(t.kids[0], kAndL), g_->Chance(0.5) ? " and " : " && ",
+                        At(t.kids[1], kNotL)}),
                   kAndL};
-        return {At(t.kids[0], kOrL) + (g_->Chance(0.5) ? " or " : " || ") + At(t.kids[1], kAndL),
-                kOrL};
-      case Kind::kNot: return {(g_->Chance(0.5) ? "not " : "!") + At(t.kids[0], kNotL), kNotL};
+        return {
+            Join({At(t.kids[0], kOrL), g_->Chance(0.5) ? " or " : " || ", At(t.kids[1], kAndL)}),
+            kOrL};
+      case Kind::kNot:
+        return {Join({g_->Chance(0.5) ? "not " : "!", At(t.kids[0], kNotL)}), kNotL};
       case Kind::kTernary:
         if (g_->Chance(0.3))
-          return {"if(" + At(t.kids[0], 0) + ", " + At(t.kids[1], 0) + ", " + At(t.kids[2], 0) +
-                      ")",
-                  kPrimaryL};
-        return {At(t.kids[0], kOrL) + " ? " + At(t.kids[1], kTernaryL) + " : " +
-                    At(t.kids[2], kTernaryL),
+          return {
+              Join({"if(", At(t.kids[0], 0), ", ", At(t.kids[1], 0), ", ", At(t.kids[2], 0), ")"}),
+              kPrimaryL};
+        return {Join({At(t.kids[0], kOrL), " ? ", At(t.kids[1], kTernaryL), " : ",
+                      At(t.kids[2], kTernaryL)}),
                 kTernaryL};
       case Kind::kCall: {
-        std::string s = t.op + "(";
-        for (std::size_t i = 0; i < t.kids.size(); ++i) s += (i ? ", " : "") + At(t.kids[i], 0);
-        return {s + ")", kPrimaryL};
+        std::string s = t.op;
+        s += '(';
+        for (std::size_t i = 0; i < t.kids.size(); ++i) {
+          if (i) s += ", ";
+          s += At(t.kids[i], 0);
+        }
+        s += ')';
+        return {s, kPrimaryL};
       }
     }
     return {"", kPrimaryL};
@@ -244,34 +294,57 @@ class GradeflowPrinter {
 
 /// muparser syntax, fully parenthesized.
 std::string MuParser(const Tree& t) {
-  const auto kid = [&](int i) { return MuParser(t.kids[static_cast<std::size_t>(i)]); };
+  const auto kid = [&](std::size_t i) { return MuParser(t.kids[i]); };
   switch (t.kind) {
-    case Kind::kVar: return kVariables[t.var].mu_name;
-    case Kind::kNum: return Literal(t.num);
-    case Kind::kNeg: return "(-" + kid(0) + ")";
+    case Kind::kVar:
+      return kVariables[t.var].mu_name;
+    case Kind::kNum:
+      return Literal(t.num);
+    case Kind::kNeg:
+      return Join({"(-", kid(0), ")"});
     case Kind::kBinary:
-    case Kind::kCompare: return "(" + kid(0) + t.op + kid(1) + ")";
-    case Kind::kLogic: return "(" + kid(0) + (t.op == "and" ? "&&" : "||") + kid(1) + ")";
-    case Kind::kNot: return "(" + kid(0) + "==0)";
-    case Kind::kTernary: return "(" + kid(0) + "?" + kid(1) + ":" + kid(2) + ")";
+    case Kind::kCompare:
+      return Join({"(", kid(0), t.op, kid(1), ")"});
+    case Kind::kLogic:
+      return Join({"(", kid(0), t.op == "and" ? "&&" : "||", kid(1), ")"});
+    case Kind::kNot:
+      return Join({"(", kid(0), "==0)"});
+    case Kind::kTernary:
+      return Join({"(", kid(0), "?", kid(1), ":", kid(2), ")"});
     case Kind::kCall: {
-      std::string s = t.op + "(";
-      for (std::size_t i = 0; i < t.kids.size(); ++i) s += (i ? "," : "") + kid(static_cast<int>(i));
+      std::string s = t.op;
+      s += '(';
+      for (std::size_t i = 0; i < t.kids.size(); ++i) {
+        if (i) s += ',';
+        s += kid(i);
+      }
       return s + ")";
     }
   }
   return "";
 }
 
+double ReferenceNode(const Tree& t, const double* v, bool* ambiguous);
+
 /// Direct evaluation of the tree with gradeflow's semantics. Sets *ambiguous where muparser's
 /// documented semantics differ (see the file comment).
 double Reference(const Tree& t, const double* v, bool* ambiguous) {
+  const double r = ReferenceNode(t, v, ambiguous);
+  const bool product = t.kind == Kind::kBinary && (t.op == "*" || t.op == "/");
+  if (product && r == 0 && std::signbit(r)) *ambiguous = true;
+  return r;
+}
+
+double ReferenceNode(const Tree& t, const double* v, bool* ambiguous) {
   const auto kid = [&](std::size_t i) { return Reference(t.kids[i], v, ambiguous); };
   const auto truth = [](double d) { return d != 0 && !std::isnan(d); };
   switch (t.kind) {
-    case Kind::kVar: return v[t.var];
-    case Kind::kNum: return t.num;
-    case Kind::kNeg: return -kid(0);
+    case Kind::kVar:
+      return v[t.var];
+    case Kind::kNum:
+      return t.num;
+    case Kind::kNeg:
+      return -kid(0);
     case Kind::kBinary: {
       const double a = kid(0), b = kid(1);
       if (t.op == "+") return a + b;
@@ -293,7 +366,8 @@ double Reference(const Tree& t, const double* v, bool* ambiguous) {
       const bool a = truth(kid(0)), b = truth(kid(1));
       return t.op == "and" ? (a && b) : (a || b);
     }
-    case Kind::kNot: return !truth(kid(0));
+    case Kind::kNot:
+      return !truth(kid(0));
     case Kind::kTernary: {
       const double c = kid(0), a = kid(1), b = kid(2);
       return truth(c) ? a : b;
@@ -302,6 +376,7 @@ double Reference(const Tree& t, const double* v, bool* ambiguous) {
       std::vector<double> a;
       for (std::size_t i = 0; i < t.kids.size(); ++i) a.push_back(kid(i));
       const std::string& f = t.op;
+      if (a.empty()) return 0;  // the generator always gives arguments
       if (f == "min" || f == "max") {
         double r = a[0];
         for (double x : a) {
@@ -397,9 +472,9 @@ TEST(Expression, AgreesWithMuparserOnRandomExpressions) {
         std::string vals;
         for (int i = 0; i < kVariableCount; ++i)
           vals += std::string(kVariables[i].name) + "=" + Literal(values[i]) + " ";
-        ADD_FAILURE() << "gradeflow: " << ours << " = " << Literal(got) << "\nmuparser:  "
-                      << theirs << " = " << Literal(mu_value) << "\nreference: "
-                      << Literal(reference) << "\nwith " << vals;
+        ADD_FAILURE() << "gradeflow: " << ours << " = " << Literal(got) << "\nmuparser:  " << theirs
+                      << " = " << Literal(mu_value) << "\nreference: " << Literal(reference)
+                      << "\nwith " << vals;
       }
       EXPECT_EQ(program->Test(values), got != 0 && !std::isnan(got));
     }
@@ -408,8 +483,8 @@ TEST(Expression, AgreesWithMuparserOnRandomExpressions) {
   // The comparison must mean something: most samples compared, not all of them constant.
   EXPECT_GT(compared, kExpressions * kValueSets * 9 / 10);
   EXPECT_LT(constant, kExpressions / 4);
-  std::printf("compared %d samples (%d skipped as ambiguous, %d constant expressions)\n",
-              compared, skipped, constant);
+  std::printf("compared %d samples (%d skipped as ambiguous, %d constant expressions)\n", compared,
+              skipped, constant);
 }
 
 TEST(Expression, AgreesWithMuparserOnHandWrittenConditions) {

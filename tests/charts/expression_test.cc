@@ -22,9 +22,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Names and their slots. Tags and variables are assignable; step attributes are not.
-const std::map<std::string, Slot> kNames = {{"x", 0},  {"y", 1},  {"z", 2},    {"a", 3},
-                                             {"b", 4},  {"c", 5},  {"d", 6},    {"h1", 7},
-                                             {"u1", 8}, {"count", 9}};
+const std::map<std::string, Slot> kNames = {{"x", 0}, {"y", 1}, {"z", 2},  {"a", 3},  {"b", 4},
+                                            {"c", 5}, {"d", 6}, {"h1", 7}, {"u1", 8}, {"count", 9}};
 const std::map<std::string, Slot> kAttributes = {
     {"S1.x", 20}, {"S1.t", 21}, {"S1.n", 22}, {"S3.t", 23}, {"S12.t", 24}};
 constexpr int kSlots = 32;
@@ -55,8 +54,7 @@ std::vector<double> DefaultSlots() {
 Program Compile(const std::string& text) {
   std::vector<Diagnostic> errors;
   auto p = CompileValue(text, TestResolver(), &errors);
-  EXPECT_TRUE(p.has_value()) << text << ": "
-                             << (errors.empty() ? "" : errors.front().message);
+  EXPECT_TRUE(p.has_value()) << text << ": " << (errors.empty() ? "" : errors.front().message);
   return p ? *p : Program{};
 }
 
@@ -107,26 +105,53 @@ struct Case {
 // Each row is checked twice: with literals (folded at compile time) and with the literals
 // 2, 3, 4 replaced by the variables x, y, z (evaluated at run time).
 const Case kPrecedence[] = {
-    {"2 + 3 * 4", 14},          {"(2 + 3) * 4", 20},        {"2 * 3 + 4", 10},
-    {"4 - 3 - 2", -1},          {"4 - (3 - 2)", 3},         {"4 / 2 / 2", 1},
-    {"3 * 4 % 2", 0},           {"4 % 3 * 2", 2},           {"2 ^ 3 ^ 2", 512},
-    {"(2 ^ 3) ^ 2", 64},        {"-2 ^ 2", -4},             {"(-2) ^ 2", 4},
-    {"2 ^ -2", 0.25},           {"-2 ^ -2", -0.25},         {"2 * 3 ^ 2", 18},
-    {"- -2", 2},                {"+-+2", -2},               {"2 - -3", 5},
-    {"2 + 3 < 4", 0},           {"2 < 3 + 4", 1},           {"2 * 3 == 2 + 4", 1},
-    {"not 2 > 3", 1},           {"not 3 > 2", 0},           {"not not 2", 1},
-    {"!(2 > 3)", 1},            {"not 2 > 3 and 4 < 3", 0}, {"2 > 3 or 3 > 2 and 4 > 3", 1},
-    {"2 < 3 or 2 > 3 and 4 < 3", 1},                        {"(2 < 3 or 2 > 3) and 4 < 3", 0},
-    {"2 > 3 ? 2 : 3", 3},       {"2 < 3 ? 2 : 3", 2},       {"2 > 3 ? 2 : 3 > 4 ? 3 : 4", 4},
-    {"2 < 3 ? 3 > 4 ? 2 : 3 : 4", 3},                       {"2 > 3 or 3 < 4 ? 2 : 3", 2},
-    {"2 && 3 || 0", 1},         {"2 - 3 && 4", 1},          {"(2 < 3) + (3 < 4)", 2},
+    {"2 + 3 * 4", 14},
+    {"(2 + 3) * 4", 20},
+    {"2 * 3 + 4", 10},
+    {"4 - 3 - 2", -1},
+    {"4 - (3 - 2)", 3},
+    {"4 / 2 / 2", 1},
+    {"3 * 4 % 2", 0},
+    {"4 % 3 * 2", 2},
+    {"2 ^ 3 ^ 2", 512},
+    {"(2 ^ 3) ^ 2", 64},
+    {"-2 ^ 2", -4},
+    {"(-2) ^ 2", 4},
+    {"2 ^ -2", 0.25},
+    {"-2 ^ -2", -0.25},
+    {"2 * 3 ^ 2", 18},
+    {"- -2", 2},
+    {"+-+2", -2},
+    {"2 - -3", 5},
+    {"2 + 3 < 4", 0},
+    {"2 < 3 + 4", 1},
+    {"2 * 3 == 2 + 4", 1},
+    {"not 2 > 3", 1},
+    {"not 3 > 2", 0},
+    {"not not 2", 1},
+    {"!(2 > 3)", 1},
+    {"not 2 > 3 and 4 < 3", 0},
+    {"2 > 3 or 3 > 2 and 4 > 3", 1},
+    {"2 < 3 or 2 > 3 and 4 < 3", 1},
+    {"(2 < 3 or 2 > 3) and 4 < 3", 0},
+    {"2 > 3 ? 2 : 3", 3},
+    {"2 < 3 ? 2 : 3", 2},
+    {"2 > 3 ? 2 : 3 > 4 ? 3 : 4", 4},
+    {"2 < 3 ? 3 > 4 ? 2 : 3 : 4", 3},
+    {"2 > 3 or 3 < 4 ? 2 : 3", 2},
+    {"2 && 3 || 0", 1},
+    {"2 - 3 && 4", 1},
+    {"(2 < 3) + (3 < 4)", 2},
 };
 
 std::string WithVariables(std::string s) {
   for (char& c : s) {
-    if (c == '2') c = 'x';
-    else if (c == '3') c = 'y';
-    else if (c == '4') c = 'z';
+    if (c == '2')
+      c = 'x';
+    else if (c == '3')
+      c = 'y';
+    else if (c == '4')
+      c = 'z';
   }
   return s;
 }
@@ -155,8 +180,8 @@ TEST(Expression, ComparisonsDoNotChain) {
 
 // ---- Operators and functions against <cmath> -------------------------------------------------
 
-const double kInputs[] = {-7.5, -2, -1, -0.5, -0.0, 0.0, 0.25, 0.5, 1, 2, 2.5, 3.7, 100, kInf,
-                          -kInf, kNaN};
+const double kInputs[] = {-7.5, -2, -1,  -0.5, -0.0, 0.0,  0.25,  0.5,
+                          1,    2,  2.5, 3.7,  100,  kInf, -kInf, kNaN};
 
 TEST(Expression, UnaryFunctionsMatchCmath) {
   struct F {
@@ -184,7 +209,9 @@ TEST(Expression, UnaryFunctionsMatchCmath) {
       {"ceil", [](double v) { return std::ceil(v); }},
       {"round", [](double v) { return std::round(v); }},
       {"trunc", [](double v) { return std::trunc(v); }},
-      {"sign", [](double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }},
+      {"sign", [](double v) { return v > 0   ? 1.0
+                                     : v < 0 ? -1.0
+                                             : v; }},
       {"-", [](double v) { return -v; }},
       {"+", [](double v) { return v; }},
       {"not ", [](double v) { return v != 0 && !std::isnan(v) ? 0.0 : 1.0; }},
@@ -234,26 +261,36 @@ TEST(Expression, BinaryOperatorsAndFunctionsMatchCmath) {
       {"@ >= #", [](double p, double q) { return p >= q ? 1.0 : 0.0; }},
       {"@ == #", [](double p, double q) { return p == q ? 1.0 : 0.0; }},
       {"@ != #", [](double p, double q) { return p != q ? 1.0 : 0.0; }},
-      {"@ and #", [](double p, double q) {
-         return (p != 0 && !std::isnan(p)) && (q != 0 && !std::isnan(q)) ? 1.0 : 0.0; }},
-      {"@ && #", [](double p, double q) {
-         return (p != 0 && !std::isnan(p)) && (q != 0 && !std::isnan(q)) ? 1.0 : 0.0; }},
-      {"@ or #", [](double p, double q) {
-         return (p != 0 && !std::isnan(p)) || (q != 0 && !std::isnan(q)) ? 1.0 : 0.0; }},
-      {"@ || #", [](double p, double q) {
-         return (p != 0 && !std::isnan(p)) || (q != 0 && !std::isnan(q)) ? 1.0 : 0.0; }},
+      {"@ and #",
+       [](double p, double q) {
+         return (p != 0 && !std::isnan(p)) && (q != 0 && !std::isnan(q)) ? 1.0 : 0.0;
+       }},
+      {"@ && #",
+       [](double p, double q) {
+         return (p != 0 && !std::isnan(p)) && (q != 0 && !std::isnan(q)) ? 1.0 : 0.0;
+       }},
+      {"@ or #",
+       [](double p, double q) {
+         return (p != 0 && !std::isnan(p)) || (q != 0 && !std::isnan(q)) ? 1.0 : 0.0;
+       }},
+      {"@ || #",
+       [](double p, double q) {
+         return (p != 0 && !std::isnan(p)) || (q != 0 && !std::isnan(q)) ? 1.0 : 0.0;
+       }},
       {"@ > 1 and # < 2", [](double p, double q) { return p > 1 && q < 2 ? 1.0 : 0.0; }},
       {"@ != 1 or # >= 2", [](double p, double q) { return p != 1 || q >= 2 ? 1.0 : 0.0; }},
-      {"min(@, #)", [](double p, double q) {
-         return std::isnan(p) || std::isnan(q) ? kNaN : std::min(p, q); }},
-      {"max(@, #)", [](double p, double q) {
-         return std::isnan(p) || std::isnan(q) ? kNaN : std::max(p, q); }},
+      {"min(@, #)",
+       [](double p, double q) { return std::isnan(p) || std::isnan(q) ? kNaN : std::min(p, q); }},
+      {"max(@, #)",
+       [](double p, double q) { return std::isnan(p) || std::isnan(q) ? kNaN : std::max(p, q); }},
       {"sum(@, #, @)", [](double p, double q) { return p + q + p; }},
       {"avg(@, #)", [](double p, double q) { return (p + q) / 2; }},
       {"if(@, #, 7)", [](double p, double q) { return p != 0 && !std::isnan(p) ? q : 7.0; }},
       {"@ ? # : 7", [](double p, double q) { return p != 0 && !std::isnan(p) ? q : 7.0; }},
-      {"clamp(@, -1, #)", [](double p, double q) {
-         return std::isnan(p) || std::isnan(q) ? kNaN : std::min(std::max(p, -1.0), q); }},
+      {"clamp(@, -1, #)",
+       [](double p, double q) {
+         return std::isnan(p) || std::isnan(q) ? kNaN : std::min(std::max(p, -1.0), q);
+       }},
   };
   const auto fill = [](std::string s, const std::string& left, const std::string& right) {
     std::string out;
@@ -371,8 +408,8 @@ TEST(Expression, ConstantSubexpressionsAreFolded) {
     EXPECT_EQ(p.code()[1].op, Op::kReturn) << text;
     EXPECT_TRUE(p.reads().empty());
   }
-  EXPECT_FALSE(Compile("x * 0").is_constant());          // x may be NaN or infinite
-  const Program p = Compile("if(1, x, y)");              // a known condition selects x
+  EXPECT_FALSE(Compile("x * 0").is_constant());  // x may be NaN or infinite
+  const Program p = Compile("if(1, x, y)");      // a known condition selects x
   EXPECT_EQ(p.reads(), std::vector<Slot>{0});
   EXPECT_TRUE(Program().is_constant());
 }
@@ -636,11 +673,11 @@ TEST(Expression, ScanNamesIgnoresSyntaxErrors) {
 }
 
 TEST(Expression, ReservedWords) {
-  for (const char* w : {"and", "or", "not", "true", "false", "pi", "abs", "sqrt", "exp", "ln",
-                        "log", "log10", "log2", "sin", "cos", "tan", "asin", "acos", "atan",
-                        "atan2", "sinh", "cosh", "tanh", "floor", "ceil", "round", "trunc",
-                        "sign", "pow", "min", "max", "sum", "avg", "clamp", "if", "hypot",
-                        "fmod"})
+  for (const char* w :
+       {"and",  "or",    "not",  "true",  "false", "pi",    "abs",   "sqrt", "exp",  "ln",
+        "log",  "log10", "log2", "sin",   "cos",   "tan",   "asin",  "acos", "atan", "atan2",
+        "sinh", "cosh",  "tanh", "floor", "ceil",  "round", "trunc", "sign", "pow",  "min",
+        "max",  "sum",   "avg",  "clamp", "if",    "hypot", "fmod"})
     EXPECT_TRUE(IsReserved(w)) << w;
   for (const char* w : {"x", "level1", "AND", "e", "S1", ""}) EXPECT_FALSE(IsReserved(w)) << w;
 }
@@ -678,10 +715,11 @@ TEST(Expression, NestingIsLimited) {
 
 TEST(Expression, ArbitraryInputNeverCrashes) {
   std::mt19937 rng(12345);
-  const std::string pieces[] = {"x", "S1.t", "S1.", "1", "2.5e3", ".5", "(", ")", "+", "-", "*",
-                                "/", "%", "^", "<", "<=", "==", "=", "!=", "!", "and", "or",
-                                "not", "?", ":", ",", ";", "min(", "sin(", "if(", "foo(", " ",
-                                "1e", "#", "\xff", "pi", "true", "&&", "||", "&", "lvl"};
+  const std::string pieces[] = {"x",    "S1.t", "S1.", "1",    "2.5e3", ".5", "(",  ")",    "+",
+                                "-",    "*",    "/",   "%",    "^",     "<",  "<=", "==",   "=",
+                                "!=",   "!",    "and", "or",   "not",   "?",  ":",  ",",    ";",
+                                "min(", "sin(", "if(", "foo(", " ",     "1e", "#",  "\xff", "pi",
+                                "true", "&&",   "||",  "&",    "lvl"};
   const Resolver r = TestResolver();
   const auto slots = DefaultSlots();
   for (int i = 0; i < 20000; ++i) {

@@ -1,0 +1,7 @@
+# End-to-end tests of the gradeflow command line: tests/cli/cli_test.sh runs the built binary.
+add_test(NAME cli_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gradeflow>)
+set_tests_properties(cli_test PROPERTIES
+  SKIP_RETURN_CODE 77
+  TIMEOUT 300
+  LABELS cli)
