@@ -39,7 +39,12 @@ class Compiler {
  public:
   static Program Make(std::vector<Instruction> code, std::vector<Slot> reads, int max_stack) {
     Program p;
-    p.code_ = std::move(code);
+    if (code.size() <= Program::kInline) {
+      std::copy(code.begin(), code.end(), p.inline_.begin());
+      p.inline_size_ = static_cast<std::uint8_t>(code.size());
+    } else {
+      p.code_ = std::move(code);
+    }
     p.reads_ = std::move(reads);
     p.max_stack_ = max_stack;
     return p;
@@ -1291,11 +1296,13 @@ std::optional<Program> CompileExpression(std::string_view text, const Resolver& 
 // Public interface.
 
 double Program::Evaluate(const double* slots) const noexcept {
+  if (inline_size_) return Execute(inline_.data(), slots);
   if (code_.empty()) return 0.0;
   return Execute(code_.data(), slots);
 }
 
 bool Program::Test(const double* slots) const noexcept {
+  if (inline_size_) return Truth(Execute(inline_.data(), slots));
   if (code_.empty()) return false;
   // No special case for one-instruction programs (`S12.t >= 30`): measured, a fast path in
   // front of the loop made a realistic mix of conditions slower (one more unpredictable branch)

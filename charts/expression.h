@@ -6,9 +6,11 @@
 /// step attributes). Evaluation never allocates, never throws and never reads outside the slots
 /// that compilation resolved. The grammar is documented in docs/expressions.md.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -114,7 +116,12 @@ class Program {
   /// Slots the program reads, sorted and unique.
   const std::vector<Slot>& reads() const noexcept { return reads_; }
 
-  const std::vector<Instruction>& code() const noexcept { return code_; }
+  /// The instructions (held inline for short programs, so that evaluating the typical condition
+  /// touches no memory beyond the Program itself).
+  std::span<const Instruction> code() const noexcept {
+    return inline_size_ ? std::span<const Instruction>(inline_.data(), inline_size_)
+                        : std::span<const Instruction>(code_);
+  }
 
   /// Deepest evaluation stack the program needs (at most kMaxStack).
   int max_stack() const noexcept { return max_stack_; }
@@ -123,7 +130,10 @@ class Program {
 
  private:
   friend class Compiler;
-  std::vector<Instruction> code_;
+  static constexpr std::size_t kInline = 4;
+  std::array<Instruction, kInline> inline_{};
+  std::uint8_t inline_size_{0};
+  std::vector<Instruction> code_;  ///< used when the program is longer than kInline
   std::vector<Slot> reads_;
   int max_stack_{0};
 };
