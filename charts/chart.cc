@@ -193,8 +193,23 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                    "duplicate id '" + id + "' (first defined on line " +
                        std::to_string(it->second) + ")");
   };
-  for (const auto& s : d.steps) claim_id(s.id, s.where.line, "step");
-  for (const auto& t : d.transitions) claim_id(t.id, t.where.line, "transition");
+  {
+    // In document order, so that a duplicate is reported where it is, pointing at the first.
+    struct Claim {
+      int line;
+      std::size_t order;
+      const std::string* id;
+      const char* what;
+    };
+    std::vector<Claim> claims;
+    for (const auto& s : d.steps) claims.push_back({s.where.line, claims.size(), &s.id, "step"});
+    for (const auto& t : d.transitions)
+      claims.push_back({t.where.line, claims.size(), &t.id, "transition"});
+    std::stable_sort(claims.begin(), claims.end(),
+                     [](const Claim& a, const Claim& b) { return a.line < b.line; });
+    for (const auto& cl : claims)
+      if (!cl.id->empty()) claim_id(*cl.id, cl.line, cl.what);  // a missing id is reported by the reader
+  }
 
   for (std::size_t i = 0; i < ns; ++i)
     c.step_index_.emplace_back(d.steps[i].id, static_cast<Index>(i));

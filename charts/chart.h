@@ -155,12 +155,15 @@ struct ChartDef {
   std::string name;
   ChartOptions options;
   std::string metadata;  ///< inner XML of <metadata>, canonical text; empty when absent
+  /// Namespace declarations on <chart> other than the chart's own (prefix, URI), for metadata.
+  std::vector<std::pair<std::string, std::string>> namespaces;
   std::vector<VariableDef> variables;
   std::vector<StepDef> steps;
   std::vector<TransitionDef> transitions;
   bool operator==(const ChartDef& o) const {
     return version == o.version && name == o.name && options == o.options &&
-           metadata == o.metadata && variables == o.variables && steps == o.steps &&
+           metadata == o.metadata && namespaces == o.namespaces && variables == o.variables &&
+           steps == o.steps &&
            transitions == o.transitions;
   }
 };

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -40,6 +42,120 @@ std::vector<std::string> SplitIds(const char* s) {
   return out;
 }
 
+// tinyxml2 is lenient where XML is not: it takes a bare '<' or '&' in an attribute value, and
+// control characters. A chart that other XML tools would refuse is refused here too, with the
+// line of the offence. Returns an empty message when the text is acceptable.
+std::string CheckCharacters(std::string_view xml, int* line_out) {
+  int line = 1;
+  auto entity_ok = [&](std::size_t i, std::size_t* end) {
+    // xml[i] == '&': a predefined entity or a character reference of an allowed character.
+    std::size_t semi = xml.find(';', i);
+    if (semi == std::string_view::npos || semi - i > 12) return false;
+    std::string_view name = xml.substr(i + 1, semi - i - 1);
+    *end = semi;
+    if (name == "amp" || name == "lt" || name == "gt" || name == "quot" || name == "apos") return true;
+    if (name.size() < 2 || name[0] != '#') return false;
+    long code = 0;
+    std::string_view digits = name.substr(1);
+    int base = 10;
+    if (digits[0] == 'x') {
+      base = 16;
+      digits.remove_prefix(1);
+    }
+    if (digits.empty()) return false;
+    auto r = std::from_chars(digits.data(), digits.data() + digits.size(), code, base);
+    if (r.ec != std::errc() || r.ptr != digits.data() + digits.size()) return false;
+    return code == 9 || code == 10 || code == 13 || (code >= 0x20 && code <= 0x10FFFF);
+  };
+  enum class State { kText, kTag, kValue } state = State::kText;
+  char quote = 0;
+  for (std::size_t i = 0; i < xml.size(); ++i) {
+    const char c = xml[i];
+    if (c == '\n') ++line;
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\r' && c != '\t') {
+      *line_out = line;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "control character U+%04X is not allowed in XML",
+                    static_cast<unsigned>(static_cast<unsigned char>(c)));
+      return buf;
+    }
+    auto skip_to = [&](std::string_view end) {
+      std::size_t k = xml.find(end, i);
+      if (k == std::string_view::npos) k = xml.size();
+      for (std::size_t j = i; j < k; ++j) line += xml[j] == '\n';
+      i = k + end.size() - 1;
+    };
+    switch (state) {
+      case State::kText:
+        if (c == '<') {
+          if (xml.substr(i, 4) == "<!--") skip_to("-->");
+          else if (xml.substr(i, 9) == "<![CDATA[") skip_to("]]>");
+          else if (xml.substr(i, 2) == "<?") skip_to("?>");
+          else if (xml.substr(i, 2) == "<!") skip_to(">");
+          else state = State::kTag;
+        } else if (c == '&') {
+          std::size_t end = i;
+          if (!entity_ok(i, &end)) {
+            *line_out = line;
+            return "'&' must start an entity reference (write &amp; for '&')";
+          }
+          i = end;
+        }
+        break;
+      case State::kTag:
+        if (c == '"' || c == '\'') {
+          quote = c;
+          state = State::kValue;
+        } else if (c == '>') {
+          state = State::kText;
+        }
+        break;
+      case State::kValue:
+        if (c == quote) {
+          state = State::kTag;
+        } else if (c == '<') {
+          *line_out = line;
+          return "'<' is not allowed in an attribute value (write &lt; for '<')";
+        } else if (c == '&') {
+          std::size_t end = i;
+          if (!entity_ok(i, &end)) {
+            *line_out = line;
+            return "'&' must start an entity reference (write &amp; for '&', so 'and' rather "
+                   "than '&&' in expressions)";
+          }
+          i = end;
+        }
+        break;
+    }
+  }
+  return {};
+}
+
+std::string XmlErrorText(const tinyxml2::XMLDocument& doc) {
+  using tinyxml2::XMLError;
+  std::string detail = doc.ErrorStr() ? doc.ErrorStr() : "";
+  // tinyxml2 writes "Error=XML_ERROR_X ErrorID=n (0xn) Line number=k: detail".
+  auto colon = detail.find(": ");
+  detail = detail.rfind("Error=", 0) == 0 && colon != std::string::npos ? detail.substr(colon + 2) : "";
+  switch (doc.ErrorID()) {
+    case tinyxml2::XML_ERROR_EMPTY_DOCUMENT: return "the document is empty";
+    case tinyxml2::XML_ERROR_MISMATCHED_ELEMENT:
+      return "a closing tag does not match the open element (" + detail + ")";
+    case tinyxml2::XML_ERROR_PARSING_ELEMENT: return "malformed element (" + detail + ")";
+    case tinyxml2::XML_ERROR_PARSING_ATTRIBUTE: return "malformed attribute (" + detail + ")";
+    case tinyxml2::XML_ERROR_PARSING_TEXT: return "malformed text (" + detail + ")";
+    case tinyxml2::XML_ERROR_PARSING_CDATA: return "malformed CDATA section";
+    case tinyxml2::XML_ERROR_PARSING_COMMENT: return "malformed comment";
+    case tinyxml2::XML_ERROR_PARSING_DECLARATION: return "malformed declaration";
+    case tinyxml2::XML_ERROR_PARSING_UNKNOWN: return "malformed markup";
+    case tinyxml2::XML_ELEMENT_DEPTH_EXCEEDED:
+      return "elements nest too deeply (at most 100 levels of XML elements, so about 98 levels "
+             "of macro steps)";
+    default: break;
+  }
+  return detail.empty() ? std::string(doc.ErrorName()) : detail;
+}
+
 class Reader {
  public:
   Reader(const std::string& file, std::vector<Problem>* problems)
@@ -48,18 +164,22 @@ class Reader {
   std::optional<ChartDef> Read(std::string_view xml) {
     tinyxml2::XMLDocument doc(true, tinyxml2::PRESERVE_WHITESPACE);
     if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
-      std::string msg = doc.ErrorStr() ? doc.ErrorStr() : "parse error";
-      // tinyxml2 prefixes "Error=XML_ERROR_... ErrorID=n (0xn) Line number=k: "; keep the tail.
-      auto colon = msg.find(": ");
-      if (msg.rfind("Error=", 0) == 0 && colon != std::string::npos) msg = msg.substr(colon + 2);
-      Error(doc.ErrorLineNum(), "", "malformed XML: " + msg);
+      Error(std::max(1, doc.ErrorLineNum()), "", "malformed XML: " + XmlErrorText(doc));
+      return std::nullopt;
+    }
+    int bad_line = 0;
+    if (std::string why = CheckCharacters(xml, &bad_line); !why.empty()) {
+      Error(bad_line, "", "malformed XML: " + why);
       return std::nullopt;
     }
     XMLElement* root = doc.RootElement();
-    if (!root || std::string_view(root->Name()) != "chart") {
-      Error(root ? root->GetLineNum() : 1, "",
-            std::string("the root element must be <chart>, not <") +
-                (root ? root->Name() : "") + ">");
+    if (!root) {
+      Error(1, "", "the document has no root element: expected <chart>");
+      return std::nullopt;
+    }
+    if (std::string_view(root->Name()) != "chart") {
+      Error(root->GetLineNum(), "",
+            std::string("the root element must be <chart>, not <") + root->Name() + ">");
       return std::nullopt;
     }
     ChartDef def;
@@ -83,6 +203,10 @@ class Reader {
       def.version = version;
     }
     if (const char* n = root->Attribute("name")) def.name = n;
+    for (const auto* a = root->FirstAttribute(); a; a = a->Next()) {
+      std::string_view an = a->Name();
+      if (an.rfind("xmlns:", 0) == 0) def.namespaces.emplace_back(an.substr(6), a->Value());
+    }
     if (const char* a = root->Attribute("alternatives")) {
       std::string_view v(a);
       if (v == "fire-all") def.options.alternatives = AlternativePolicy::kFireAll;
@@ -100,6 +224,7 @@ class Reader {
     if (auto v = Integer(root, "scan-multiple", "")) def.options.scan_multiple = static_cast<int>(*v);
 
     bool seen_element = false, seen_variable = false;
+    CheckNoText(root, "");
     for (XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
       std::string_view name = e->Name();
       if (name == "metadata") {
@@ -143,6 +268,17 @@ class Reader {
     }
   }
 
+  // Text is allowed only in <action> (and anywhere inside <metadata>).
+  void CheckNoText(const XMLElement* e, const std::string& id) {
+    for (const XMLNode* n = e->FirstChild(); n; n = n->NextSibling()) {
+      const auto* t = n->ToText();
+      if (!t || !t->Value()) continue;
+      std::string_view v(t->Value());
+      if (v.find_first_not_of(" \t\r\n") != std::string_view::npos)
+        Error(n->GetLineNum(), id, "unexpected text inside <" + std::string(e->Name()) + ">");
+    }
+  }
+
   void BadValue(const XMLElement* e, const char* attr, const std::string& expected,
                 const std::string& id) {
     Error(e->GetLineNum(), id,
@@ -159,13 +295,16 @@ class Reader {
   }
 
   std::optional<std::int64_t> Integer(const XMLElement* e, const char* attr, const std::string& id) {
-    auto d = Number(e, attr, id);
-    if (!d) return std::nullopt;
-    if (*d != std::floor(*d) || std::fabs(*d) > 1e15) {
+    const char* v = e->Attribute(attr);
+    if (!v) return std::nullopt;
+    std::string_view sv(v);
+    std::int64_t out = 0;
+    auto r = std::from_chars(sv.data(), sv.data() + sv.size(), out);
+    if (sv.empty() || r.ec != std::errc() || r.ptr != sv.data() + sv.size()) {
       BadValue(e, attr, "an integer", id);
       return std::nullopt;
     }
-    return static_cast<std::int64_t>(*d);
+    return out;
   }
 
   bool Bool(const XMLElement* e, const char* attr, bool fallback, const std::string& id) {
@@ -261,6 +400,7 @@ class Reader {
       if (const char* l = e->Attribute("label")) t.label = l;
       ReadLayout(e, &t.layout, id);
       if (e->FirstChildElement()) Error(line, id, "<transition> has no child elements");
+      CheckNoText(e, id);
       def->transitions.push_back(std::move(t));
       return;
     }
@@ -325,6 +465,7 @@ class Reader {
       s.mode = ParseMode(m);
       if (!s.mode) BadValue(e, "mode", "auto, semi or manual", id);
     }
+    CheckNoText(e, id);
     if (s.kind != StepKind::kMacro) {
       bool after_action = false;
       for (XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
@@ -373,56 +514,141 @@ class Reader {
 
 // ---- Writer --------------------------------------------------------------------------------
 
+/// A small XML printer: indentation, escaping that survives any conforming reader (line breaks
+/// and tabs in attribute values as character references, carriage returns everywhere).
+class XmlOut {
+ public:
+  void Declaration() { out_ += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"; }
+  void Open(const char* name) {
+    FinishStart(true);
+    Indent();
+    out_ += '<';
+    out_ += name;
+    stack_.push_back(name);
+    start_open_ = true;
+    has_text_ = false;
+  }
+  void Attr(const char* name, const std::string& value) {
+    out_ += ' ';
+    out_ += name;
+    out_ += "=\"";
+    Escape(value, true);
+    out_ += '"';
+  }
+  void Attr(const char* name, const char* value) { Attr(name, std::string(value)); }
+  void Text(const std::string& text) {
+    FinishStart(false);
+    Escape(text, false);
+    has_text_ = true;
+  }
+  void Raw(const std::string& xml) {
+    FinishStart(false);
+    out_ += xml;
+    has_text_ = true;
+  }
+  void Close() {
+    const std::string name = stack_.back();
+    stack_.pop_back();
+    if (start_open_) {
+      out_ += "/>\n";
+      start_open_ = false;
+    } else {
+      if (!has_text_) Indent();
+      out_ += "</" + name + ">\n";
+    }
+    has_text_ = false;
+  }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  void FinishStart(bool newline) {
+    if (!start_open_) return;
+    out_ += newline ? ">\n" : ">";
+    start_open_ = false;
+  }
+  void Indent() { out_.append(2 * stack_.size(), ' '); }
+  void Escape(const std::string& s, bool attribute) {
+    for (char ch : s) {
+      switch (ch) {
+        case '&': out_ += "&amp;"; break;
+        case '<': out_ += "&lt;"; break;
+        case '>': out_ += "&gt;"; break;
+        case '"': out_ += attribute ? "&quot;" : "\""; break;
+        case '\r': out_ += "&#13;"; break;
+        case '\n': out_ += attribute ? "&#10;" : "\n"; break;
+        case '\t': out_ += attribute ? "&#9;" : "\t"; break;
+        default: out_ += ch;
+      }
+    }
+  }
+  std::string out_;
+  std::vector<std::string> stack_;
+  bool start_open_{false};
+  bool has_text_{false};
+};
+
 class Writer {
  public:
   explicit Writer(const ChartDef& def) : def_(def) {}
 
   std::string Write() {
-    p_.PushDeclaration("xml version=\"1.0\" encoding=\"UTF-8\"");
-    p_.OpenElement("chart");
-    p_.PushAttribute("xmlns", kChartNamespace);
-    p_.PushAttribute("version", def_.version.c_str());
-    p_.PushAttribute("name", def_.name.c_str());
+    p_.Declaration();
+    p_.Open("chart");
+    p_.Attr("xmlns", kChartNamespace);
+    for (const auto& [prefix, uri] : def_.namespaces) p_.Attr(("xmlns:" + prefix).c_str(), uri);
+    p_.Attr("version", def_.version);
+    p_.Attr("name", def_.name);
     const ChartOptions defaults;
     if (def_.options.alternatives != defaults.alternatives)
-      p_.PushAttribute("alternatives", AlternativePolicyName(def_.options.alternatives));
+      p_.Attr("alternatives", AlternativePolicyName(def_.options.alternatives));
     if (def_.options.evolution != defaults.evolution)
-      p_.PushAttribute("evolution", EvolutionPolicyName(def_.options.evolution));
+      p_.Attr("evolution", EvolutionPolicyName(def_.options.evolution));
     if (def_.options.max_iterations != defaults.max_iterations)
-      p_.PushAttribute("max-iterations", def_.options.max_iterations);
+      p_.Attr("max-iterations", std::to_string(def_.options.max_iterations));
     if (def_.options.scan_multiple != defaults.scan_multiple)
-      p_.PushAttribute("scan-multiple", def_.options.scan_multiple);
+      p_.Attr("scan-multiple", std::to_string(def_.options.scan_multiple));
     if (!def_.metadata.empty()) {
-      p_.OpenElement("metadata");
-      tinyxml2::XMLDocument md(true, tinyxml2::PRESERVE_WHITESPACE);
-      std::string wrapped = "<m>" + def_.metadata + "</m>";
-      if (md.Parse(wrapped.c_str()) == tinyxml2::XML_SUCCESS && md.RootElement()) {
-        for (const XMLNode* n = md.RootElement()->FirstChild(); n; n = n->NextSibling())
-          n->Accept(&p_);
-      }
-      p_.CloseElement();
+      p_.Open("metadata");
+      p_.Raw(def_.metadata);
+      p_.Close();
     }
     for (const auto& v : def_.variables) {
-      p_.OpenElement("variable");
-      p_.PushAttribute("name", v.name.c_str());
-      if (v.type != ValueType::kReal) p_.PushAttribute("type", ValueTypeName(v.type));
+      p_.Open("variable");
+      p_.Attr("name", v.name);
+      if (v.type != ValueType::kReal) p_.Attr("type", ValueTypeName(v.type));
       if (v.initial != 0) {
         if (v.type == ValueType::kBool)
-          p_.PushAttribute("initial", v.initial != 0 ? "true" : "false");
+          p_.Attr("initial", v.initial != 0 ? "true" : "false");
         else
-          p_.PushAttribute("initial", FormatNumber(v.initial).c_str());
+          p_.Attr("initial", FormatNumber(v.initial));
       }
-      p_.CloseElement();
+      p_.Close();
     }
     WriteLevel("");
-    p_.CloseElement();
-    return p_.CStr();
+    p_.Close();
+    return p_.Take();
   }
 
  private:
+  // The smallest transition index inside a macro step (at any depth), or SIZE_MAX.
+  std::size_t FirstTransitionInside(const std::string& macro) const {
+    std::size_t first = SIZE_MAX;
+    std::vector<std::string> levels{macro};
+    while (!levels.empty()) {
+      std::string level = levels.back();
+      levels.pop_back();
+      for (std::size_t i = 0; i < def_.transitions.size(); ++i)
+        if (def_.transitions[i].parent == level) first = std::min(first, i);
+      for (const auto& s : def_.steps)
+        if (s.parent == level && s.kind == StepKind::kMacro) levels.push_back(s.id);
+    }
+    return first;
+  }
+
   void WriteLevel(const std::string& parent) {
-    // Steps and transitions of this level, merged by source line (document order within each
-    // list is kept; a chart made in memory has no lines and gets steps first).
+    // Steps and transitions of this level, interleaved so that reading the file gives the
+    // same lists: by source line when the chart was read from a file; otherwise a transition
+    // goes before a macro step whose inside holds a transition listed after it.
     std::vector<std::size_t> steps, transitions;
     for (std::size_t i = 0; i < def_.steps.size(); ++i)
       if (def_.steps[i].parent == parent) steps.push_back(i);
@@ -431,73 +657,69 @@ class Writer {
     std::size_t a = 0, b = 0;
     while (a < steps.size() || b < transitions.size()) {
       bool take_step;
-      if (a == steps.size()) take_step = false;
-      else if (b == transitions.size()) take_step = true;
-      else {
-        int ls = def_.steps[steps[a]].where.line, lt = def_.transitions[transitions[b]].where.line;
-        take_step = ls == 0 || lt == 0 ? true : ls <= lt;
+      if (a == steps.size()) {
+        take_step = false;
+      } else if (b == transitions.size()) {
+        take_step = true;
+      } else {
+        const StepDef& s = def_.steps[steps[a]];
+        int ls = s.where.line, lt = def_.transitions[transitions[b]].where.line;
+        if (ls > 0 && lt > 0)
+          take_step = ls <= lt;
+        else
+          take_step = s.kind != StepKind::kMacro || transitions[b] > FirstTransitionInside(s.id);
       }
-      if (take_step) WriteStep(def_.steps[steps[a++]]);
-      else WriteTransition(def_.transitions[transitions[b++]]);
-    }
-  }
-
-  void WriteCommon(const StepDef& s) {
-    p_.PushAttribute("id", s.id.c_str());
-    if (s.initial) p_.PushAttribute("initial", "true");
-    if (s.enter) p_.PushAttribute("enter", "true");
-    if (s.exit) p_.PushAttribute("exit", "true");
-    if (!s.label.empty()) p_.PushAttribute("label", s.label.c_str());
-  }
-
-  void WriteTail(const StepDef& s) {
-    if (s.max_time) p_.PushAttribute("max-time", FormatNumber(*s.max_time).c_str());
-    if (s.on_timeout == TimeoutAction::kBlock) p_.PushAttribute("on-timeout", "block");
-    if (s.layout.x) p_.PushAttribute("x", FormatNumber(*s.layout.x).c_str());
-    if (s.layout.y) p_.PushAttribute("y", FormatNumber(*s.layout.y).c_str());
-  }
-
-  void WriteActions(const StepDef& s) {
-    for (const auto& a : s.actions) {
-      p_.OpenElement("action");
-      p_.PushAttribute("qualifier", QualifierName(a.qualifier));
-      p_.PushText(a.text.c_str());
-      p_.CloseElement(true);
+      if (take_step)
+        WriteStep(def_.steps[steps[a++]]);
+      else
+        WriteTransition(def_.transitions[transitions[b++]]);
     }
   }
 
   void WriteStep(const StepDef& s) {
-    p_.OpenElement(StepKindName(s.kind));
-    WriteCommon(s);
+    p_.Open(StepKindName(s.kind));
+    p_.Attr("id", s.id);
+    if (s.initial) p_.Attr("initial", "true");
+    if (s.enter) p_.Attr("enter", "true");
+    if (s.exit) p_.Attr("exit", "true");
+    if (!s.label.empty()) p_.Attr("label", s.label);
     switch (s.kind) {
       case StepKind::kStepChange:
-        p_.PushAttribute("tag", s.tag.c_str());
-        p_.PushAttribute("value", s.value.c_str());
+        p_.Attr("tag", s.tag);
+        p_.Attr("value", s.value);
         break;
       case StepKind::kRamp:
-        p_.PushAttribute("tag", s.tag.c_str());
-        p_.PushAttribute("target", s.value.c_str());
-        p_.PushAttribute("duration", s.duration.c_str());
+        p_.Attr("tag", s.tag);
+        p_.Attr("target", s.value);
+        p_.Attr("duration", s.duration);
         break;
       case StepKind::kFunctionTable:
-        p_.PushAttribute("tag", s.tag.c_str());
+        p_.Attr("tag", s.tag);
         break;
       case StepKind::kMacro:
-        if (s.mode) p_.PushAttribute("mode", ModeName(*s.mode));
+        if (s.mode) p_.Attr("mode", ModeName(*s.mode));
         break;
       case StepKind::kStep:
         break;
     }
-    WriteTail(s);
+    if (s.max_time) p_.Attr("max-time", FormatNumber(*s.max_time));
+    if (s.on_timeout == TimeoutAction::kBlock) p_.Attr("on-timeout", "block");
+    if (s.layout.x) p_.Attr("x", FormatNumber(*s.layout.x));
+    if (s.layout.y) p_.Attr("y", FormatNumber(*s.layout.y));
     for (const auto& pt : s.table) {
-      p_.OpenElement("point");
-      p_.PushAttribute("t", FormatNumber(pt.t).c_str());
-      p_.PushAttribute("value", FormatNumber(pt.value).c_str());
-      p_.CloseElement();
+      p_.Open("point");
+      p_.Attr("t", FormatNumber(pt.t));
+      p_.Attr("value", FormatNumber(pt.value));
+      p_.Close();
     }
-    WriteActions(s);
+    for (const auto& a : s.actions) {
+      p_.Open("action");
+      p_.Attr("qualifier", QualifierName(a.qualifier));
+      p_.Text(a.text);
+      p_.Close();
+    }
     if (s.kind == StepKind::kMacro) WriteLevel(s.id);
-    p_.CloseElement();
+    p_.Close();
   }
 
   static std::string JoinIds(const std::vector<std::string>& ids) {
@@ -510,22 +732,22 @@ class Writer {
   }
 
   void WriteTransition(const TransitionDef& t) {
-    p_.OpenElement("transition");
-    p_.PushAttribute("id", t.id.c_str());
-    p_.PushAttribute("from", JoinIds(t.from).c_str());
-    p_.PushAttribute("to", JoinIds(t.to).c_str());
-    p_.PushAttribute("condition", t.condition.c_str());
-    if (t.priority) p_.PushAttribute("priority", static_cast<int64_t>(*t.priority));
-    if (t.exception) p_.PushAttribute("exception", "true");
-    if (!t.confirm) p_.PushAttribute("confirm", "false");
-    if (!t.label.empty()) p_.PushAttribute("label", t.label.c_str());
-    if (t.layout.x) p_.PushAttribute("x", FormatNumber(*t.layout.x).c_str());
-    if (t.layout.y) p_.PushAttribute("y", FormatNumber(*t.layout.y).c_str());
-    p_.CloseElement();
+    p_.Open("transition");
+    p_.Attr("id", t.id);
+    p_.Attr("from", JoinIds(t.from));
+    p_.Attr("to", JoinIds(t.to));
+    p_.Attr("condition", t.condition);
+    if (t.priority) p_.Attr("priority", std::to_string(*t.priority));
+    if (t.exception) p_.Attr("exception", "true");
+    if (!t.confirm) p_.Attr("confirm", "false");
+    if (!t.label.empty()) p_.Attr("label", t.label);
+    if (t.layout.x) p_.Attr("x", FormatNumber(*t.layout.x));
+    if (t.layout.y) p_.Attr("y", FormatNumber(*t.layout.y));
+    p_.Close();
   }
 
   const ChartDef& def_;
-  tinyxml2::XMLPrinter p_;
+  XmlOut p_;
 };
 
 }  // namespace

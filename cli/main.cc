@@ -1,6 +1,7 @@
 // gradeflow: the command-line program (docs/cli.md).
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -106,13 +107,13 @@ int Run(const RunArgs& a) {
     std::optional<std::size_t> idx;
     if (eq != std::string::npos) {
       idx = table.Find(s.substr(0, eq));
-      try {
-        std::size_t used = 0;
-        std::string num = s.substr(eq + 1);
-        v = num == "true" ? 1 : num == "false" ? 0 : std::stod(num, &used);
-        if (num != "true" && num != "false" && used != num.size()) eq = std::string::npos;
-      } catch (...) {
-        eq = std::string::npos;
+      const std::string num = s.substr(eq + 1);
+      if (num == "true" || num == "false") {
+        v = num == "true" ? 1 : 0;
+      } else {
+        auto r = std::from_chars(num.data(), num.data() + num.size(), v);
+        if (num.empty() || r.ec != std::errc() || r.ptr != num.data() + num.size())
+          eq = std::string::npos;
       }
     }
     if (eq == std::string::npos || !std::isfinite(v)) {

@@ -127,7 +127,7 @@ TEST(Loader, MalformedXmlMismatchedTag) {
 
 // BUG (reported): tinyxml2 accepts a bare '&' and '<' in attribute values, so the loader accepts
 // documents that are not well-formed XML (xmllint refuses them). Enable when the reader refuses them.
-TEST(Loader, DISABLED_UnescapedAmpersandOrLessThanIsMalformed) {
+TEST(Loader, UnescapedAmpersandOrLessThanIsMalformed) {
   for (const char* cond : {"a && b", "a < b"}) {
     SCOPED_TRACE(cond);
     auto l = Load(std::string("<chart xmlns=\"urn:gradeflow:chart:1\" version=\"1.0\" name=\"t\">\n"
@@ -346,7 +346,7 @@ TEST(Loader, BadInteger) {
   <transition id="T" from="A" to="A" priority="1.5"/>
 </chart>)");
   EXPECT_TRUE(HasError(l, "attribute max-iterations=\"2.5\" on <chart>: expected an integer", 1, ""));
-  EXPECT_TRUE(HasError(l, "attribute scan-multiple=\"x\" on <chart>: expected a number", 1, ""));
+  EXPECT_TRUE(HasError(l, "attribute scan-multiple=\"x\" on <chart>: expected an integer", 1, ""));
   EXPECT_TRUE(HasError(l, "attribute priority=\"1.5\" on <transition>: expected an integer", 3, "T"));
 }
 
@@ -491,7 +491,7 @@ TEST(Loader, DuplicateIdsAcrossMacroLevels) {
 // BUG (reported): ids are claimed steps first, then transitions, not in document order, so when a
 // transition comes first the report is inverted ("[B] line 2: first defined on line 3"). The
 // same happens across macro levels. Enable when fixed.
-TEST(Loader, DISABLED_DuplicateIdTransitionBeforeStep) {
+TEST(Loader, DuplicateIdTransitionBeforeStep) {
   // The transition comes first in the document: it is the first definition, and the step (line
   // 3) is the duplicate.
   auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
@@ -1101,12 +1101,14 @@ TEST(Loader, FiftyLevelsOfMacroSteps) {
   EXPECT_EQ(static_cast<std::size_t>(l.chart->step(m1).inside_end), l.chart->num_steps());
 }
 
-// BUG (reported): docs/chart-format.md says macro steps nest to any depth, but tinyxml2 (9.0)
-// refuses documents deeper than TINYXML2_MAX_ELEMENT_DEPTH = 100 elements, so about 98 macro
-// levels is the limit (and the message is an XML error). Enable when fixed or documented.
-TEST(Loader, DISABLED_MacroStepsNestToAnyDepth) {
+// The XML reader takes at most 100 levels of elements, so macro steps nest about 98 deep
+// (docs/chart-format.md); deeper charts are refused with a message that says so.
+TEST(Loader, MacroNestingBeyondTheXmlDepthLimitIsAClearError) {
   auto l = Load(NestedMacroChart(150));
-  ASSERT_TRUE(l.chart) << l.Listing();
+  ASSERT_FALSE(l.chart);
+  ASSERT_EQ(l.errors().size(), 1u) << l.Listing();
+  EXPECT_NE(l.errors()[0].message.find("nest too deeply"), std::string::npos) << l.Listing();
+  EXPECT_NE(l.errors()[0].message.find("98 levels of macro steps"), std::string::npos);
 }
 
 TEST(Loader, NinetyFiveLevelsOfMacroSteps) {

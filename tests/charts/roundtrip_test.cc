@@ -271,7 +271,7 @@ TEST(RoundTrip, EmptyMetadataIsDropped) {
 // BUG (reported): namespace declarations on <chart> other than the chart namespace are accepted
 // (the reader skips xmlns:* attributes) but not written back, so metadata that uses such a prefix
 // round-trips into XML with an undeclared prefix (not namespace-well-formed; xmllint refuses it).
-TEST(RoundTrip, DISABLED_MetadataPrefixDeclaredOnChart) {
+TEST(RoundTrip, MetadataPrefixDeclaredOnChart) {
   std::string xml =
       "<chart xmlns=\"urn:gradeflow:chart:1\" xmlns:ex=\"urn:example\" version=\"1.0\" name=\"m\">"
       "<metadata><ex:origin ex:by=\"me\"/></metadata><step id=\"A\" initial=\"true\"/></chart>";
@@ -411,7 +411,7 @@ TEST(RoundTrip, ChartBuiltInMemory) {
 // level's steps before its transitions. A top-level transition listed before a macro step's
 // inside transitions in ChartDef::transitions (document order, depth first) is read back after
 // them, so the definitions differ. Enable when fixed.
-TEST(RoundTrip, DISABLED_ChartBuiltInMemoryKeepsTransitionOrder) {
+TEST(RoundTrip, ChartBuiltInMemoryKeepsTransitionOrder) {
   ChartDef d = MemoryChart();
   // Document order, depth first: TM (inside M) between T3 and T4.
   std::vector<TransitionDef> ordered;
@@ -449,7 +449,7 @@ TEST(RoundTrip, TextsAreKeptExactly) {
 // written as a raw CR, which XML end-of-line handling turns into a line feed on reading, so the
 // text changes. Labels, expressions, action texts and metadata are affected. Enable when the
 // writer escapes CR (as &#13;) and the other characters that need it.
-TEST(RoundTrip, DISABLED_CarriageReturnInTexts) {
+TEST(RoundTrip, CarriageReturnInTexts) {
   ChartDef d1 = Parse(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="cr">
   <step id="S" initial="true" label="a&#13;b">
     <action qualifier="S">u = 1;&#13;v = 2</action>
