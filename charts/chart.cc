@@ -107,6 +107,21 @@ bool IsIdentifier(std::string_view s) {
   return true;
 }
 
+// A tag name: identifiers joined by dots (`u1`, `LC1.sp`), as DCS tags are named.
+bool IsTagName(std::string_view s) {
+  if (s.empty()) return false;
+  std::size_t start = 0;
+  for (;;) {
+    std::size_t dot = s.find('.', start);
+    if (!IsIdentifier(s.substr(start, dot == std::string_view::npos ? dot : dot - start)))
+      return false;
+    if (dot == std::string_view::npos) return true;
+    start = dot + 1;
+  }
+}
+
+bool IsStepAttribute(std::string_view a) { return a == "x" || a == "t" || a == "n"; }
+
 }  // namespace
 
 Index Chart::FindStep(std::string_view id) const { return Lookup(step_index_, id); }
@@ -431,13 +446,20 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     if (n.empty() || variable_index.count(n) || expr::IsReserved(n)) return;
     if (options.catalog) {
       if (options.catalog->Find(n)) add_tag(n);
-    } else if (!is_step(n) && IsIdentifier(n)) {
+    } else if (!is_step(n) && IsTagName(n)) {
       add_tag(n);
     }
   };
   auto consider_text = [&](const std::string& text) {
-    for (const auto& u : expr::ScanNames(text))
-      if (u.attribute.empty()) consider(u.name);
+    for (const auto& u : expr::ScanNames(text)) {
+      if (u.attribute.empty()) {
+        consider(u.name);
+      } else if (!is_step(u.name)) {
+        // `LC1.sp` names a tag unless LC1 is a step; without a tag table, `X.x`, `X.t` and
+        // `X.n` of an unknown X stay errors (a misspelt step), other dotted names are tags.
+        if (options.catalog || !IsStepAttribute(u.attribute)) consider(u.name + "." + u.attribute);
+      }
+    }
   };
   for (const auto& sd : d.steps) {
     for (const auto& a : sd.actions) {
@@ -472,7 +494,11 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
   resolver.attribute = [&](std::string_view obj,
                            std::string_view attr) -> std::optional<expr::Symbol> {
     Index s = c.FindStep(obj);
-    if (s == kNone) return std::nullopt;
+    if (s == kNone) {
+      auto it = tag_index.find(std::string(obj) + "." + std::string(attr));
+      if (it != tag_index.end()) return expr::Symbol{L.tags_begin + it->second, true};
+      return std::nullopt;
+    }
     auto u = static_cast<std::uint32_t>(s);
     if (attr == "x") return expr::Symbol{L.x_begin + u, false};
     if (attr == "t") return expr::Symbol{L.t_begin + u, false};
@@ -494,9 +520,15 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                            const std::string& text) {
     for (const auto& u : expr::ScanNames(text)) {
       if (!u.attribute.empty()) {
-        if (!is_step(u.name))
-          report.Error(line, id, what + ": '" + u.name + "." + u.attribute +
-                                     "': '" + u.name + "' is not a step");
+        const std::string dotted = u.name + "." + u.attribute;
+        if (!is_step(u.name) && tag_index.count(dotted)) continue;
+        if (!is_step(u.name) && options.catalog)
+          report.Error(line, id, what + ": unknown tag '" + dotted + "' (not in the tag table" +
+                                     (IsStepAttribute(u.attribute) ? ", and '" + u.name +
+                                                                         "' is not a step)"
+                                                                   : std::string(")")));
+        else if (!is_step(u.name))
+          report.Error(line, id, what + ": '" + dotted + "': '" + u.name + "' is not a step");
         else if (u.attribute != "x" && u.attribute != "t" && u.attribute != "n")
           report.Error(line, id, what + ": step attribute '" + u.name + "." + u.attribute +
                                      "' does not exist (use .x, .t or .n)");
@@ -544,9 +576,9 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       ca.qualifier = a.qualifier;
       if (a.qualifier == Qualifier::kN) {
         const std::string n = Trim(a.text);
-        auto sym = IsIdentifier(n) ? resolver.name(n) : std::nullopt;
+        auto sym = IsTagName(n) ? resolver.name(n) : std::nullopt;
         if (!sym) {
-          if (!IsIdentifier(n))
+          if (!IsTagName(n))
             report.Error(line, sd.id, "action N must name one boolean tag or variable, not '" +
                                           a.text + "'");
           else
@@ -577,7 +609,7 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       if (sd.tag.empty()) {
         report.Error(sd.where.line, sd.id, std::string(kind) + " has no tag");
       } else {
-        auto sym = IsIdentifier(sd.tag) ? resolver.name(sd.tag) : std::nullopt;
+        auto sym = IsTagName(sd.tag) ? resolver.name(sd.tag) : std::nullopt;
         if (!sym || sym->slot >= L.variables_begin) {
           report.Error(sd.where.line, sd.id,
                        std::string(kind) + ": " +

@@ -95,6 +95,13 @@ std::string FormatEvent(const Instance& in, const Event& e) {
       return s + "warning     non-exclusive alternatives fired together: " + tr(e.element) +
              ", " + tr(e.other);
     case EventType::kError: return s + "error       " + e.text;
+    case EventType::kTakeover: return s + "takeover    " + e.text + ": " + e.detail;
+    case EventType::kQuality:
+      return s + "quality     " + tr(e.element) +
+             (e.code ? ": condition true but reads bad-quality tag " +
+                           (e.seq >= 0 ? in.chart().tags()[static_cast<std::size_t>(e.seq)].name
+                                       : std::string("?")) + "; not fired"
+                     : std::string(": quality restored"));
   }
   return s;
 }

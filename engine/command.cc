@@ -143,7 +143,7 @@ std::optional<Command> ParseCommand(std::string_view text, std::string* error) {
       break;
     }
     case CommandKind::kSet:
-      if (!str("tag", &c.tag, true)) return std::nullopt;
+      if (!str("tag", &c.tag, true) || !boolean("takeover", &c.takeover, false)) return std::nullopt;
       allowed.insert("value");
       if (!j.contains("value") || !(j["value"].is_number() || j["value"].is_boolean())) {
         *error = "field \"value\" (number) is required for set";
@@ -195,6 +195,7 @@ std::string CommandToJson(const Command& c) {
     case CommandKind::kSet:
       j["tag"] = c.tag;
       j["value"] = c.value;
+      if (c.takeover) j["takeover"] = true;
       break;
     default: break;
   }

@@ -41,6 +41,7 @@ struct Command {
   bool confirm{false};               ///< mode: confirm leaving manual mode
   std::string tag;                   ///< set
   double value{0};                   ///< set
+  bool takeover{false};              ///< set: take over a tag that a chart owns
   std::string user;                  ///< who (audit)
   std::string reason;                ///< why (audit)
 };

@@ -49,6 +49,8 @@ const char* EventTypeName(EventType t) {
     case EventType::kMode: return "mode";
     case EventType::kWarning: return "warning";
     case EventType::kError: return "error";
+    case EventType::kTakeover: return "takeover";
+    case EventType::kQuality: return "quality";
   }
   return "?";
 }
@@ -102,6 +104,7 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   deactivated_.assign(ns, -1);
   aborting_.assign(ns, -1);
   dirty_stamp_.assign(L.variables_begin, -1);
+  bad_.assign(L.variables_begin, 0);
   dirty_.reserve(L.variables_begin);
   n_stamp_.assign(L.x_begin, -1);
   n_before_.assign(L.x_begin, 0);
@@ -114,6 +117,10 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   ResetState();
   state_.run_state = RunState::kIdle;
 }
+
+Instance::~Instance() { ReleaseTags(); }
+
+void Instance::ReleaseTags() { table_->ReleaseAll(options_.name); }
 
 void Instance::ResetState() {
   const Chart& c = *chart_;
@@ -148,6 +155,7 @@ void Instance::ResetState() {
   s.forced_step.clear();
   s.forced_step.reserve(16);
   s.error = false;
+  s.quality_blocked.assign(c.num_transitions(), 0);
 }
 
 void Instance::Restore(const InstanceState& st) {
@@ -164,6 +172,7 @@ void Instance::Restore(const InstanceState& st) {
             st.macro_mode.size() == ns,
         "per-step arrays");
   check(st.slots.size() == L.size, "slots");
+  check(st.quality_blocked.size() == c.num_transitions(), "quality flags");
   check(st.n_count.size() == L.x_begin, "N counts");
   check(st.suggestion.size() == L.variables_begin && st.suggested_by.size() == L.variables_begin,
         "suggestions");
@@ -251,6 +260,9 @@ void Instance::Emit(EventType type, Index element, Index other, std::int64_t seq
 
 void Instance::SetRunState(RunState s) {
   state_.run_state = s;
+  if (s == RunState::kComplete || s == RunState::kStopped || s == RunState::kAborted ||
+      s == RunState::kIdle)
+    ReleaseTags();
   Emit(EventType::kRunState, kNone, kNone, 0, 0, static_cast<std::uint8_t>(s));
 }
 
@@ -281,7 +293,10 @@ void Instance::RunActions(const std::vector<CompiledAction>& actions, Index step
 
 void Instance::WriteOutputs() {
   for (std::uint32_t slot : dirty_) {
-    table_->Write(binding_[slot], state_.slots[slot], event_time_, options_.name);
+    const std::string& owner = table_->claimant(binding_[slot]);
+    // A tag an operator took over is no longer written by the chart.
+    if (owner.empty() || owner == options_.name)
+      table_->Write(binding_[slot], state_.slots[slot], event_time_, options_.name);
     dirty_stamp_[slot] = -1;
   }
   dirty_.clear();
@@ -413,11 +428,26 @@ void Instance::Deactivate(Index si, bool abort) {
   }
 }
 
+std::int64_t Instance::BadTagRead(const expr::Program& p) const {
+  const auto end = chart_->layout().variables_begin;
+  for (expr::Slot r : p.reads()) {
+    if (r >= end) break;  // reads are sorted; tags come first
+    if (bad_[r]) return r;
+  }
+  return kNone;
+}
+
 // ---- Scan phases ------------------------------------------------------------------------------
 
 void Instance::ReadInputs() {
   auto& s = state_;
-  for (std::size_t i = 0; i < binding_.size(); ++i) s.slots[i] = table_->value(binding_[i]);
+  any_bad_ = false;
+  for (std::size_t i = 0; i < binding_.size(); ++i) {
+    s.slots[i] = table_->value(binding_[i]);
+    const bool bad = table_->quality(binding_[i]) == tags::Quality::kBad;
+    bad_[i] = bad;
+    any_bad_ |= bad;
+  }
   const auto t_begin = chart_->layout().t_begin;
   for (Index a : s.active_list) s.slots[t_begin + U(a)] = Since(a);
 }
@@ -452,7 +482,21 @@ void Instance::Mark() {
         if (Blocked(f)) return;
     const Mode mode = EffectiveModeOfTransition(ti);
     if (mode == Mode::kManual) return;
-    const bool cond = t.condition_constant_true || t.condition.Test(slots);
+    bool cond = t.condition_constant_true || t.condition.Test(slots);
+    if (any_bad_ || s.quality_blocked[U(ti)]) {
+      // A condition that reads a tag of bad quality does not fire; say so once.
+      const std::int64_t bad = any_bad_ ? BadTagRead(t.condition) : kNone;
+      if (cond && bad != kNone) {
+        cond = false;
+        if (!s.quality_blocked[U(ti)]) {
+          s.quality_blocked[U(ti)] = 1;
+          Emit(EventType::kQuality, ti, kNone, bad, 0, 1);
+        }
+      } else if (s.quality_blocked[U(ti)]) {
+        s.quality_blocked[U(ti)] = 0;
+        Emit(EventType::kQuality, ti, kNone, bad, 0, 0);
+      }
+    }
     if (mode == Mode::kSemi && t.confirm) {
       Request* r = FindRequest(ti);
       if (cond) {
@@ -829,12 +873,23 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
   };
   ++stamp_;
   switch (cmd.kind) {
-    case CommandKind::kStart:
+    case CommandKind::kStart: {
+      // The chart owns the tags it writes while it runs.
+      std::string taken;
+      for (std::size_t i = 0; i < binding_.size(); ++i) {
+        const std::string& owner = table_->claimant(binding_[i]);
+        if (c.tags()[i].written && !owner.empty() && owner != options_.name)
+          taken += (taken.empty() ? "" : ", ") + c.tags()[i].name + " (" + owner + ")";
+      }
+      if (!taken.empty()) return refuse("tags the chart writes are owned by others: " + taken);
+      for (std::size_t i = 0; i < binding_.size(); ++i)
+        if (c.tags()[i].written) table_->Claim(binding_[i], options_.name);
       accept();
       ResetState();
       s.initialise = true;
       SetRunState(RunState::kRunning);
       break;
+    }
     case CommandKind::kHold:
       accept();
       SetRunState(RunState::kHeld);
@@ -991,14 +1046,22 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
     }
     case CommandKind::kSet: {
       auto idx = table_->Find(cmd.tag);
-      if (!idx) return refuse("unknown tag '" + cmd.tag + "'");
-      const auto& info = table_->info(*idx);
-      if ((info.min && cmd.value < *info.min) || (info.max && cmd.value > *info.max))
-        return refuse("value " + Num(cmd.value) + " for '" + cmd.tag + "' is outside [" +
-                      (info.min ? Num(*info.min) : std::string("-inf")) + ", " +
-                      (info.max ? Num(*info.max) : std::string("inf")) + "]");
+      const std::string writer = cmd.user.empty() ? "operator" : cmd.user;
+      const std::string owner_before = idx ? table_->claimant(*idx) : std::string();
+      std::string why;
+      // CheckedWrite refuses before it changes anything.
+      if (table_->CheckedWrite(cmd.tag, cmd.value, at, writer, cmd.takeover, &why) !=
+          tags::TagTable::WriteStatus::kOk)
+        return refuse(why);
       accept();
-      table_->Write(*idx, cmd.value, at, cmd.user.empty() ? "operator" : cmd.user);
+      if (!owner_before.empty() && owner_before != writer) {
+        Event& e = events_.emplace_back();
+        e.type = EventType::kTakeover;
+        e.scan = s.scan;
+        e.time = at;
+        e.text = cmd.tag;
+        e.detail = writer + " took over from " + owner_before;
+      }
       for (std::size_t i = 0; i < binding_.size(); ++i)
         if (binding_[i] == *idx) s.slots[i] = table_->value(*idx);
       break;

@@ -41,6 +41,9 @@ enum class EventType : std::uint8_t {
   kMode,          ///< mode changed (code: new Mode; element: macro step or none)
   kWarning,       ///< e.g. non-exclusive alternatives fired together (element, other: transitions)
   kError,         ///< runtime error, e.g. evolution did not stabilise (text)
+  kTakeover,      ///< an operator took over a tag the chart owned (text: tag, detail: new owner)
+  kQuality,       ///< a true condition did not fire: it reads a tag of bad quality
+                  ///< (element: transition; text: the tag; code 1 blocked, 0 cleared)
 };
 const char* EventTypeName(EventType t);
 
@@ -108,6 +111,7 @@ struct InstanceState {
   std::vector<Index> forced_fire;                ///< operator firings for the next scan
   std::vector<std::pair<Index, bool>> forced_step;  ///< operator step on/off for the next scan
   bool error{false};                    ///< a runtime error stopped the evolution
+  std::vector<std::uint8_t> quality_blocked;  ///< per transition: held back by a bad tag
 
   bool operator==(const InstanceState&) const = default;
 };
@@ -153,6 +157,10 @@ class Instance {
   /// Binds the chart to a tag table: every tag of the chart must exist in it.
   /// @throws std::invalid_argument naming the missing tags.
   Instance(std::shared_ptr<const charts::Chart> chart, tags::TagTable* table, Options options);
+  /// Releases the tags the instance owns.
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
 
   const charts::Chart& chart() const { return *chart_; }
   const std::shared_ptr<const charts::Chart>& chart_ptr() const { return chart_; }
@@ -215,6 +223,9 @@ class Instance {
             double value = 0, std::uint8_t code = 0);
   void SetRunState(RunState s);
   void AbortAll();
+  void ReleaseTags();
+  /// The first tag of bad quality a condition reads, or kNone.
+  std::int64_t BadTagRead(const expr::Program& p) const;
   void ResetState();
   Request* FindRequest(Index transition);
   bool Blocked(Index step) const;
@@ -243,7 +254,8 @@ class Instance {
   std::vector<std::int32_t> n_before_;      ///< per slot: N count before it was touched
   std::vector<Index> n_toucher_;            ///< per slot: step that last changed its N count
   std::vector<std::uint32_t> n_dirty_;
-  std::vector<Index> scratch_steps_;
+  std::vector<std::uint8_t> bad_;           ///< per tag: bad quality at this scan's read
+  bool any_bad_{false};
   std::int64_t stamp_{0};
   double event_time_{0};  ///< time stamped on events and writes: the scan's or the command's
 };

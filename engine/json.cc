@@ -137,6 +137,17 @@ ordered_json EventToJson(const Instance& instance, const Event& e) {
     case EventType::kError:
       j["message"] = e.text;
       break;
+    case EventType::kTakeover:
+      j["tag"] = e.text;
+      j["message"] = e.detail;
+      break;
+    case EventType::kQuality:
+      j["transition"] = transition(e.element);
+      if (e.seq >= 0) j["tag"] = c.tags()[static_cast<std::size_t>(e.seq)].name;
+      j["blocked"] = e.code != 0;
+      j["message"] = e.code ? "condition true but it reads a tag of bad quality: not fired"
+                            : "quality restored";
+      break;
   }
   return j;
 }
@@ -182,6 +193,7 @@ json StateToJson(const InstanceState& s) {
   for (const auto& [step, on] : s.forced_step) fs.push_back({step, on});
   j["forced_step"] = fs;
   j["error"] = s.error;
+  j["quality_blocked"] = s.quality_blocked;
   return j;
 }
 
@@ -241,6 +253,7 @@ InstanceState StateFromJson(const json& j) {
     s.forced_step.emplace_back(f[0].get<Index>(), f[1].get<bool>());
   }
   s.error = ReadB(j, "error");
+  s.quality_blocked = ReadIV<std::uint8_t>(j, "quality_blocked");
   return s;
 }
 

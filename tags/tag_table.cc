@@ -1,6 +1,7 @@
 #include "tags/tag_table.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -11,7 +12,7 @@ namespace gradeflow::tags {
 const char* QualityName(Quality q) {
   switch (q) {
     case Quality::kGood: return "good";
-    case Quality::kUncertain: return "uncertain";
+    case Quality::kStale: return "stale";
     case Quality::kBad: return "bad";
   }
   return "?";
@@ -27,13 +28,22 @@ double Coerce(charts::ValueType type, double v) {
 }
 
 namespace {
+// Identifiers joined by dots: `u1`, `LC1.sp`.
 bool ValidName(std::string_view s) {
-  if (s.empty()) return false;
   auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  if (!alpha(s[0])) return false;
-  for (char c : s)
-    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
-  return true;
+  bool start = true;
+  for (char c : s) {
+    if (c == '.') {
+      if (start) return false;
+      start = true;
+    } else if (start) {
+      if (!alpha(c)) return false;
+      start = false;
+    } else if (!alpha(c) && !(c >= '0' && c <= '9')) {
+      return false;
+    }
+  }
+  return !start;
 }
 }  // namespace
 
@@ -47,6 +57,7 @@ std::size_t TagTable::Declare(TagInfo info) {
   stamp_.push_back(0);
   quality_.push_back(Quality::kGood);
   owner_.emplace_back();
+  claimant_.emplace_back();
   info_.push_back(std::move(info));
   return i;
 }
@@ -61,6 +72,52 @@ void TagTable::Write(std::size_t i, double v, double time, std::string_view owne
   value_[i] = Coerce(info_[i].type, v);
   stamp_[i] = time;
   if (owner_[i] != owner) owner_[i].assign(owner);
+}
+
+void TagTable::ReleaseAll(std::string_view owner) {
+  for (auto& c : claimant_)
+    if (c == owner) c.clear();
+}
+
+namespace {
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+}  // namespace
+
+TagTable::WriteStatus TagTable::CheckedWrite(std::string_view name, double v, double time,
+                                             std::string_view writer, bool takeover,
+                                             std::string* message) {
+  auto i = Find(name);
+  if (!i) {
+    *message = "unknown tag '" + std::string(name) + "'";
+    return WriteStatus::kUnknownTag;
+  }
+  const TagInfo& t = info_[*i];
+  if (!std::isfinite(v)) {
+    *message = "value for '" + t.name + "' must be finite";
+    return WriteStatus::kNotFinite;
+  }
+  if ((t.min && v < *t.min) || (t.max && v > *t.max)) {
+    *message = "value " + Num(v) + " for '" + t.name + "' is outside [" +
+               (t.min ? Num(*t.min) : std::string("-inf")) + ", " +
+               (t.max ? Num(*t.max) : std::string("inf")) + "]" +
+               (t.unit.empty() ? std::string() : " " + t.unit);
+    return WriteStatus::kOutOfBounds;
+  }
+  if (!claimant_[*i].empty() && claimant_[*i] != writer) {
+    if (!takeover) {
+      *message = "tag '" + t.name + "' is owned by " + claimant_[*i] +
+                 "; take it over to write it (\"takeover\": true)";
+      return WriteStatus::kOwned;
+    }
+    claimant_[*i].assign(writer);
+  }
+  Write(*i, v, time, writer);
+  message->clear();
+  return WriteStatus::kOk;
 }
 
 charts::TagCatalog TagTable::Catalog() const {

@@ -15,7 +15,9 @@
 
 namespace gradeflow::tags {
 
-enum class Quality : std::uint8_t { kGood, kUncertain, kBad };
+/// Quality of a value: good; bad (the source failed — conditions that read it do not fire);
+/// stale (not refreshed when expected; the value is shown but flagged).
+enum class Quality : std::uint8_t { kGood, kBad, kStale };
 const char* QualityName(Quality q);
 
 struct TagInfo {
@@ -47,9 +49,24 @@ class TagTable {
   Quality quality(std::size_t i) const { return quality_[i]; }
   const std::string& owner(std::size_t i) const { return owner_[i]; }
 
-  /// Writes a value (converted to the tag's type: int truncates, bool is 0 or 1).
+  /// Writes a value (converted to the tag's type: int truncates, bool is 0 or 1), unchecked:
+  /// for the plant, the DCS and the chart that owns the tag.
   void Write(std::size_t i, double v, double time, std::string_view owner);
   void SetQuality(std::size_t i, Quality q) { quality_[i] = q; }
+
+  /// Ownership: a running chart claims the tags it writes; others may not write them unless
+  /// they take them over. An empty claimant means nobody owns the tag.
+  const std::string& claimant(std::size_t i) const { return claimant_[i]; }
+  void Claim(std::size_t i, std::string_view owner) { claimant_[i].assign(owner); }
+  /// Releases every tag claimed by `owner`.
+  void ReleaseAll(std::string_view owner);
+
+  enum class WriteStatus : std::uint8_t { kOk, kUnknownTag, kOutOfBounds, kNotFinite, kOwned };
+  /// A write from outside (an operator, a plant system): checked against the tag's bounds and
+  /// ownership. With `takeover`, a tag owned by someone else is claimed by `writer`.
+  /// @returns the status and, unless kOk, a message naming the tag and the reason.
+  WriteStatus CheckedWrite(std::string_view name, double v, double time, std::string_view writer,
+                           bool takeover, std::string* message);
 
   /// The catalog used to check charts against this table.
   charts::TagCatalog Catalog() const;
@@ -60,6 +77,7 @@ class TagTable {
   std::vector<double> stamp_;
   std::vector<Quality> quality_;
   std::vector<std::string> owner_;
+  std::vector<std::string> claimant_;
   std::unordered_map<std::string, std::size_t> index_;
 };
 

@@ -149,8 +149,25 @@ bool ParseCase(const std::string& path, Case* out, std::vector<std::string>* err
         err("malformed timed command (at T: JSON): " + line);
         continue;
       }
+      std::string rest = Trim(line.substr(colon + 1));
+      if (rest.rfind("poke ", 0) == 0) {
+        auto eq = rest.find('=');
+        double v = 0;
+        if (eq == std::string::npos || !ParseNumber(Trim(rest.substr(eq + 1)), &v)) {
+          err("malformed poke (at T: poke TAG=VALUE): " + line);
+          continue;
+        }
+        TimedCommand tc;
+        tc.at = at;
+        tc.line = n;
+        tc.poke_tag = Trim(rest.substr(5, eq - 5));
+        tc.command.kind = engine::CommandKind::kSet;
+        tc.command.value = v;
+        out->commands.push_back(std::move(tc));
+        continue;
+      }
       std::string e;
-      auto c = engine::ParseCommand(Trim(line.substr(colon + 1)), &e);
+      auto c = engine::ParseCommand(rest, &e);
       if (!c) {
         err("bad command: " + e);
         continue;
@@ -160,7 +177,7 @@ bool ParseCase(const std::string& path, Case* out, std::vector<std::string>* err
         continue;
       }
       c->at = at;
-      out->commands.push_back({at, std::move(*c), n});
+      out->commands.push_back({at, std::move(*c), n, {}});
       continue;
     }
     auto colon = line.find(':');
@@ -320,6 +337,9 @@ std::string NormaliseEvent(const Instance& in, const Event& e) {
       return head + " " + tr(a) + " " + tr(b);
     }
     case EventType::kError: return head;
+    case EventType::kTakeover: return head + " " + e.text;
+    case EventType::kQuality:
+      return head + " " + tr(e.element) + (e.code ? " blocked" : " cleared");
     case EventType::kRunState:
       return head + " " + engine::RunStateName(static_cast<engine::RunState>(e.code));
     case EventType::kRefused: {
@@ -378,6 +398,16 @@ class Runner {
       const double now = rt.now();
       if (now > c_.until + half) break;
       while (next < c_.commands.size() && c_.commands[next].at <= now + half) {
+        if (!c_.commands[next].poke_tag.empty()) {
+          auto idx = table_.Find(c_.commands[next].poke_tag);
+          if (!idx)
+            r_->failures.push_back("line " + std::to_string(c_.commands[next].line) +
+                                   ": poke of unknown tag " + c_.commands[next].poke_tag);
+          else
+            table_.Write(*idx, c_.commands[next].command.value, now, "poke");
+          ++next;
+          continue;
+        }
         auto res = in_->Apply(c_.commands[next].command, now);
         if (res.status == engine::CommandResult::Status::kNeedsConfirmation) {
           std::string s = std::to_string(in_->state().scan) + " needs-confirmation " +

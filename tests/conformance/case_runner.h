@@ -33,6 +33,9 @@ struct TimedCommand {
   double at{0};
   engine::Command command;
   int line{0};
+  /// `at T: poke TAG=VALUE`: the tag table is written directly (as the plant would), bypassing
+  /// the chart's ownership, to observe whether the chart writes the tag afterwards.
+  std::string poke_tag;
 };
 
 /// `tags:` entry: name[:type]=value.

@@ -248,3 +248,115 @@ TEST(Runtime, WallClockKeepsThePeriod) {
 
 }  // namespace
 }  // namespace gradeflow
+
+namespace gradeflow {
+namespace {
+
+TEST(Ownership, ARunningChartOwnsTheTagsItWritesUntilTakenOver) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"><action qualifier="P">u = 1</action></step>
+    <transition id="T" from="S0" to="S1" condition="done"/><step id="S1"/>)");
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  const auto u = *table.Find("u");
+  EXPECT_EQ(table.claimant(u), "");
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"start"})")).accepted());
+  EXPECT_EQ(table.claimant(u), "chart");
+  EXPECT_EQ(table.claimant(*table.Find("done")), "") << "read, not written: not owned";
+  in.Scan(0);
+  EXPECT_EQ(table.value(u), 1);
+  auto r = in.Apply(Cmd(R"({"cmd":"set","tag":"u","value":2,"user":"op1"})"));
+  ASSERT_FALSE(r.accepted());
+  EXPECT_NE(r.message.find("owned by chart"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("takeover"), std::string::npos);
+  EXPECT_EQ(table.value(u), 1) << "a refused write changes nothing";
+  in.ClearEvents();
+  r = in.Apply(Cmd(R"({"cmd":"set","tag":"u","value":2,"user":"op1","takeover":true})"));
+  ASSERT_TRUE(r.accepted()) << r.message;
+  ASSERT_EQ(in.events().size(), 2u);
+  EXPECT_EQ(in.events()[1].type, engine::EventType::kTakeover);
+  EXPECT_EQ(in.events()[1].text, "u");
+  EXPECT_EQ(table.claimant(u), "op1");
+  in.Scan(0.01);
+  EXPECT_EQ(table.value(u), 2) << "the chart no longer writes a tag taken over";
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"set","tag":"done","value":1})")).accepted());
+  in.Scan(0.02);
+  EXPECT_EQ(in.state().run_state, engine::RunState::kComplete);
+  EXPECT_EQ(table.claimant(*table.Find("u")), "op1");
+}
+
+TEST(Ownership, StartIsRefusedWhenAnotherOwnerHoldsATagTheChartWrites) {
+  auto chart = Build(R"(<step id="S0" initial="true"><action qualifier="S">u = 1</action></step>)");
+  auto table = TableFor(*chart);
+  table.Claim(*table.Find("u"), "chart:other");
+  Instance in(chart, &table, {});
+  auto r = in.Apply(Cmd(R"({"cmd":"start"})"));
+  ASSERT_FALSE(r.accepted());
+  EXPECT_NE(r.message.find("u (chart:other)"), std::string::npos) << r.message;
+  EXPECT_EQ(in.state().run_state, engine::RunState::kIdle);
+}
+
+TEST(Quality, AConditionReadingABadTagDoesNotFireAndSaysWhy) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="T" from="S0" to="S1" condition="h &gt; 5 or S0.t &gt; 100"/><step id="S1"/>)");
+  auto table = TableFor(*chart);
+  const auto h = *table.Find("h");
+  table.Write(h, 10, 0, "plant");
+  table.SetQuality(h, tags::Quality::kBad);
+  Instance in(chart, &table, {});
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.ClearEvents();
+  for (int k = 0; k < 5; ++k) in.Scan(0.01 * k);
+  EXPECT_TRUE(in.state().active[static_cast<std::size_t>(chart->FindStep("S0"))]);
+  int quality_events = 0;
+  for (const auto& e : in.events())
+    if (e.type == engine::EventType::kQuality) {
+      ++quality_events;
+      EXPECT_EQ(e.code, 1);
+      EXPECT_EQ(engine::EventToJson(in, e)["tag"], "h");
+    }
+  EXPECT_EQ(quality_events, 1) << "said once, not every scan";
+  in.ClearEvents();
+  table.SetQuality(h, tags::Quality::kGood);
+  in.Scan(0.05);
+  EXPECT_TRUE(in.state().active[static_cast<std::size_t>(chart->FindStep("S1"))]);
+  ASSERT_GE(in.events().size(), 1u);
+  EXPECT_EQ(in.events()[0].type, engine::EventType::kQuality);
+  EXPECT_EQ(in.events()[0].code, 0);
+}
+
+TEST(DottedTags, DcsTagNamesReadAndWriteInExpressions) {
+  std::vector<charts::Problem> problems;
+  tags::TagTable table;
+  table.Declare({"LC1.sp", charts::ValueType::kReal, "cm", "", {}, {}, 7});
+  table.Declare({"LC1.pv", charts::ValueType::kReal, "cm", "", {}, {}, 7});
+  auto catalog = table.Catalog();
+  charts::ChartBuilder::Options opt;
+  opt.catalog = &catalog;
+  auto chart = charts::LoadChartXml(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="d">
+    <step id="S0" initial="true"><action qualifier="S">LC1.sp = 9</action></step>
+    <transition id="T" from="S0" to="S1" condition="abs(LC1.pv - LC1.sp) &lt; 0.5 and S0.t &gt;= 0"/>
+    <ramp id="S1" tag="LC1.sp" target="12" duration="0"/></chart>)",
+                                    opt, &problems);
+  ASSERT_TRUE(chart) << (problems.empty() ? "" : problems[0].ToString());
+  Instance in(chart, &table, {});
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.Scan(0);
+  EXPECT_EQ(table.value(*table.Find("LC1.sp")), 9);
+  in.Scan(0.01);
+  EXPECT_FALSE(in.state().active[static_cast<std::size_t>(chart->FindStep("S1"))]) << "pv 7, sp 9";
+  table.Write(*table.Find("LC1.pv"), 8.8, 0.01, "plant");
+  in.Scan(0.02);
+  EXPECT_EQ(table.value(*table.Find("LC1.sp")), 12);
+  problems.clear();
+  auto bad = charts::LoadChartXml(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="d">
+    <step id="S0" initial="true"/><transition id="T" from="S0" to="S0" condition="LC2.sp &gt; 1"/></chart>)",
+                                  opt, &problems);
+  EXPECT_FALSE(bad);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems[0].message.find("unknown tag 'LC2.sp'"), std::string::npos) << problems[0].ToString();
+}
+
+}  // namespace
+}  // namespace gradeflow
