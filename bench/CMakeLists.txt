@@ -3,6 +3,10 @@ target_include_directories(gradeflow_chartgen PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gradeflow_chartgen PUBLIC gradeflow_charts)
 gradeflow_target(gradeflow_chartgen)
 
+add_executable(gen_chart gen_chart.cc)
+target_link_libraries(gen_chart PRIVATE gradeflow_chartgen)
+gradeflow_target(gen_chart)
+
 if(GRADEFLOW_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(runtime_bench runtime_bench.cc)
