@@ -760,17 +760,25 @@ std::optional<ChartDef> ParseChartXml(std::string_view xml, const std::string& f
   return def;
 }
 
-std::shared_ptr<const Chart> LoadChartXml(std::string_view xml, const ChartBuilder::Options& options,
-                                          std::vector<Problem>* problems) {
-  Reader r(options.file, problems);
-  auto def = r.Read(xml);
+namespace {
+// Builds even when the XML had element-level problems, so that all problems are reported at
+// once; the chart is refused if there was any.
+std::shared_ptr<const Chart> BuildRead(const Reader& r, std::optional<ChartDef> def,
+                                       const ChartBuilder::Options& options,
+                                       std::vector<Problem>* problems) {
   if (!def) return nullptr;  // not well-formed: nothing more can be said
-  // Build even when the XML had element-level problems, so that all problems are reported at
-  // once; the chart is refused if there was any.
   ChartBuilder b(std::move(*def));
   auto chart = b.Build(options, problems);
   if (r.errors() > 0) return nullptr;
   return chart;
+}
+}  // namespace
+
+std::shared_ptr<const Chart> LoadChartXml(std::string_view xml, const ChartBuilder::Options& options,
+                                          std::vector<Problem>* problems) {
+  Reader r(options.file, problems);
+  auto def = r.Read(xml);
+  return BuildRead(r, std::move(def), options, problems);
 }
 
 std::shared_ptr<const Chart> LoadChartFile(const std::string& path, ChartBuilder::Options options,
@@ -781,9 +789,18 @@ std::shared_ptr<const Chart> LoadChartFile(const std::string& path, ChartBuilder
     problems->push_back({Problem::Severity::kError, path, 0, "", "cannot open file"});
     return nullptr;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return LoadChartXml(ss.str(), options, problems);
+  std::string text;
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0) text.resize(static_cast<std::size_t>(size));
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  // Parse, then let the text go before the chart is built: the peak memory of a large chart is
+  // its definition plus its compiled form, not the file as well.
+  Reader r(options.file, problems);
+  auto def = r.Read(text);
+  std::string().swap(text);
+  return BuildRead(r, std::move(def), options, problems);
 }
 
 std::string WriteChartXml(const ChartDef& def) { return Writer(def).Write(); }
