@@ -28,6 +28,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(charts)
 add_subdirectory(tags)
+add_subdirectory(plants)
 add_subdirectory(engine)
 add_subdirectory(cli)
 

@@ -3,6 +3,7 @@ target_include_directories(gradeflow_headless PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gradeflow_headless PUBLIC gradeflow_engine)
 gradeflow_target(gradeflow_headless)
 
-add_executable(gradeflow main.cc)
-target_link_libraries(gradeflow PRIVATE gradeflow_headless CLI11::CLI11)
+add_executable(gradeflow main.cc plant_cli.cc)
+target_link_libraries(gradeflow PRIVATE gradeflow_headless gradeflow_plants CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 gradeflow_target(gradeflow)

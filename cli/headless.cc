@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "engine/json.h"
 #include "engine/runtime.h"
@@ -106,9 +107,24 @@ std::string FormatEvent(const Instance& in, const Event& e) {
   return s;
 }
 
+PacedClock::PacedClock(double period, double speedup)
+    : period_(period), speedup_(speedup), start_(std::chrono::steady_clock::now()) {}
+
+void PacedClock::WaitForScan(std::int64_t k) {
+  auto due = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(static_cast<double>(k) * period_ / speedup_));
+  std::this_thread::sleep_until(due);
+}
+
 HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const HeadlessSinks& sinks) {
   HeadlessResult res;
-  engine::Runtime rt(std::make_unique<engine::SimulatedClock>(o.period), o.period);
+  std::unique_ptr<engine::Clock> clock;
+  if (o.speedup > 0) {
+    clock = std::make_unique<PacedClock>(o.period, o.speedup);
+  } else {
+    clock = std::make_unique<engine::SimulatedClock>(o.period);
+  }
+  engine::Runtime rt(std::move(clock), o.period);
   rt.Add(in);
   auto drain = [&] {
     for (const auto& e : in->events()) {
@@ -137,15 +153,30 @@ HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const Headles
   std::int64_t next_sample = 0;
   double last_sample = -1;
   const double half = o.period / 2;
+  std::string plant_error;
+  auto plant_failed = [&](double t) {
+    res.exit_code = kExitRuntimeError;
+    res.reason = "plant: " + plant_error;
+    res.end_time = t;
+  };
   for (;;) {
     const double now = rt.now();
     if (now > end + half) break;
+    // The plant moves from the previous scan to this one: its measurements are stamped now.
+    if (sinks.advance && rt.scan() > 0 && !sinks.advance(now - o.period, now, &plant_error)) {
+      plant_failed(now - o.period);
+      break;
+    }
     while (next_cmd < o.script.size() && *o.script[next_cmd].at <= now + half) {
       in->Apply(o.script[next_cmd], now);
       ++next_cmd;
     }
     rt.Step();
     drain();
+    if (sinks.control && !sinks.control(now, &plant_error)) {
+      plant_failed(now);
+      break;
+    }
     if (sinks.trend && o.trend_every &&
         now + half >= static_cast<double>(next_sample) * *o.trend_every) {
       sinks.trend(now, in->table());

@@ -3,6 +3,7 @@
 /// Headless runs: a chart in simulated time against a tag table, driven by a script of timed
 /// commands, writing an event log and a trend. Used by `gradeflow run` and by the tests.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -12,6 +13,7 @@
 
 #include "engine/command.h"
 #include "engine/instance.h"
+#include "engine/runtime.h"
 
 namespace gradeflow::cli {
 
@@ -33,6 +35,9 @@ struct HeadlessOptions {
   bool start{true};                    ///< send start at t = 0
   std::vector<engine::Command> script; ///< timed commands (Command::at), in time order
   std::optional<double> trend_every;   ///< trend sampling period (s)
+  /// 0: simulated time, as fast as possible. > 0: paced by the wall clock, `speedup` simulated
+  /// seconds per wall-clock second (1 = real time; 10 for a demonstration ten times faster).
+  double speedup{0};
 };
 
 struct HeadlessResult {
@@ -48,6 +53,26 @@ struct HeadlessSinks {
   std::function<void(const engine::Instance&, const engine::Event&)> event;
   /// Called at t = 0, every trend period and at the end.
   std::function<void(double t, const tags::TagTable&)> trend;
+  /// A simulated plant behind the tag table (plants::Simulator), if any. In each base scan at
+  /// time `now`: the chart scans, then `control(now)` (the DCS loops read what the chart wrote),
+  /// then the trend is sampled; before the next scan, `advance(now, next)` integrates the plant
+  /// and writes its measurements stamped `next`. A false return ends the run as a runtime
+  /// error with the message in *error.
+  std::function<bool(double now, std::string* error)> control;
+  std::function<bool(double now, double next, std::string* error)> advance;
+};
+
+/// Wall-clock pacing with a speed-up: scan k happens at k · period simulated seconds and is
+/// due k · period / speedup wall-clock seconds after the start (a late scan runs at once).
+class PacedClock final : public engine::Clock {
+ public:
+  PacedClock(double period, double speedup);
+  double TimeOfScan(std::int64_t k) const override { return static_cast<double>(k) * period_; }
+  void WaitForScan(std::int64_t k) override;
+
+ private:
+  double period_, speedup_;
+  std::chrono::steady_clock::time_point start_;
 };
 
 /// Runs an instance (created idle) to the end. The instance's mode is set first.

@@ -12,6 +12,7 @@
 
 #include "charts/xml.h"
 #include "cli/headless.h"
+#include "cli/plant_cli.h"
 #include "engine/json.h"
 #include "tags/tag_table.h"
 
@@ -31,10 +32,20 @@ int CountErrors(const std::vector<charts::Problem>& problems) {
   return n;
 }
 
-int Validate(const std::vector<std::string>& files, const std::string& tags_file) {
+int Validate(const std::vector<std::string>& files, const std::string& tags_file,
+             const cli::PlantArgs& plant_args) {
   tags::TagTable table;
   charts::TagCatalog catalog;
-  if (!tags_file.empty()) {
+  const bool with_plant = !plant_args.plant.empty();
+  if (with_plant) {  // check the charts against the plant's and the DCS's tags
+    cli::PlantSetup plant;
+    std::vector<std::string> errors;
+    if (!cli::BuildPlant(plant_args, false, &table, &plant, &errors)) {
+      for (const auto& e : errors) std::cerr << "gradeflow validate: " << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+    catalog = table.Catalog();
+  } else if (!tags_file.empty()) {
     std::vector<std::string> errors;
     if (!tags::LoadTagFile(tags_file, &table, &errors)) {
       for (const auto& e : errors) std::cerr << e << "\n";
@@ -46,7 +57,7 @@ int Validate(const std::vector<std::string>& files, const std::string& tags_file
   for (const auto& f : files) {
     std::vector<charts::Problem> problems;
     charts::ChartBuilder::Options opt;
-    opt.catalog = tags_file.empty() ? nullptr : &catalog;
+    opt.catalog = tags_file.empty() && !with_plant ? nullptr : &catalog;
     auto chart = charts::LoadChartFile(f, opt, &problems);
     PrintProblems(problems, true);
     if (!chart) {
@@ -76,12 +87,25 @@ struct RunArgs {
   bool quiet{false};
   bool no_start{false};
   std::string save_state;
+  double speedup{0};
+  cli::PlantArgs plant;  ///< --plant ...: run the chart against a simulated plant and its DCS
 };
 
 int Run(const RunArgs& a) {
   tags::TagTable table;
   charts::TagCatalog catalog;
-  if (!a.tags.empty()) {
+  cli::PlantSetup plant;
+  const bool with_plant = !a.plant.plant.empty();
+  if (with_plant) {
+    // The chart's tags are the plant's and the DCS's tag table (docs/plants.md "Tags").
+    std::vector<std::string> errors;
+    if (!cli::BuildPlant(a.plant, true, &table, &plant, &errors)) {
+      for (const auto& e : errors) std::cerr << "gradeflow run: " << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+    for (const auto& w : plant.warnings) std::cerr << w << "\n";
+    catalog = table.Catalog();
+  } else if (!a.tags.empty()) {
     std::vector<std::string> errors;
     if (!tags::LoadTagFile(a.tags, &table, &errors)) {
       for (const auto& e : errors) std::cerr << e << "\n";
@@ -91,14 +115,14 @@ int Run(const RunArgs& a) {
   }
   std::vector<charts::Problem> problems;
   charts::ChartBuilder::Options opt;
-  opt.catalog = a.tags.empty() ? nullptr : &catalog;
+  opt.catalog = a.tags.empty() && !with_plant ? nullptr : &catalog;
   auto chart = charts::LoadChartFile(a.chart, opt, &problems);
   PrintProblems(problems, !a.json);
   if (!chart) {
     std::cerr << a.chart << ": " << CountErrors(problems) << " error(s)\n";
     return cli::kExitInvalidInput;
   }
-  if (a.tags.empty())
+  if (a.tags.empty() && !with_plant)
     for (const auto& t : chart->tags()) table.Declare({t.name, charts::ValueType::kReal, "", "", {}, {}, 0});
 
   for (const auto& s : a.sets) {
@@ -134,6 +158,7 @@ int Run(const RunArgs& a) {
   ho.start = !a.no_start;
   ho.mode = *charts::ParseMode(a.mode);
   ho.trend_every = a.every;
+  ho.speedup = a.speedup;
   if (!a.script.empty()) {
     std::vector<std::string> errors;
     if (!cli::LoadScript(a.script, &ho.script, &errors)) {
@@ -188,6 +213,18 @@ int Run(const RunArgs& a) {
       trend_out << "\n";
     };
   }
+  if (with_plant) {
+    plants::Simulator* sim = plant.sim.get();
+    sinks.control = [sim](double, std::string*) {
+      sim->Control();
+      return true;
+    };
+    sinks.advance = [sim](double, double next, std::string* error) {
+      const auto st = sim->Advance(next);
+      if (!st.ok) *error = st.message;
+      return st.ok;
+    };
+  }
   auto result = cli::RunHeadless(instance.get(), ho, sinks);
 
   if (!a.save_state.empty()) {
@@ -213,6 +250,22 @@ int Run(const RunArgs& a) {
     out["variables"] = j["variables"];
     out["requests"] = j["requests"];
     out["alarms"] = j["alarms"];
+    if (with_plant) {
+      nlohmann::ordered_json pj;
+      pj["name"] = plant.truth->name();
+      pj["config"] = plant.truth->config();
+      pj["dcs"] = plant.dcs.name;
+      pj["grade"] = plant.grade.name;
+      nlohmann::ordered_json xs = nlohmann::ordered_json::object();
+      for (int i = 0; i < plant.truth->num_states(); ++i)
+        xs[plant.truth->states()[static_cast<std::size_t>(i)].name] = plant.sim->state()(i);
+      pj["state"] = xs;
+      const auto& st = plant.sim->integrator().stats();
+      pj["integrator"] = {{"steps", st.steps}, {"rhs_evals", st.rhs_evals},
+                          {"jac_evals", st.jac_evals}, {"reinits", st.reinits},
+                          {"limit_events", st.limit_events}};
+      out["plant"] = pj;
+    }
     std::cout << out.dump(2) << "\n";
   } else {
     std::cerr << "gradeflow run: " << result.reason << " at t = " << result.end_time << " s ("
@@ -234,6 +287,8 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "Check charts; list every problem");
   validate->add_option("files", validate_files, "Chart XML files")->required();
   validate->add_option("--tags", validate_tags, "Tag table (JSON); unknown tags become errors");
+  cli::PlantArgs va;
+  cli::AddPlantOptions(validate, &va, false)->excludes(validate->get_option("--tags"));
 
   RunArgs ra;
   auto* run = app.add_subcommand("run", "Run a chart headless in simulated time");
@@ -256,6 +311,37 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", ra.quiet, "Print no trace");
   run->add_flag("--no-start", ra.no_start, "Do not start the chart at t = 0 (the script does)");
   run->add_option("--save-state", ra.save_state, "Write the final instance state (JSON)");
+  run->add_option("--speedup", ra.speedup,
+                  "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
+  auto* run_plant = cli::AddPlantOptions(run, &ra.plant, true);
+  run_plant->excludes(run->get_option("--tags"));
+
+  cli::PlantArgs pa;
+  bool plant_grades = false, plant_json = false;
+  auto* plant_cmd = app.add_subcommand("plant", "Describe a plant: tags, bounds, DCS loops, grades");
+  plant_cmd->add_option("name", pa.plant, "Plant (without: list the plants)");
+  cli::AddPlantOptions(plant_cmd, &pa, false)->excludes(plant_cmd->get_option("name"));
+  plant_cmd->add_flag("--grades", plant_grades, "Also print every grade's full stationary point");
+  plant_cmd->add_flag("--json", plant_json, "Print JSON");
+
+  cli::PlantArgs sa;
+  cli::SimulateArgs ss;
+  auto* simulate = app.add_subcommand("simulate", "Run a plant and its DCS loops without a chart");
+  cli::AddPlantOptions(simulate, &sa, true)->required();
+  simulate->add_option("--until", ss.until, "Simulated time to run (s)")
+      ->required()->check(CLI::NonNegativeNumber);
+  simulate->add_option("--period", ss.period, "Base scan period (s)")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  simulate->add_option("--speedup", ss.speedup,
+                       "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
+  simulate->add_option("--set", ss.sets, "TAG=VALUE applied at t = 0 (e.g. LC1.sp=7.5)");
+  simulate->add_option("--script", ss.script, "Timed \"set\" commands, one JSON object per line");
+  auto* sim_trend = simulate->add_option("--trend", ss.trend, "Write a trend of every tag (CSV)");
+  simulate->add_option("--every", ss.every, "Trend sampling period (s, default 1)")
+      ->check(CLI::PositiveNumber)->needs(sim_trend);
+  simulate->add_flag("--json", ss.json, "Print a JSON summary");
 
   try {
     app.parse(argc, argv);
@@ -264,7 +350,9 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : gradeflow::cli::kExitUsage;
   }
   if (!ra.trend.empty() && !ra.every) ra.every = 1.0;
-  if (*validate) return Validate(validate_files, validate_tags);
+  if (*validate) return Validate(validate_files, validate_tags, va);
   if (*run) return Run(ra);
+  if (*plant_cmd) return gradeflow::cli::PlantCommand(pa, plant_grades, plant_json, std::cout, std::cerr);
+  if (*simulate) return gradeflow::cli::SimulateCommand(sa, ss, std::cout, std::cerr);
   return gradeflow::cli::kExitUsage;
 }

@@ -16,6 +16,8 @@ PACKAGES=(
   # libraries
   libtinyxml2-dev nlohmann-json3-dev libcli11-dev
   libmuparser-dev                   # reference evaluator in tests/benchmarks
+  libeigen3-dev                     # plants: linear algebra and AutoDiff Jacobians
+  libsundials-dev                   # plants: CVODES integration of the plant between scans
   # tools
   libxml2-utils                     # xmllint: schema checks (tests/schema/check_examples.sh)
   python3

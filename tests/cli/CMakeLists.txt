@@ -5,3 +5,11 @@ set_tests_properties(cli_test PROPERTIES
   SKIP_RETURN_CODE 77
   TIMEOUT 300
   LABELS cli)
+
+# ---- plant subcommands and --plant (tests/cli/plant_cli_test.sh): added by the DCS/simulator work ----
+add_test(NAME plant_cli_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plant_cli_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plant_cli_test PROPERTIES
+  SKIP_RETURN_CODE 77
+  TIMEOUT 300
+  LABELS cli)
