@@ -16,6 +16,8 @@
 /// compares the value). Parameters are read with parameter_value(index) and enter as double.
 
 #include <Eigen/Core>
+#include <stdexcept>
+#include <string>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "plants/plant.h"
@@ -25,8 +27,12 @@ namespace gradeflow::plants {
 template <class Derived>
 class AutoDiffPlant : public Plant {
  public:
+  /// At most this many states plus inputs: the derivative vectors then live on the stack, so a
+  /// Jacobian evaluation does not allocate for every operation of the dynamics.
+  static constexpr int kMaxVariables = 16;
+  using Derivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVariables, 1>;
   /// The scalar of the Jacobian pass: value plus derivatives with respect to z = (x, u).
-  using AutoDiff = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+  using AutoDiff = Eigen::AutoDiffScalar<Derivatives>;
   using AutoDiffVector = Eigen::Matrix<AutoDiff, Eigen::Dynamic, 1>;
 
  protected:
@@ -43,12 +49,15 @@ class AutoDiffPlant : public Plant {
   void DoCalcJacobians(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::MatrixXd* dfdx,
                        Eigen::MatrixXd* dfdu) const final {
     const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size()), k = n + m;
+    if (k > kMaxVariables)
+      throw std::invalid_argument("AutoDiffPlant: more than " + std::to_string(kMaxVariables) +
+                                  " states and inputs");
     AutoDiffVector xa(n), ua(m), dxa(n);
     for (int i = 0; i < n; ++i) xa(i) = AutoDiff(x(i), k, i);
     for (int j = 0; j < m; ++j) ua(j) = AutoDiff(u(j), k, n + j);
     derived().template Dynamics<AutoDiff>(xa, ua, &dxa);
     for (int i = 0; i < n; ++i) {
-      const Eigen::VectorXd& d = dxa(i).derivatives();
+      const Derivatives& d = dxa(i).derivatives();
       if (d.size() == 0) {  // a constant: no dependence on x or u
         dfdx->row(i).setZero();
         dfdu->row(i).setZero();
@@ -65,11 +74,14 @@ class AutoDiffPlant : public Plant {
 
   void DoCalcOutputJacobian(const Eigen::VectorXd& x, Eigen::MatrixXd* dhdx) const final {
     const int n = static_cast<int>(x.size());
+    if (n > kMaxVariables)
+      throw std::invalid_argument("AutoDiffPlant: more than " + std::to_string(kMaxVariables) +
+                                  " states");
     AutoDiffVector xa(n), ya(dhdx->rows());
     for (int i = 0; i < n; ++i) xa(i) = AutoDiff(x(i), n, i);
     derived().template Outputs<AutoDiff>(xa, &ya);
     for (Eigen::Index i = 0; i < ya.size(); ++i) {
-      const Eigen::VectorXd& d = ya(i).derivatives();
+      const Derivatives& d = ya(i).derivatives();
       if (d.size() == 0) {
         dhdx->row(i).setZero();
       } else {
