@@ -1,5 +1,6 @@
 add_library(gradeflow_charts
   chart.cc
+  text.cc
   expression.cc
   xml.cc)
 target_include_directories(gradeflow_charts PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,7 @@
 #include "charts/chart.h"
 
+#include "charts/text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -96,28 +98,6 @@ Index Lookup(const std::vector<std::pair<std::string, Index>>& index, std::strin
                              [](const auto& p, std::string_view v) { return p.first < v; });
   if (it != index.end() && it->first == id) return it->second;
   return kNone;
-}
-
-bool IsIdentifier(std::string_view s) {
-  if (s.empty()) return false;
-  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  if (!alpha(s[0])) return false;
-  for (char c : s)
-    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
-  return true;
-}
-
-// A tag name: identifiers joined by dots (`u1`, `LC1.sp`), as DCS tags are named.
-bool IsTagName(std::string_view s) {
-  if (s.empty()) return false;
-  std::size_t start = 0;
-  for (;;) {
-    std::size_t dot = s.find('.', start);
-    if (!IsIdentifier(s.substr(start, dot == std::string_view::npos ? dot : dot - start)))
-      return false;
-    if (dot == std::string_view::npos) return true;
-    start = dot + 1;
-  }
 }
 
 bool IsStepAttribute(std::string_view a) { return a == "x" || a == "t" || a == "n"; }

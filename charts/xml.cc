@@ -1,5 +1,7 @@
 #include "charts/xml.h"
 
+#include "charts/text.h"
+
 #include <tinyxml2.h>
 
 #include <algorithm>
@@ -784,17 +786,11 @@ std::shared_ptr<const Chart> LoadChartXml(std::string_view xml, const ChartBuild
 std::shared_ptr<const Chart> LoadChartFile(const std::string& path, ChartBuilder::Options options,
                                            std::vector<Problem>* problems) {
   if (options.file.empty()) options.file = path;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  if (!ReadTextFile(path, &text)) {
     problems->push_back({Problem::Severity::kError, path, 0, "", "cannot open file"});
     return nullptr;
   }
-  std::string text;
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0) text.resize(static_cast<std::size_t>(size));
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   // Parse, then let the text go before the chart is built: the peak memory of a large chart is
   // its definition plus its compiled form, not the file as well.
   Reader r(options.file, problems);

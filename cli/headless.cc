@@ -1,5 +1,7 @@
 #include "cli/headless.h"
 
+#include "charts/text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -45,14 +47,12 @@ bool ParseScript(const std::string& text, const std::string& file, std::vector<C
 
 bool LoadScript(const std::string& path, std::vector<Command>* out,
                 std::vector<std::string>* errors) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  if (!ReadTextFile(path, &text)) {
     errors->push_back(path + ": cannot open file");
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseScript(ss.str(), path, out, errors);
+  return ParseScript(text, path, out, errors);
 }
 
 std::string FormatEvent(const Instance& in, const Event& e) {

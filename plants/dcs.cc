@@ -1,5 +1,7 @@
 #include "plants/dcs.h"
 
+#include "charts/text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -22,15 +24,6 @@ extern const std::size_t kNumBuiltinDcsConfigs;
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-bool Identifier(std::string_view s) {
-  if (s.empty()) return false;
-  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  if (!alpha(s[0])) return false;
-  for (char c : s)
-    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
-  return true;
-}
 
 using Json = nlohmann::json;
 
@@ -197,15 +190,13 @@ bool ParseDcsConfig(std::string_view text, const std::string& file, DcsConfig* o
 }
 
 bool LoadDcsConfig(const std::string& path, DcsConfig* out, std::vector<std::string>* errors) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  if (!ReadTextFile(path, &text)) {
     errors->push_back(path + ": cannot open file");
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
   out->name = BaseName(path);
-  return ParseDcsConfig(ss.str(), path, out, errors);
+  return ParseDcsConfig(text, path, out, errors);
 }
 
 std::optional<std::string_view> BuiltinDcsConfig(std::string_view name) {
@@ -257,7 +248,7 @@ bool CheckDcsConfig(const DcsConfig& c, const Plant& plant, std::vector<std::str
   for (std::size_t k = 0; k < c.loops.size(); ++k) {
     const LoopConfig& l = c.loops[k];
     const std::string lw = where + ": loop '" + l.name + "'";
-    if (!Identifier(l.name)) errors->push_back(lw + ": the name must be an identifier (a tag prefix)");
+    if (!IsIdentifier(l.name)) errors->push_back(lw + ": the name must be an identifier (a tag prefix)");
     if (std::find(names.begin(), names.end(), l.name) != names.end())
       errors->push_back(lw + ": duplicate loop name");
     names.push_back(l.name);

@@ -1,5 +1,7 @@
 #include "tags/tag_table.h"
 
+#include "charts/text.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -28,27 +30,10 @@ double Coerce(charts::ValueType type, double v) {
 }
 
 namespace {
-// Identifiers joined by dots: `u1`, `LC1.sp`.
-bool ValidName(std::string_view s) {
-  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  bool start = true;
-  for (char c : s) {
-    if (c == '.') {
-      if (start) return false;
-      start = true;
-    } else if (start) {
-      if (!alpha(c)) return false;
-      start = false;
-    } else if (!alpha(c) && !(c >= '0' && c <= '9')) {
-      return false;
-    }
-  }
-  return !start;
-}
 }  // namespace
 
 std::size_t TagTable::Declare(TagInfo info) {
-  if (!ValidName(info.name))
+  if (!IsTagName(info.name))
     throw std::invalid_argument("invalid tag name '" + info.name + "'");
   if (index_.count(info.name)) throw std::invalid_argument("duplicate tag '" + info.name + "'");
   std::size_t i = info_.size();
@@ -199,14 +184,12 @@ bool ParseTagJson(std::string_view json, const std::string& file, TagTable* tabl
 }
 
 bool LoadTagFile(const std::string& path, TagTable* table, std::vector<std::string>* errors) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  if (!ReadTextFile(path, &text)) {
     errors->push_back(path + ": cannot open file");
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParseTagJson(ss.str(), path, table, errors);
+  return ParseTagJson(text, path, table, errors);
 }
 
 }  // namespace gradeflow::tags
