@@ -17,10 +17,13 @@ PACKAGES=(
   libtinyxml2-dev nlohmann-json3-dev libcli11-dev
   libmuparser-dev                   # reference evaluator in tests/benchmarks
   libeigen3-dev                     # plants: linear algebra and AutoDiff Jacobians
-  libsundials-dev                   # plants: CVODES integration of the plant between scans
+  libsundials-dev                   # plants, optimizer: CVODES integration and forward sensitivities
+  libnlopt-dev                      # optimizer: SLSQP and the other NLP algorithms
+  libboost-dev                      # web: Boost.Beast HTTP/WebSocket server (header-only), Asio
   # tools
   libxml2-utils                     # xmllint: schema checks (tests/schema/check_examples.sh)
   python3
+  chromium                          # browser tests (playwright-core drives Debian's Chromium)
 )
 
 check_only=0
