@@ -462,6 +462,18 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
   L.n_begin = L.t_begin + static_cast<std::uint32_t>(ns);
   L.size = L.n_begin + static_cast<std::uint32_t>(ns);
 
+  // A chart may not write a tag its source computes (a measurement, a loop's input).
+  std::vector<bool> write_reported(c.tags_.size(), false);
+  auto mark_written = [&](std::uint32_t slot, int line, const std::string& id) {
+    c.tags_[slot].written = true;
+    if (!options.catalog || write_reported[slot]) return;
+    const TagCatalog::Entry* e = options.catalog->Find(c.tags_[slot].name);
+    if (!e || !e->read_only) return;
+    write_reported[slot] = true;
+    report.Error(line, id, "writes '" + e->name + "', which " +
+                               (e->writer.empty() ? std::string("is read-only") : e->writer) +
+                               "; a chart cannot write it");
+  };
   expr::Resolver resolver;
   resolver.name = [&](std::string_view n) -> std::optional<expr::Symbol> {
     std::string key(n);
@@ -566,13 +578,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
           continue;
         }
         s.n_targets.push_back(sym->slot);
-        if (sym->slot < L.variables_begin) c.tags_[sym->slot].written = true;
+        if (sym->slot < L.variables_begin) mark_written(sym->slot, line, sd.id);
         continue;
       }
       auto stmts = compile(line, sd.id, what, a.text, expr::CompileStatements);
       if (!stmts) continue;
       for (const auto& st : *stmts)
-        if (st.target < L.variables_begin) c.tags_[st.target].written = true;
+        if (st.target < L.variables_begin) mark_written(st.target, line, sd.id);
       ca.statements = std::move(*stmts);
       switch (a.qualifier) {
         case Qualifier::kS: s.on_enter.push_back(std::move(ca)); break;
@@ -600,7 +612,7 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                                       (options.catalog ? " (not in the tag table)" : "")));
         } else {
           s.tag = sym->slot;
-          c.tags_[sym->slot].written = true;
+          mark_written(sym->slot, sd.where.line, sd.id);
         }
       }
     }

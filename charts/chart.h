@@ -193,6 +193,9 @@ struct TagCatalog {
     std::string name;
     ValueType type{ValueType::kReal};
     std::string unit;
+    /// Computed by its source (a measurement, an input a loop drives): charts cannot write it.
+    bool read_only{false};
+    std::string writer{};  ///< why it is read-only, e.g. "is measured by the plant"
   };
   std::vector<Entry> tags;
   const Entry* Find(std::string_view name) const;

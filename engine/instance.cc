@@ -295,8 +295,20 @@ void Instance::WriteOutputs() {
   for (std::uint32_t slot : dirty_) {
     const std::string& owner = table_->claimant(binding_[slot]);
     // A tag an operator took over is no longer written by the chart.
-    if (owner.empty() || owner == options_.name)
-      table_->Write(binding_[slot], state_.slots[slot], event_time_, options_.name);
+    if (owner.empty() || owner == options_.name) {
+      if (table_->Writable(binding_[slot], options_.name)) {
+        table_->Write(binding_[slot], state_.slots[slot], event_time_, options_.name);
+      } else if (slot < lock_warned_.size() && !lock_warned_[slot]) {
+        // Locked by its source now (a loop output in auto): the write is dropped, once said.
+        lock_warned_[slot] = 1;
+        Event& e = events_.emplace_back();
+        e.type = EventType::kWarning;
+        e.scan = state_.scan;
+        e.time = event_time_;
+        e.text = chart_->tags()[slot].name;
+        e.detail = "write dropped: '" + e.text + "' " + table_->lock_reason(binding_[slot]);
+      }
+    }
     dirty_stamp_[slot] = -1;
   }
   dirty_.clear();
@@ -882,6 +894,13 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
           taken += (taken.empty() ? "" : ", ") + c.tags()[i].name + " (" + owner + ")";
       }
       if (!taken.empty()) return refuse("tags the chart writes are owned by others: " + taken);
+      std::string fixed;
+      for (std::size_t i = 0; i < binding_.size(); ++i)
+        if (c.tags()[i].written && !table_->read_only(binding_[i]).empty())
+          fixed += (fixed.empty() ? "" : ", ") + c.tags()[i].name + " " +
+                   table_->read_only(binding_[i]);
+      if (!fixed.empty()) return refuse("the chart writes read-only tags: " + fixed);
+      lock_warned_.assign(binding_.size(), 0);
       for (std::size_t i = 0; i < binding_.size(); ++i)
         if (c.tags()[i].written) table_->Claim(binding_[i], options_.name);
       accept();

@@ -250,6 +250,7 @@ class Instance {
   std::vector<Index> claimed_by_;
   std::vector<std::int64_t> dirty_stamp_;   ///< per tag: stamp when written
   std::vector<std::uint32_t> dirty_;
+  std::vector<std::uint8_t> lock_warned_;  ///< per tag: a dropped write was reported this run
   std::vector<std::int64_t> n_stamp_;       ///< per slot: -1, or touched since the last N phase
   std::vector<std::int32_t> n_before_;      ///< per slot: N count before it was touched
   std::vector<Index> n_toucher_;            ///< per slot: step that last changed its N count

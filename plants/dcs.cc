@@ -347,6 +347,7 @@ Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table)
                             "setpoint of " + what, opt(pq.min), opt(pq.max), 0});
     t.pv = table_->Declare({l.name + ".pv", charts::ValueType::kReal, pq.unit,
                             "measured value of " + what + ": " + l.pv, opt(pq.min), opt(pq.max), 0});
+    table_->SetReadOnly(t.pv, "is " + l.name + "'s measurement of " + l.pv);
     t.ff = table_->Declare({l.name + ".ff", charts::ValueType::kReal, uq.unit,
                             "feedforward of " + what + " (the output at zero error)", opt(lo_[k]),
                             opt(hi_[k]), 0});
@@ -360,7 +361,23 @@ Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table)
     t.alarm = table_->Declare({l.name + ".alarm", charts::ValueType::kBool, "",
                                "deviation alarm of " + l.name + ": |sp - pv| above its limit", {},
                                {}, 0});
+    table_->SetReadOnly(t.alarm, "is raised by " + l.name);
+    // The input the loop drives is the loop's output from now on.
+    if (auto in = table_->Find(l.output))
+      table_->SetReadOnly(*in, "is driven by loop " + l.name + " (write " + l.name + ".ff, or " +
+                                   l.name + ".out with the loop in manual)");
+    t.out_lock = "is computed by " + l.name + " in auto; set " + l.name +
+                 ".mode = 0 (manual) to write it";
   }
+}
+
+void Dcs::UpdateOutputLock(std::size_t k, LoopMode mode) {
+  const LoopTags& lt = tags_[k];
+  const bool locked = !table_->locked_by(lt.out).empty();
+  if (mode == LoopMode::kAuto && !locked)
+    table_->Lock(lt.out, kOwner, lt.out_lock);
+  else if (mode != LoopMode::kAuto && locked)
+    table_->Unlock(lt.out);
 }
 
 void Dcs::Start(double t, const Eigen::VectorXd& inputs) {
@@ -374,6 +391,7 @@ void Dcs::Start(double t, const Eigen::VectorXd& inputs) {
     table_->Write(lt.out, u, t, kOwner);
     table_->Write(lt.mode, static_cast<double>(config_.loops[k].mode), t, kOwner);
     table_->Write(lt.alarm, 0, t, kOwner);
+    UpdateOutputLock(k, config_.loops[k].mode);
     state_[k] = {};
     out_[k] = u;
   }
@@ -403,6 +421,7 @@ void Dcs::Execute(double t) {
     in.manual_out = table_->value(lt.out);
     in.mode = table_->value(lt.mode) >= 0.5 ? LoopMode::kAuto : LoopMode::kManual;
     in.h = h;
+    UpdateOutputLock(k, in.mode);
     const PidOutputs o = PidStep(c, lo_[k], hi_[k], in, &state_[k]);
     out_[k] = o.out;
     table_->Write(lt.pv, in.pv, t, kOwner);

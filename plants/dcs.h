@@ -135,6 +135,7 @@ class Dcs {
   struct LoopTags {
     std::size_t sp{0}, pv{0}, ff{0}, out{0}, mode{0}, alarm{0};
     std::size_t measured{0};  ///< the plant tag the pv is read from
+    std::string out_lock;     ///< why L.out cannot be written while the loop is in auto
   };
 
   /// Checks the configuration (CheckDcsConfig) and declares each loop's tags in *table:
@@ -173,6 +174,9 @@ class Dcs {
   static constexpr const char* kOwner = "dcs";  ///< the owner of the tags the DCS writes
 
  private:
+  /// L.out is locked (only the DCS writes it) while the loop is in auto.
+  void UpdateOutputLock(std::size_t k, LoopMode mode);
+
   DcsConfig config_;
   tags::TagTable* table_;
   std::vector<LoopTags> tags_;

@@ -126,16 +126,20 @@ std::string ToString(const Disturbance& d) {
 
 Simulator::PlantTags Simulator::Declare(const Plant& plant, tags::TagTable* table) {
   PlantTags t;
-  for (const Quantity& q : plant.states())
+  for (const Quantity& q : plant.states()) {
     t.state.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit,
                                       q.description + " (measured)", Finite(q.min), Finite(q.max), 0}));
+    table->SetReadOnly(t.state.back(), "is measured by the plant");
+  }
   for (const Quantity& q : plant.inputs())
     t.input.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit,
                                       q.description + " (applied; saturates at its range)",
                                       Finite(q.min), Finite(q.max), 0}));
-  for (const Quantity& q : plant.outputs())
+  for (const Quantity& q : plant.outputs()) {
     t.output.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit, q.description,
                                        Finite(q.min), Finite(q.max), 0}));
+    table->SetReadOnly(t.output.back(), "is measured by the plant");
+  }
   const auto& limits = plant.state_limits();
   for (std::size_t i = 0; i < limits.size(); ++i) {
     const Quantity& q = plant.states()[i];
@@ -147,6 +151,7 @@ Simulator::PlantTags Simulator::Declare(const Plant& plant, tags::TagTable* tabl
                     side < 0 ? "lower" : "upper", l.value, q.unit.c_str());
       t.alarms.push_back({table->Declare({l.alarm, charts::ValueType::kBool, "", desc, {}, {}, 0}),
                           static_cast<int>(i), side});
+      table->SetReadOnly(t.alarms.back().tag, "is raised by the plant");
     }
   }
   return t;

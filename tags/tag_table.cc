@@ -43,6 +43,9 @@ std::size_t TagTable::Declare(TagInfo info) {
   quality_.push_back(Quality::kGood);
   owner_.emplace_back();
   claimant_.emplace_back();
+  lock_.emplace_back();
+  read_only_.emplace_back();
+  lock_reason_.emplace_back();
   info_.push_back(std::move(info));
   return i;
 }
@@ -57,6 +60,16 @@ void TagTable::Write(std::size_t i, double v, double time, std::string_view owne
   value_[i] = Coerce(info_[i].type, v);
   stamp_[i] = time;
   if (owner_[i] != owner) owner_[i].assign(owner);
+}
+
+void TagTable::Lock(std::size_t i, std::string_view by, std::string_view reason) {
+  lock_[i].assign(by);
+  lock_reason_[i].assign(reason);
+}
+
+void TagTable::Unlock(std::size_t i) {
+  lock_[i].clear();
+  lock_reason_[i].clear();
 }
 
 void TagTable::ReleaseAll(std::string_view owner) {
@@ -81,6 +94,14 @@ TagTable::WriteStatus TagTable::CheckedWrite(std::string_view name, double v, do
     return WriteStatus::kUnknownTag;
   }
   const TagInfo& t = info_[*i];
+  if (!read_only_[*i].empty()) {
+    *message = "tag '" + t.name + "' " + read_only_[*i] + "; it cannot be written";
+    return WriteStatus::kReadOnly;
+  }
+  if (!lock_[*i].empty() && lock_[*i] != writer) {
+    *message = "tag '" + t.name + "' " + lock_reason_[*i];
+    return WriteStatus::kReadOnly;
+  }
   if (!std::isfinite(v)) {
     *message = "value for '" + t.name + "' must be finite";
     return WriteStatus::kNotFinite;
@@ -107,7 +128,9 @@ TagTable::WriteStatus TagTable::CheckedWrite(std::string_view name, double v, do
 
 charts::TagCatalog TagTable::Catalog() const {
   charts::TagCatalog c;
-  for (const auto& t : info_) c.tags.push_back({t.name, t.type, t.unit});
+  for (std::size_t i = 0; i < info_.size(); ++i)
+    c.tags.push_back({info_[i].name, info_[i].type, info_[i].unit, !read_only_[i].empty(),
+                      read_only_[i]});
   return c;
 }
 

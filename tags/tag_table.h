@@ -61,9 +61,32 @@ class TagTable {
   /// Releases every tag claimed by `owner`.
   void ReleaseAll(std::string_view owner);
 
-  enum class WriteStatus : std::uint8_t { kOk, kUnknownTag, kOutOfBounds, kNotFinite, kOwned };
+  /// A lock: while set, only `by` writes the tag (e.g. a loop's output while the loop is in
+  /// auto); checked writes are refused with `reason`, even with takeover, and a chart's
+  /// writes are dropped with a warning. Read-only tags (TagInfo::read_only) are locked from
+  /// their declaration on (without a lock holder). Lock and Unlock do not allocate once `by`
+  /// and `reason` fit in the strings' capacity.
+  void Lock(std::size_t i, std::string_view by, std::string_view reason);
+  void Unlock(std::size_t i);
+  /// Who holds the lock on a tag (empty: none), and why.
+  const std::string& locked_by(std::size_t i) const { return lock_[i]; }
+  const std::string& lock_reason(std::size_t i) const { return lock_reason_[i]; }
+  /// Read-only tags: only their source writes them (a plant measurement, an input a DCS loop
+  /// drives). Charts, operators and plant systems cannot write them; the chart builder refuses
+  /// a chart that does (TagCatalog::Entry::read_only). `reason` says why, in words, as a
+  /// predicate: "is measured by the plant".
+  void SetReadOnly(std::size_t i, std::string_view reason) { read_only_[i].assign(reason); }
+  /// Why a tag is read-only; empty when it is not.
+  const std::string& read_only(std::size_t i) const { return read_only_[i]; }
+  /// Whether `writer` may write the tag now: not read-only, and not locked by someone else.
+  bool Writable(std::size_t i, std::string_view writer) const {
+    return read_only_[i].empty() && (lock_[i].empty() || lock_[i] == writer);
+  }
+
+  enum class WriteStatus : std::uint8_t { kOk, kUnknownTag, kOutOfBounds, kNotFinite, kOwned, kReadOnly };
   /// A write from outside (an operator, a plant system): checked against the tag's bounds and
-  /// ownership. With `takeover`, a tag owned by someone else is claimed by `writer`.
+  /// ownership and locks. With `takeover`, a tag owned by someone else is claimed by `writer`;
+  /// a locked or read-only tag is refused whatever `takeover` says (kReadOnly).
   /// @returns the status and, unless kOk, a message naming the tag and the reason.
   WriteStatus CheckedWrite(std::string_view name, double v, double time, std::string_view writer,
                            bool takeover, std::string* message);
@@ -78,6 +101,9 @@ class TagTable {
   std::vector<Quality> quality_;
   std::vector<std::string> owner_;
   std::vector<std::string> claimant_;
+  std::vector<std::string> lock_;
+  std::vector<std::string> read_only_;
+  std::vector<std::string> lock_reason_;
   std::unordered_map<std::string, std::size_t> index_;
 };
 

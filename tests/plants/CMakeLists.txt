@@ -23,3 +23,7 @@ gradeflow_test(simulator_test
   SOURCES simulator_test.cc
   LIBS gradeflow_plants)
 # ---- end of DCS simulation tests ----
+
+gradeflow_test(tag_access_test
+  SOURCES tag_access_test.cc
+  LIBS gradeflow_plants gradeflow_engine)
