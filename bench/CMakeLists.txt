@@ -25,3 +25,11 @@ if(GRADEFLOW_BENCH)
   target_compile_definitions(plant_bench PRIVATE GRADEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gradeflow_target(plant_bench)
 endif()
+
+# Web server load generator (bench/web_load.sh; docs/api.md "Performance").
+if(GRADEFLOW_BENCH)
+  find_package(Boost 1.74 REQUIRED)
+  add_executable(web_load web_load.cc)
+  target_link_libraries(web_load PRIVATE Boost::boost nlohmann_json::nlohmann_json)
+  gradeflow_target(web_load)
+endif()

@@ -12,7 +12,10 @@
 
 #include "charts/xml.h"
 #include "cli/headless.h"
+#include "cli/optimize_cli.h"
 #include "cli/plant_cli.h"
+#include "cli/serve_cli.h"
+#include "cli/library_cli.h"
 #include "engine/json.h"
 #include "tags/tag_table.h"
 
@@ -343,6 +346,15 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->needs(sim_trend);
   simulate->add_flag("--json", ss.json, "Print a JSON summary");
 
+  cli::OptimizeArgs oa;
+  auto* optimize = app.add_subcommand("optimize", "Compute a grade change (docs/optimizer.md)");
+  cli::AddOptimizeOptions(optimize, &oa);
+
+  cli::ServeArgs serve_args;
+  auto* serve = cli::AddServeCommand(&app, &serve_args);
+  cli::LibraryArgs library_args;
+  auto* library = cli::AddLibraryCommand(&app, &library_args);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -354,5 +366,8 @@ int main(int argc, char** argv) {
   if (*run) return Run(ra);
   if (*plant_cmd) return gradeflow::cli::PlantCommand(pa, plant_grades, plant_json, std::cout, std::cerr);
   if (*simulate) return gradeflow::cli::SimulateCommand(sa, ss, std::cout, std::cerr);
+  if (*serve) return gradeflow::cli::ServeCommand(serve_args);
+  if (*optimize) return gradeflow::cli::OptimizeCommand(oa, std::cout, std::cerr);
+  if (*library) return gradeflow::cli::LibraryCommand(*library, library_args, std::cout, std::cerr);
   return gradeflow::cli::kExitUsage;
 }

@@ -1,15 +1,29 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job: for now the grade change A -> B of the quadruple tank
-# (thesis section 3.7) against the simulated plant and its DCS loops, headless in simulated
-# time, printing the chart's event trace and writing a trend of every plant and DCS tag.
-# Usage: scripts/demo.sh [extra `gradeflow run` options]
+# Sets up, builds and runs the main job: the quadruple tank (thesis section 3.7) live, holding
+# grade A, with its DCS loops, the grade-change library ready to start, the operator interface
+# in the browser and the REST API at http://127.0.0.1:8080/ (docs/api.md). Ctrl-C stops it.
+# Usage: scripts/demo.sh [extra `gradeflow serve` options, e.g. --speed 5 --port 8081]
+#        scripts/demo.sh --headless   the headless A -> B run with its trace (no server)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 scripts/setup.sh
 cmake -S . -B build-release -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build-release -j "${GRADEFLOW_JOBS:-2}" --target gradeflow
-mkdir -p out
-build-release/cli/gradeflow run examples/quadtank-a-to-b.xml --plant quadtank --grade A \
-  --until 300 --events out/demo-events.jsonl --trend out/demo-trend.csv --every 5 "$@"
-echo "event log: out/demo-events.jsonl   trend: out/demo-trend.csv"
+if [[ "${1:-}" == "--headless" ]]; then
+  shift
+  mkdir -p out
+  build-release/cli/gradeflow run examples/quadtank-a-to-b.xml --plant quadtank --grade A \
+    --until 300 --events out/demo-events.jsonl --trend out/demo-trend.csv --every 5 "$@"
+  echo "event log: out/demo-events.jsonl   trend: out/demo-trend.csv"
+  exit 0
+fi
+library=library/quadtank
+extra=()
+# Until the library has been generated, offer the hand-written example chart.
+if ! compgen -G "$library/*.xml" >/dev/null; then
+  extra=(--chart examples/quadtank-a-to-b.xml)
+fi
+echo "open http://127.0.0.1:8080/ in a browser (Ctrl-C stops the server)"
+exec build-release/cli/gradeflow serve --plant quadtank --grade A --library "$library" \
+  --port 8080 "${extra[@]}" "$@"

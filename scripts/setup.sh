@@ -23,6 +23,7 @@ PACKAGES=(
   # tools
   libxml2-utils                     # xmllint: schema checks (tests/schema/check_examples.sh)
   python3
+  python3-scipy python3-numpy       # benchmark only: bench/optimize_bench.sh runs the scipy reference beside gradeflow
   chromium                          # browser tests (playwright-core drives Debian's Chromium)
 )
 

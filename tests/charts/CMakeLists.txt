@@ -17,3 +17,12 @@ gradeflow_test(loader_test
 gradeflow_test(roundtrip_test
   SOURCES roundtrip_test.cc
   LIBS gradeflow_charts)
+
+# The grade-change sequence and its chart generator, also run against the simulated plant.
+gradeflow_test(sequence_test
+  SOURCES sequence_test.cc
+  LIBS gradeflow_charts gradeflow_headless gradeflow_host gradeflow_plants)
+
+gradeflow_test(layout_test
+  SOURCES layout_test.cc
+  LIBS gradeflow_charts)

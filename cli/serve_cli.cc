@@ -1,0 +1,103 @@
+#include "cli/serve_cli.h"
+
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <pthread.h>
+
+#include "cli/headless.h"
+#include "host/host.h"
+#include "web/server.h"
+
+namespace gradeflow::cli {
+
+CLI::App* AddServeCommand(CLI::App* app, ServeArgs* a) {
+  auto* s = app->add_subcommand("serve", "Run the plant live and serve the operator interface and REST API");
+  AddPlantOptions(s, &a->plant, true)->required();
+  s->add_option("--library", a->library, "Grade-change library folder (its *.xml charts)");
+  s->add_option("--chart", a->charts, "More chart files to offer (repeatable)");
+  s->add_option("--bind", a->bind, "Address to listen on")->capture_default_str();
+  s->add_option("--port", a->port, "Port (0: any free port)")->capture_default_str();
+  s->add_option("--speed", a->speed, "Plant seconds per wall-clock second")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  s->add_option("--period", a->period, "Base scan period (s)")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  s->add_option("--threads", a->threads, "I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
+  s->add_flag("--realtime", a->realtime, "Run the control loop with SCHED_FIFO if permitted");
+  s->add_option("--static", a->static_dir, "Browser files (default: web/static)");
+  s->add_option("--deviation-band", a->deviation_band,
+                "Deviation alarm: |level - predicted| beyond this (pv unit)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  s->add_option("--write-rate", a->write_rate, "State-changing requests per second per client (0: no limit)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  s->add_option("--read-rate", a->read_rate, "Read requests per second per client (0: no limit)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  return s;
+}
+
+int ServeCommand(const ServeArgs& a) {
+  // SIGINT and SIGTERM are waited for by this thread only: block them before threads start.
+  sigset_t sigs;
+  sigemptyset(&sigs);
+  sigaddset(&sigs, SIGINT);
+  sigaddset(&sigs, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
+
+  host::HostOptions ho;
+  ho.plant = a.plant;
+  ho.period = a.period;
+  ho.speed = a.speed;
+  ho.realtime = a.realtime;
+  ho.deviation_band = a.deviation_band;
+  std::vector<std::string> errors;
+  auto h = host::Host::Create(ho, &errors);
+  if (!h) {
+    for (const auto& e : errors) std::cerr << "gradeflow serve: " << e << "\n";
+    return kExitInvalidInput;
+  }
+  for (const auto& e : errors) std::cerr << "gradeflow serve: " << e << "\n";
+  std::vector<std::string> warnings;
+  h->SetLibrary(host::LibrarySource::Load(a.library, a.charts, h->Catalog(), &warnings));
+  for (const auto& w : warnings) std::cerr << "gradeflow serve: " << w << "\n";
+
+  web::ServerOptions so;
+  so.bind = a.bind;
+  so.port = a.port;
+  so.threads = a.threads;
+  so.api.write_rate = a.write_rate;
+  so.api.write_burst = 2 * a.write_rate;
+  so.api.read_rate = a.read_rate;
+  so.api.read_burst = 2 * a.read_rate;
+  std::string static_dir = a.static_dir;
+  if (static_dir.empty()) {
+    static_dir = "web/static";
+#ifdef GRADEFLOW_SOURCE_DIR
+    if (!std::filesystem::is_directory(static_dir)) static_dir = GRADEFLOW_SOURCE_DIR "/web/static";
+#endif
+  }
+  if (!std::filesystem::is_directory(static_dir))
+    std::cerr << "gradeflow serve: " << static_dir << ": no such folder; no browser files are served\n";
+  so.api.static_dir = static_dir;
+
+  h->Start();
+  web::Server server(h.get(), so);
+  std::string why;
+  if (!server.Start(&why)) {
+    std::cerr << "gradeflow serve: " << why << "\n";
+    h->Stop();
+    return kExitInvalidInput;
+  }
+  const auto& pj = h->plant_json();
+  std::cout << "gradeflow serve: " << pj["plant"].get<std::string>() << " ("
+            << pj["config"].get<std::string>() << ") at grade " << pj["start_grade"].get<std::string>()
+            << ", " << h->library().charts().size() << " chart(s), speed " << a.speed
+            << "; http://" << a.bind << ":" << server.port() << "/" << std::endl;
+  int sig = 0;
+  sigwait(&sigs, &sig);
+  std::cout << "gradeflow serve: stopping (signal " << sig << ")" << std::endl;
+  server.Stop();
+  h->Stop();
+  return kExitOk;
+}
+
+}  // namespace gradeflow::cli

@@ -1,0 +1,233 @@
+#pragma once
+/// @file
+/// The live host: one control-loop thread that runs, at the base scan period on the wall clock
+/// (times a speed factor), the chart instances, the DCS loops and the plant simulation. Other
+/// threads (the web server) never touch the loop's state: they read immutable snapshots it
+/// publishes (with a monotonic sequence number) and send it requests through a bounded queue,
+/// answered by a callback from the loop thread. The loop never waits on them.
+///
+/// Per base scan k (simulated time t_k = k · period, due at wall time start + t_k / speed):
+///  1. wait for the absolute deadline of scan k; record the lateness (wake-up time − deadline);
+///  2. integrate the plant from t_{k−1} to t_k (plants::Simulator::Advance);
+///  3. apply the queued requests (run start, operator commands, tag writes, alarm actions);
+///  4. scan the chart instance of the current run (every scan-multiple-th base scan);
+///  5. the DCS loops and the plant inputs (plants::Simulator::Control);
+///  6. trend sampling, alarm evaluation, and, every publish period, a new snapshot.
+///
+/// One grade change runs per plant unit at a time: a run can be started only when no other run
+/// is idle, running or held.
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/command.h"
+#include "engine/instance.h"
+#include "host/library_source.h"
+#include "host/plant_setup.h"
+#include "tags/tag_table.h"
+
+namespace gradeflow::host {
+
+using Json = nlohmann::ordered_json;
+
+struct HostOptions {
+  PlantArgs plant;             ///< the plant, its configuration, DCS and start grade
+  double period{0.01};         ///< base scan period (s of plant time)
+  double speed{1};             ///< plant seconds per wall-clock second
+  std::size_t queue_capacity{256};
+  double trend_every{0.5};     ///< trend sampling period (s of plant time)
+  std::size_t trend_capacity{14400};
+  std::size_t event_capacity{100000};
+  double publish_every{0.05};  ///< snapshot publication period (s of wall-clock time)
+  double deviation_band{1.0};  ///< deviation alarm: |pv − sp| of a loop the chart drives [pv unit]
+  bool realtime{false};        ///< try SCHED_FIFO for the loop thread (needs the privilege)
+};
+
+/// Lateness of the scans against their absolute deadlines (microseconds).
+struct LatencyStats {
+  double p50_us{0}, p99_us{0}, max_us{0};
+  std::int64_t scans{0};
+  std::int64_t overruns{0};  ///< scans that started later than one period
+};
+
+struct TagValue {
+  double value{0};
+  double timestamp{0};
+  tags::Quality quality{tags::Quality::kGood};
+  std::string owner;  ///< the claimant ("" nobody)
+  std::string writer; ///< the last writer
+  bool writable{true};
+};
+
+/// What the loop publishes. Immutable once published.
+struct Snapshot {
+  std::uint64_t seq{0};        ///< +1 per publication
+  std::uint64_t event_seq{0};  ///< sequence number of the newest event
+  double time{0};              ///< plant time of the last scan
+  std::int64_t scan{0};
+  std::int64_t published_ns{0};  ///< steady clock at publication
+  std::vector<TagValue> tags;    ///< in table order (Host::tag_info)
+  std::vector<std::shared_ptr<const Json>> runs;  ///< every run, oldest first
+  std::shared_ptr<const Json> alarms;             ///< array of alarms (docs/api.md)
+  LatencyStats loop;
+  std::size_t queue_length{0};
+  Json current_grade;          ///< name or null
+  std::string plant_error;     ///< non-empty when the simulation failed
+};
+
+/// The answer to a request: an HTTP-like status and a JSON body.
+struct Reply {
+  int status{200};
+  Json body;
+};
+
+/// A request to the control loop.
+struct Request {
+  enum class Op : std::uint8_t { kStartRun, kCommand, kWriteTags, kAlarm, kResetStats };
+  Op op{Op::kCommand};
+  std::string run;              ///< kCommand
+  std::string chart;            ///< kStartRun: library id
+  charts::Mode mode{charts::Mode::kAuto};
+  bool start{true};
+  engine::Command command;      ///< kCommand
+  std::vector<std::pair<std::string, double>> writes;  ///< kWriteTags, in order
+  bool takeover{false};
+  std::int64_t alarm{0};        ///< kAlarm
+  std::string action;           ///< kAlarm: acknowledge, shelve, unshelve
+  double duration{3600};        ///< kAlarm shelve (s of plant time)
+  std::string user, reason;
+  /// Called once, on the loop thread (or at once when the host stops first).
+  std::function<void(Reply)> done;
+  /// Applied at the next scan when this request succeeds (e.g. a loop's manual output after
+  /// its switch to manual, which the DCS takes at its next execution); it answers instead.
+  std::shared_ptr<Request> next;
+  /// kWriteTags: a tag locked by its source is waited for (retried each scan) for up to this
+  /// long (s of plant time) instead of being refused at once.
+  double wait_unlock{0};
+};
+
+class Host {
+ public:
+  /// Builds the plant simulation at its start grade and solves the plant's grades.
+  /// @returns nullptr with the reasons in *errors.
+  static std::unique_ptr<Host> Create(const HostOptions& options, std::vector<std::string>* errors);
+  ~Host();
+  Host(const Host&) = delete;
+  Host& operator=(const Host&) = delete;
+
+  /// The catalog the library's charts are checked against.
+  charts::TagCatalog Catalog() const { return catalog_; }
+  /// Sets the charts the host can run. Only before Start().
+  void SetLibrary(LibrarySource library) { library_ = std::move(library); }
+  const LibrarySource& library() const { return library_; }
+
+  /// Starts the loop thread (publishes the first snapshot before returning).
+  void Start();
+  /// Stops the loop thread; pending requests are answered with 503.
+  void Stop();
+
+  /// Queues a request. @returns false (and does not call done) when the queue is full.
+  bool Submit(Request request);
+
+  /// The latest snapshot (never null after Start()).
+  std::shared_ptr<const Snapshot> snapshot() const;
+  /// Called on the loop thread after each publication (keep it short: post and return).
+  void SetPublishCallback(std::function<void()> f);
+
+  /// Events with sequence number > since (of one run, or all when run is empty), at most
+  /// `limit`, oldest first. *last: the newest sequence number.
+  std::vector<Json> EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
+                                std::uint64_t* last) const;
+  /// Trend samples with since <= t <= until, columnar (docs/api.md).
+  Json Trend(double since, double until) const;
+
+  // Immutable descriptions (any thread).
+  const std::vector<tags::TagInfo>& tag_info() const { return tag_info_; }
+  std::optional<std::size_t> FindTag(const std::string& name) const;
+  /// Who writes a tag, in words ("plant", "dcs", "chart or operator").
+  const std::string& tag_writer_role(std::size_t i) const { return tag_role_[i]; }
+  const Json& plant_json() const { return plant_json_; }
+  const Json& grades_json() const { return grades_json_; }
+  const plants::DcsConfig& dcs() const { return setup_.dcs; }
+  /// Loop output limits.
+  double loop_out_min(std::size_t k) const;
+  double loop_out_max(std::size_t k) const;
+  const HostOptions& options() const { return options_; }
+  bool realtime_active() const { return realtime_active_.load(); }
+
+ private:
+  struct Run;
+  struct HostAlarm;
+  struct Lateness;
+
+  explicit Host(const HostOptions& options);
+  void Loop();
+  void ScanOnce(std::int64_t k);
+  void Handle(Request& r);
+  Reply StartRun(const Request& r);
+  Reply Command(const Request& r);
+  Reply WriteTags(const Request& r);
+  Reply AlarmAction(const Request& r);
+  void DrainEvents(Run& run);
+  void AddEvent(Json e, const std::string& run);
+  void SampleTrend();
+  void EvaluateAlarms();
+  void Publish();
+  Json RunJson(const Run& run) const;
+  Json AlarmJson(const HostAlarm& a) const;
+  Run* FindRun(const std::string& id);
+  Run* CurrentRun();
+  std::string CurrentGrade() const;
+
+  HostOptions options_;
+  tags::TagTable table_;
+  PlantSetup setup_;
+  charts::TagCatalog catalog_;
+  LibrarySource library_;
+  std::vector<tags::TagInfo> tag_info_;
+  std::vector<std::string> tag_role_;
+  Json plant_json_, grades_json_;
+  std::vector<plants::Grade> grades_;
+
+  // Loop state (loop thread only, after Start).
+  std::vector<std::unique_ptr<Run>> runs_;
+  std::vector<std::unique_ptr<HostAlarm>> alarms_;
+  std::int64_t next_alarm_{1};
+  std::int64_t scan_{0};
+  double now_{0};
+  std::string plant_error_;
+  std::unique_ptr<Lateness> lateness_;
+  double next_trend_{0};
+  std::int64_t last_publish_ns_{0};
+  bool alarms_dirty_{true};
+  std::shared_ptr<const Json> alarms_json_;
+  std::vector<Request> work_;
+
+  // Shared.
+  mutable std::mutex queue_mutex_;
+  std::vector<Request> queue_;
+  mutable std::mutex snapshot_mutex_;
+  std::shared_ptr<const Snapshot> snapshot_;
+  std::uint64_t snapshot_seq_{0};
+  std::mutex callback_mutex_;
+  std::function<void()> on_publish_;
+  mutable std::mutex events_mutex_;
+  std::deque<std::pair<std::string, Json>> events_;  ///< (run, event with "seq")
+  std::uint64_t event_seq_{0};
+  mutable std::mutex trend_mutex_;
+  std::deque<std::vector<double>> trend_;  ///< t, then every tag in table order
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> realtime_active_{false};
+  std::thread thread_;
+};
+
+}  // namespace gradeflow::host

@@ -1,0 +1,667 @@
+#include "optimizer/sensitivity.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "plants/integrator.h"
+
+namespace gradeflow::optimizer::internal {
+
+// ---- Parameterization ----
+
+Parameterization::Parameterization(const plants::Plant& plant, const Problem& problem)
+    : tf_(problem.horizon) {
+  const int m = plant.num_inputs();
+  int offset = 0;
+  for (int j = 0; j < m; ++j) {
+    const ControlSpec& s = problem.controls[j];
+    Control c;
+    c.order = s.order;
+    c.segments = s.segments;
+    c.continuous = s.order == 0 || s.continuous;
+    c.num_values = s.order == 0 ? s.segments : (c.continuous ? s.segments + 1 : 2 * s.segments);
+    c.value_offset = offset;
+    c.lo = s.min.value_or(plant.inputs()[j].min);
+    c.hi = s.max.value_or(plant.inputs()[j].max);
+    offset += c.num_values;
+    controls_.push_back(c);
+  }
+  if (problem.common_times) {
+    Group g;
+    g.segments = problem.controls[0].segments;
+    for (int j = 0; j < m; ++j) g.controls.push_back(j);
+    groups_.push_back(g);
+  } else {
+    for (int j = 0; j < m; ++j)
+      if (problem.controls[j].times == Times::kFree) {
+        Group g;
+        g.segments = problem.controls[j].segments;
+        g.controls.push_back(j);
+        groups_.push_back(g);
+      }
+  }
+  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+    groups_[g].offset = offset;
+    offset += groups_[g].segments - 1;
+    for (int j : groups_[g].controls) controls_[j].group = g;
+  }
+  size_ = offset;
+}
+
+void Parameterization::Breakpoints(const double* p, int j, std::vector<double>* bp) const {
+  const Control& c = controls_[j];
+  bp->resize(static_cast<std::size_t>(c.segments + 1));
+  for (int k = 0; k <= c.segments; ++k) {
+    const int i = BreakpointIndex(j, k);
+    (*bp)[k] = i >= 0 ? p[i] : tf_ * static_cast<double>(k) / c.segments;
+  }
+  (*bp)[0] = 0;
+  (*bp)[c.segments] = tf_;
+}
+
+void Parameterization::SegmentValueIndex(int j, int k, int* start, int* end) const {
+  const Control& c = controls_[j];
+  if (c.order == 0) {
+    *start = *end = c.value_offset + k;
+  } else if (c.continuous) {
+    *start = c.value_offset + k;
+    *end = c.value_offset + k + 1;
+  } else {
+    *start = c.value_offset + 2 * k;
+    *end = c.value_offset + 2 * k + 1;
+  }
+}
+
+void Parameterization::SegmentValues(const double* p, int j, int k, double* start, double* end) const {
+  int a = 0, b = 0;
+  SegmentValueIndex(j, k, &a, &b);
+  *start = p[a];
+  *end = p[b];
+}
+
+int Parameterization::BreakpointIndex(int j, int k) const {
+  const Control& c = controls_[j];
+  if (c.group < 0 || k <= 0 || k >= c.segments) return -1;
+  return groups_[c.group].offset + k - 1;
+}
+
+Eigen::VectorXd Parameterization::NaiveStart(const Eigen::VectorXd& u) const {
+  Eigen::VectorXd p(size_);
+  for (int j = 0; j < num_controls(); ++j) {
+    const Control& c = controls_[j];
+    for (int i = 0; i < c.num_values; ++i) p(c.value_offset + i) = std::clamp(u(j), c.lo, c.hi);
+  }
+  for (const Group& g : groups_)
+    for (int k = 1; k < g.segments; ++k) p(g.offset + k - 1) = tf_ * static_cast<double>(k) / g.segments;
+  return p;
+}
+
+// ---- Simulator ----
+
+namespace {
+
+/// One control on one piece of the grid.
+struct Piece {
+  int k{0};            // segment
+  double t0{0}, len{1};
+  double a{0}, b{0};   // start and end value of the segment
+  int ia{0}, ib{0};    // their indices in p
+  int itk{-1}, itk1{-1};  // indices of the segment's start and end breakpoints (or -1)
+};
+
+/// A breakpoint parameter that sits at a grid point, with the controls that switch there.
+struct Jump {
+  int param{0};
+  std::vector<int> controls;
+};
+
+/// A breakpoint of control j (its k-th) at time t.
+struct Mark {
+  double t;
+  int j, k;
+};
+
+/// Owns an array of serial N_Vectors (N_VCloneVectorArray / N_VDestroyVectorArray).
+class VectorArray {
+ public:
+  VectorArray() = default;
+  VectorArray(int count, N_Vector like) : count_(count) {
+    if (count > 0) {
+      v_ = N_VCloneVectorArray(count, like);
+      if (!v_) throw std::runtime_error("N_VCloneVectorArray failed");
+    }
+  }
+  ~VectorArray() {
+    if (v_) N_VDestroyVectorArray(v_, count_);
+  }
+  VectorArray(const VectorArray&) = delete;
+  VectorArray& operator=(const VectorArray&) = delete;
+  N_Vector* get() const { return v_; }
+  double* data(int i) const { return N_VGetArrayPointer_Serial(v_[i]); }
+
+ private:
+  N_Vector* v_{nullptr};
+  int count_{0};
+};
+
+/// Owns CVODES memory with a chosen multistep method (CVodeCreate / CVodeFree).
+class CvodesMemory {
+ public:
+  CvodesMemory(int lmm, SUNContext ctx) : mem_(CVodeCreate(lmm, ctx)) {
+    if (!mem_) throw std::runtime_error("CVodeCreate failed");
+  }
+  ~CvodesMemory() { CVodeFree(&mem_); }
+  CvodesMemory(const CvodesMemory&) = delete;
+  CvodesMemory& operator=(const CvodesMemory&) = delete;
+  void* get() const { return mem_; }
+
+ private:
+  void* mem_{nullptr};
+};
+
+/// Owns a SUNNonlinearSolver.
+class NonlinearSolver {
+ public:
+  explicit NonlinearSolver(SUNNonlinearSolver s) : s_(s) {
+    if (!s_) throw std::runtime_error("SUNNonlinSol creation failed");
+  }
+  ~NonlinearSolver() { SUNNonlinSolFree(s_); }
+  NonlinearSolver(const NonlinearSolver&) = delete;
+  NonlinearSolver& operator=(const NonlinearSolver&) = delete;
+  SUNNonlinearSolver get() const { return s_; }
+
+ private:
+  SUNNonlinearSolver s_{nullptr};
+};
+
+double Seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+}  // namespace
+
+struct Simulator::Impl {
+  Impl(const plants::Plant& pl, const Problem& pr, const Parameterization& pa, const Eigen::VectorXd& x0_,
+       const Eigen::VectorXd& xf_, const Eigen::VectorXd& u0_)
+      : plant(pl), par(pa), n(pl.num_states()), m(pl.num_inputs()), np(pa.size()), x0(x0_), xf(xf_),
+        u0(u0_), scale(pr.cost_scale), rtol(pr.rtol), atol(pr.atol) {
+    r = pr.r.empty() ? Eigen::VectorXd::Ones(m) : Eigen::Map<const Eigen::VectorXd>(pr.r.data(), m).eval();
+    q = pr.q.empty() ? Eigen::VectorXd::Zero(n) : Eigen::Map<const Eigen::VectorXd>(pr.q.data(), n).eval();
+    has_q = q.cwiseAbs().maxCoeff() > 0;
+    x.resize(n);
+    u.resize(m);
+    dx.resize(n);
+    fx.resize(n, n);
+    fu.resize(n, m);
+    du.resize(m, np);
+    pieces.resize(static_cast<std::size_t>(m));
+    y = plants::sundials::Vector(n + 1, ctx);
+    jac = plants::sundials::DenseMatrix(n + 1, n + 1, ctx);
+    ls = plants::sundials::DenseLinearSolver(y, jac, ctx);
+    // The quadruple tank and the like are not stiff, and the tolerances are tight: Adams
+    // methods (orders up to 12) with fixed-point iteration take about half the steps of BDF
+    // and need no linear solves (measured: docs/optimizer.md "Integration").
+    const bool bdf = pr.integrator_bdf;
+    N_VEnableFusedOps_Serial(y.get(), SUNTRUE);  // fused operations on the sensitivity arrays
+    mem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
+    yS = std::make_unique<VectorArray>(np, y.get());
+    for (int i = 0; i <= n; ++i) y.data()[i] = 0;
+    Check(CVodeInit(mem->get(), &Impl::Rhs, 0.0, y.get()), "CVodeInit");
+    Check(CVodeSetUserData(mem->get(), this), "CVodeSetUserData");
+    Check(CVodeSStolerances(mem->get(), rtol, atol), "CVodeSStolerances");
+    if (!bdf) {
+      nls = std::make_unique<NonlinearSolver>(SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get()));
+      Check(CVodeSetNonlinearSolver(mem->get(), nls->get()), "CVodeSetNonlinearSolver");
+    } else {
+      Check(CVodeSetLinearSolver(mem->get(), ls.get(), jac.get()), "CVodeSetLinearSolver");
+      Check(CVodeSetJacFn(mem->get(), &Impl::Jac), "CVodeSetJacFn");
+    }
+    Check(CVodeSetMaxNumSteps(mem->get(), 200000), "CVodeSetMaxNumSteps");
+    if (np > 0) {
+      for (int i = 0; i < np; ++i) N_VConst(0.0, yS->get()[i]);
+      ism = CV_SIMULTANEOUS;
+      Check(CVodeSensInit(mem->get(), np, ism, &Impl::SensRhs, yS->get()), "CVodeSensInit");
+      if (!bdf) {
+        nls_sens = std::make_unique<NonlinearSolver>(ism == CV_SIMULTANEOUS ? SUNNonlinSol_FixedPointSens(np + 1, y.get(), 0, ctx.get()) : SUNNonlinSol_FixedPointSens(np, y.get(), 0, ctx.get()));
+        if (ism == CV_SIMULTANEOUS) Check(CVodeSetNonlinearSolverSensSim(mem->get(), nls_sens->get()), "CVodeSetNonlinearSolverSensSim");
+        else Check(CVodeSetNonlinearSolverSensStg(mem->get(), nls_sens->get()), "CVodeSetNonlinearSolverSensStg");
+      }
+      abstol_s.assign(static_cast<std::size_t>(np), atol);
+      Check(CVodeSensSStolerances(mem->get(), rtol, abstol_s.data()), "CVodeSensSStolerances");
+      // The sensitivities take part in the error test: the gradients are as accurate as the
+      // states (the gradient test checks them against central differences).
+      Check(CVodeSetSensErrCon(mem->get(), SUNTRUE), "CVodeSetSensErrCon");
+    }
+    if (np > 0 && pr.sensitivity == SensitivityMethod::kAugmented) {
+      // The same equations as one ODE of size (n+1)(1+np): the state, then each sensitivity
+      // column. One contiguous vector instead of 1+np small ones: far less per-step overhead.
+      augmented = true;
+      const int na = (n + 1) * (1 + np);
+      ya = plants::sundials::Vector(na, ctx);
+      for (int i = 0; i < na; ++i) ya.data()[i] = 0;
+      amem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
+      Check(CVodeInit(amem->get(), &Impl::AugRhs, 0.0, ya.get()), "CVodeInit");
+      Check(CVodeSetUserData(amem->get(), this), "CVodeSetUserData");
+      Check(CVodeSStolerances(amem->get(), rtol, atol), "CVodeSStolerances");
+      Check(CVodeSetMaxNumSteps(amem->get(), 200000), "CVodeSetMaxNumSteps");
+      if (bdf) {
+        ajac = plants::sundials::DenseMatrix(na, na, ctx);
+        als = plants::sundials::DenseLinearSolver(ya, ajac, ctx);
+        Check(CVodeSetLinearSolver(amem->get(), als.get(), ajac.get()), "CVodeSetLinearSolver");
+      } else {
+        anls = std::make_unique<NonlinearSolver>(SUNNonlinSol_FixedPoint(ya.get(), 0, ctx.get()));
+        Check(CVodeSetNonlinearSolver(amem->get(), anls->get()), "CVodeSetNonlinearSolver");
+      }
+    }
+  }
+
+  static int AugRhs(double t, N_Vector yv, N_Vector ydot, void* ud) {
+    auto* s = static_cast<Impl*>(ud);
+    const double* yd = N_VGetArrayPointer_Serial(yv);
+    double* dd = N_VGetArrayPointer_Serial(ydot);
+    const int n = s->n, m = s->m, n1 = n + 1;
+    s->Load(t, yd);
+    s->plant.CalcDerivatives(s->x, s->u, &s->dx);
+    for (int i = 0; i < n; ++i) dd[i] = s->dx(i);
+    dd[n] = s->Running();
+    ++s->rhs_evals;
+    s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
+    s->InputSensitivity(t);
+    for (int i = 0; i < s->np; ++i) {
+      const double* S = yd + n1 * (1 + i);
+      double* dS = dd + n1 * (1 + i);
+      for (int rr = 0; rr < n; ++rr) {
+        double v = 0;
+        for (int c = 0; c < n; ++c) v += s->fx(rr, c) * S[c];
+        for (int j = 0; j < m; ++j) v += s->fu(rr, j) * s->du(j, i);
+        dS[rr] = v;
+      }
+      double dc = 0;
+      for (int j = 0; j < m; ++j) dc += 2 * s->scale * s->r(j) * (s->u(j) - s->u0(j)) * s->du(j, i);
+      if (s->has_q)
+        for (int c = 0; c < n; ++c) dc += 2 * s->scale * s->q(c) * (s->x(c) - s->xf(c)) * S[c];
+      dS[n] = dc;
+    }
+    return 0;
+  }
+
+  /// Column i of the sensitivities (∂(x, c)/∂p_i) of the current run.
+  double* SensColumn(int i) { return aug_run ? ya.data() + (n + 1) * (1 + i) : yS->data(i); }
+  /// The state (x, c) of the current run.
+  double* StateData() { return aug_run ? ya.data() : y.data(); }
+
+  static void Check(int flag, const char* call) {
+    if (flag < 0)
+      throw std::runtime_error(std::string(call) + " failed: " + plants::CvodeMessage(flag));
+  }
+
+  // x, u at time t from the state vector.
+  void Load(double t, const double* yd) {
+    for (int i = 0; i < n; ++i) x(i) = yd[i];
+    InputAt(t);
+  }
+
+  void InputAt(double t) {
+    for (int j = 0; j < m; ++j) {
+      const Piece& c = pieces[j];
+      if (par.control(j).order == 0) {
+        u(j) = c.a;
+      } else {
+        const double s = (t - c.t0) / c.len;
+        u(j) = c.a + (c.b - c.a) * s;
+      }
+    }
+  }
+
+  double Running() const {
+    double L = 0;
+    for (int j = 0; j < m; ++j) L += r(j) * (u(j) - u0(j)) * (u(j) - u0(j));
+    if (has_q)
+      for (int i = 0; i < n; ++i) L += q(i) * (x(i) - xf(i)) * (x(i) - xf(i));
+    return scale * L;
+  }
+
+  static int Rhs(double t, N_Vector yv, N_Vector ydot, void* ud) {
+    auto* s = static_cast<Impl*>(ud);
+    const double* yd = N_VGetArrayPointer_Serial(yv);
+    double* dd = N_VGetArrayPointer_Serial(ydot);
+    s->Load(t, yd);
+    s->plant.CalcDerivatives(s->x, s->u, &s->dx);
+    for (int i = 0; i < s->n; ++i) dd[i] = s->dx(i);
+    dd[s->n] = s->Running();
+    ++s->rhs_evals;
+    return 0;
+  }
+
+  static int Jac(double t, N_Vector yv, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
+    auto* s = static_cast<Impl*>(ud);
+    s->Load(t, N_VGetArrayPointer_Serial(yv));
+    s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
+    const int n1 = s->n + 1;
+    for (int c = 0; c < n1; ++c)
+      for (int rr = 0; rr < n1; ++rr) {
+        double v = 0;
+        if (rr < s->n && c < s->n) v = s->fx(rr, c);
+        else if (rr == s->n && c < s->n && s->has_q) v = 2 * s->scale * s->q(c) * (s->x(c) - s->xf(c));
+        SM_ELEMENT_D(J, rr, c) = v;
+      }
+    return 0;
+  }
+
+  // ∂u/∂p on the current piece at time t (only the nonzero entries are touched).
+  void InputSensitivity(double t) {
+    du.setZero();
+    for (int j = 0; j < m; ++j) {
+      const Piece& c = pieces[j];
+      if (par.control(j).order == 0) {
+        du(j, c.ia) = 1;
+        continue;
+      }
+      const double s = (t - c.t0) / c.len;
+      du(j, c.ia) += 1 - s;
+      du(j, c.ib) += s;
+      const double slope = (c.b - c.a) / c.len;
+      if (c.itk >= 0) du(j, c.itk) += -slope * (1 - s);
+      if (c.itk1 >= 0) du(j, c.itk1) += -slope * s;
+    }
+  }
+
+  static int SensRhs(int ns, double t, N_Vector yv, N_Vector, N_Vector* yS_, N_Vector* ySdot, void* ud,
+                     N_Vector, N_Vector) {
+    auto* s = static_cast<Impl*>(ud);
+    s->Load(t, N_VGetArrayPointer_Serial(yv));
+    s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
+    s->InputSensitivity(t);
+    const int n = s->n, m = s->m;
+    for (int i = 0; i < ns; ++i) {
+      const double* S = N_VGetArrayPointer_Serial(yS_[i]);
+      double* dS = N_VGetArrayPointer_Serial(ySdot[i]);
+      for (int rr = 0; rr < n; ++rr) {
+        double v = 0;
+        for (int c = 0; c < n; ++c) v += s->fx(rr, c) * S[c];
+        for (int j = 0; j < m; ++j) v += s->fu(rr, j) * s->du(j, i);
+        dS[rr] = v;
+      }
+      double dc = 0;
+      for (int j = 0; j < m; ++j) dc += 2 * s->scale * s->r(j) * (s->u(j) - s->u0(j)) * s->du(j, i);
+      if (s->has_q)
+        for (int c = 0; c < n; ++c) dc += 2 * s->scale * s->q(c) * (s->x(c) - s->xf(c)) * S[c];
+      dS[n] = dc;
+    }
+    return 0;
+  }
+
+  // The grid of p: interior points with their jumps, and the breakpoints of every control.
+  void BuildGrid(const double* p) {
+    const double tf = par.horizon();
+    const double eps = 1e-10 * tf;
+    bps.resize(static_cast<std::size_t>(m));
+    marks.clear();
+    for (int j = 0; j < m; ++j) {
+      par.Breakpoints(p, j, &bps[j]);
+      for (int k = 1; k < par.control(j).segments; ++k) marks.push_back({bps[j][k], j, k});
+    }
+    std::sort(marks.begin(), marks.end(), [](const Mark& a, const Mark& b) { return a.t < b.t; });
+    grid.assign(1, 0.0);
+    jumps.assign(1, {});
+    for (const Mark& mk : marks) {
+      const double t = std::clamp(mk.t, 0.0, tf);
+      if (t - grid.back() > eps && tf - t > eps) {
+        grid.push_back(t);
+        jumps.emplace_back();
+      }
+      if (grid.size() == 1 || tf - t <= eps) continue;  // at 0 or tf: no interval to move
+      const int param = par.BreakpointIndex(mk.j, mk.k);
+      if (param < 0) continue;
+      auto& js = jumps.back();
+      auto it = std::find_if(js.begin(), js.end(), [&](const Jump& jq) { return jq.param == param; });
+      if (it == js.end()) js.push_back({param, {mk.j}});
+      else it->controls.push_back(mk.j);
+    }
+    grid.push_back(tf);
+    jumps.emplace_back();
+  }
+
+  // The pieces of every control on grid interval [a, b].
+  void SetPieces(const double* p, double a, double b) {
+    const double mid = 0.5 * (a + b);
+    for (int j = 0; j < m; ++j) {
+      const auto& bp = bps[j];
+      const int N = par.control(j).segments;
+      int k = 0;
+      while (k + 1 < N && bp[k + 1] <= mid) ++k;
+      Piece& c = pieces[j];
+      c.k = k;
+      c.t0 = bp[k];
+      c.len = std::max(bp[k + 1] - bp[k], 1e-300);
+      par.SegmentValueIndex(j, k, &c.ia, &c.ib);
+      c.a = p[c.ia];
+      c.b = p[c.ib];
+      c.itk = par.BreakpointIndex(j, k);
+      c.itk1 = par.BreakpointIndex(j, k + 1);
+    }
+  }
+
+  // F = (f, L) at x and the current u.
+  void Augmented(Eigen::VectorXd* F) {
+    plant.CalcDerivatives(x, u, &dx);
+    F->head(n) = dx;
+    (*F)(n) = Running();
+  }
+
+  /// Integrates over the horizon. With `sens`, sensitivities; with `samples`, sampling.
+  bool Run(const Eigen::VectorXd& pv, bool sens, double period, Samples* samples, std::string* error) {
+    const double* p = pv.data();
+    sens = sens && np > 0;
+    aug_run = sens && augmented && !samples;
+    void* cm = aug_run ? amem->get() : mem->get();
+    N_Vector yv = aug_run ? ya.get() : y.get();
+    BuildGrid(p);
+    double* yd = StateData();
+    for (int i = 0; i < n; ++i) yd[i] = x0(i);
+    yd[n] = 0;
+    if (sens)
+      for (int i = 0; i < np; ++i)
+        for (int k = 0; k <= n; ++k) SensColumn(i)[k] = 0;
+    Eigen::VectorXd Fl(n + 1), Fr(n + 1), uright(m), uleft(m);
+    const double tf = par.horizon();
+    double next_sample = 0;
+    auto record = [&](double t) {
+      samples->t.push_back(t);
+      samples->x.push_back(x);
+      samples->u.push_back(u);
+      Eigen::VectorXd yo;
+      plant.CalcOutputs(x, &yo);
+      samples->y.push_back(yo);
+    };
+    for (std::size_t gi = 0; gi + 1 < grid.size(); ++gi) {
+      const double a = grid[gi], b = grid[gi + 1];
+      SetPieces(p, a, b);
+      if (sens && !jumps[gi].empty()) {
+        // Jump conditions (thesis 3.6): ΔS_τ = F(x, u(τ⁻)) − F(x, u(τ⁺)) for the controls
+        // switching at τ (the others keep their right values).
+        for (int i = 0; i < n; ++i) x(i) = yd[i];
+        InputAt(a);
+        uright = u;
+        Augmented(&Fr);
+        for (const Jump& jp : jumps[gi]) {
+          u = uright;
+          for (int j : jp.controls) u(j) = uleft(j);
+          Augmented(&Fl);
+          double* S = SensColumn(jp.param);
+          for (int i = 0; i <= n; ++i) S[i] += Fl(i) - Fr(i);
+        }
+        u = uright;
+      }
+      if (samples && gi == 0) {
+        Load(a, yd);
+        record(a);
+        next_sample = period;
+      }
+      Check(CVodeReInit(cm, a, yv), "CVodeReInit");
+      if (np > 0 && !aug_run) {
+        if (sens) Check(CVodeSensReInit(cm, ism, yS->get()), "CVodeSensReInit");
+        else Check(CVodeSensToggleOff(cm), "CVodeSensToggleOff");
+      }
+      Check(CVodeSetStopTime(cm, b), "CVodeSetStopTime");
+      double tret = a;
+      if (samples) {
+        while (next_sample < b - 1e-9 * tf) {
+          const int flag = CVode(cm, next_sample, yv, &tret, CV_NORMAL);
+          if (flag < 0) return Fail(flag, tret, error);
+          Load(tret, yd);
+          record(tret);
+          next_sample += period;
+        }
+      }
+      const int flag = CVode(cm, b, yv, &tret, CV_NORMAL);
+      if (flag < 0) return Fail(flag, tret, error);
+      long nst = 0;
+      CVodeGetNumSteps(cm, &nst);
+      steps += nst;
+      if (sens && !aug_run) Check(CVodeGetSens(cm, &tret, yS->get()), "CVodeGetSens");
+      // Left limits of the inputs at b (for the jumps there).
+      for (int j = 0; j < m; ++j) {
+        const Piece& c = pieces[j];
+        uleft(j) = par.control(j).order == 0 ? c.a : c.a + (c.b - c.a) * (b - c.t0) / c.len;
+      }
+      if (samples) {
+        for (int i = 0; i < n; ++i) x(i) = yd[i];
+        if (gi + 2 < grid.size()) {
+          SetPieces(p, b, grid[gi + 2]);
+          InputAt(b);
+        } else {
+          u = uleft;
+        }
+        record(b);
+        if (std::abs(next_sample - b) <= 1e-9 * tf) next_sample += period;
+      }
+    }
+    return true;
+  }
+
+  bool Fail(int flag, double t, std::string* error) {
+    *error = "the integration failed at t = " + std::to_string(t) + " s: " + plants::CvodeMessage(flag);
+    return false;
+  }
+
+  const plants::Plant& plant;
+  const Parameterization& par;
+  const int n, m, np;
+  const Eigen::VectorXd x0, xf, u0;
+  const double scale, rtol, atol;
+  Eigen::VectorXd r, q;
+  bool has_q{false};
+
+  plants::sundials::Context ctx;
+  plants::sundials::Vector y;
+  plants::sundials::DenseMatrix jac;
+  plants::sundials::DenseLinearSolver ls;
+  std::unique_ptr<CvodesMemory> mem;
+  std::unique_ptr<NonlinearSolver> nls, nls_sens;
+  // The augmented system (SensitivityMethod::kAugmented).
+  bool augmented{false};
+  bool aug_run{false};  // the current run integrates the augmented system
+  plants::sundials::Vector ya;
+  plants::sundials::DenseMatrix ajac;
+  plants::sundials::DenseLinearSolver als;
+  std::unique_ptr<CvodesMemory> amem;
+  std::unique_ptr<NonlinearSolver> anls;
+  std::unique_ptr<VectorArray> yS;
+  std::vector<double> abstol_s;
+  int ism{CV_SIMULTANEOUS};
+
+  Eigen::VectorXd x, u, dx;
+  Eigen::MatrixXd fx, fu, du;
+  std::vector<Piece> pieces;
+  std::vector<std::vector<double>> bps;
+  std::vector<Mark> marks;
+  std::vector<double> grid;
+  std::vector<std::vector<Jump>> jumps;
+  long steps{0}, rhs_evals{0};
+};
+
+Simulator::Simulator(const plants::Plant& plant, const Problem& problem, const Parameterization& par,
+                     const Eigen::VectorXd& x0, const Eigen::VectorXd& xf, const Eigen::VectorXd& u0)
+    : impl_(std::make_unique<Impl>(plant, problem, par, x0, xf, u0)) {}
+
+Simulator::~Simulator() = default;
+
+Evaluation Simulator::Evaluate(const Eigen::VectorXd& p, bool sensitivities) {
+  const auto start = std::chrono::steady_clock::now();
+  Evaluation e;
+  Impl& s = *impl_;
+  const long steps0 = s.steps, rhs0 = s.rhs_evals;
+  try {
+    e.ok = s.Run(p, sensitivities, 0, nullptr, &e.message);
+  } catch (const std::exception& ex) {
+    e.ok = false;
+    e.message = ex.what();
+  }
+  ++stats_.simulations;
+  stats_.steps += s.steps - steps0;
+  stats_.rhs_evals += s.rhs_evals - rhs0;
+  if (e.ok) {
+    const double* yd = s.StateData();
+    e.x_final = Eigen::Map<const Eigen::VectorXd>(yd, s.n);
+    e.cost = yd[s.n];
+    if (sensitivities) {
+      e.dcost.resize(s.np);
+      e.dx_final.resize(s.n, s.np);
+      for (int i = 0; i < s.np; ++i) {
+        const double* S = s.SensColumn(i);
+        for (int r = 0; r < s.n; ++r) e.dx_final(r, i) = S[r];
+        e.dcost(i) = S[s.n];
+      }
+    }
+  }
+  const double sec = Seconds(start);
+  stats_.seconds += sec;
+  if (sensitivities) {
+    ++stats_.with_sensitivities;
+    stats_.seconds_sens += sec;
+  }
+  return e;
+}
+
+bool Simulator::Sample(const Eigen::VectorXd& p, double period, Samples* out, std::string* error) {
+  const auto start = std::chrono::steady_clock::now();
+  *out = Samples();
+  bool ok = false;
+  try {
+    ok = impl_->Run(p, false, period, out, error);
+  } catch (const std::exception& ex) {
+    *error = ex.what();
+  }
+  ++stats_.simulations;
+  stats_.seconds += Seconds(start);
+  return ok;
+}
+
+Eigen::VectorXd Simulator::Input(const Eigen::VectorXd& p, double t) const {
+  const Parameterization& par = impl_->par;
+  Eigen::VectorXd u(par.num_controls());
+  std::vector<double> bp;
+  for (int j = 0; j < par.num_controls(); ++j) {
+    par.Breakpoints(p.data(), j, &bp);
+    const int N = par.control(j).segments;
+    int k = 0;
+    while (k + 1 < N && bp[k + 1] <= t) ++k;
+    double a = 0, b = 0;
+    par.SegmentValues(p.data(), j, k, &a, &b);
+    const double len = std::max(bp[k + 1] - bp[k], 1e-300);
+    u(j) = par.control(j).order == 0 ? a : a + (b - a) * std::clamp((t - bp[k]) / len, 0.0, 1.0);
+  }
+  return u;
+}
+
+}  // namespace gradeflow::optimizer::internal

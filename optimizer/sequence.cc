@@ -1,0 +1,128 @@
+#include "optimizer/sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace gradeflow::optimizer {
+
+namespace {
+
+std::string Escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string Num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+}  // namespace
+
+bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& plant,
+                const plants::DcsConfig& dcs, charts::Sequence* out, std::string* error,
+                double start_tolerance) {
+  if (s.controls.empty()) {
+    *error = "the solution has no controls (was it solved?)";
+    return false;
+  }
+  charts::Sequence q;
+  q.plant = plant.name();
+  q.plant_config = plant.config();
+  q.from_grade = problem.from;
+  q.to_grade = problem.to;
+  q.horizon = problem.horizon;
+  q.name = plant.name() + ": grade " + problem.from + " to grade " + problem.to;
+
+  const auto& tr = s.trajectories;
+  for (const auto& c : s.controls) {
+    const int j = plant.FindInput(c.input);
+    if (j < 0) {
+      *error = "the solution's control " + c.input + " is not an input of plant " + plant.name();
+      return false;
+    }
+    charts::ControlTrack t;
+    t.name = c.input;
+    t.unit = plant.inputs()[j].unit;
+    t.tag = c.input;
+    t.label = c.input + " (" + plant.inputs()[j].description + ")";
+    for (const auto& l : dcs.loops)
+      if (l.output == c.input) {
+        t.tag = l.name + ".ff";
+        t.label = c.input + " feedforward of " + l.name;
+      }
+    for (const auto& g : c.segments)
+      t.segments.push_back({g.start, g.duration, g.start_value, c.order == 0 ? g.start_value : g.end_value, c.order});
+    q.controls.push_back(std::move(t));
+    q.hand_over.values.push_back({q.controls.back().tag, s.u0[j], plant.inputs()[j].unit});
+  }
+  for (const auto& l : dcs.loops) {
+    // The loop's measured value: a state or an output.
+    const int xi = plant.FindState(l.pv), yi = plant.FindOutput(l.pv);
+    if (xi < 0 && yi < 0) {
+      *error = "DCS loop " + l.name + " measures \"" + l.pv + "\", not a state or output of plant " + plant.name();
+      return false;
+    }
+    const std::string unit = xi >= 0 ? plant.states()[xi].unit : plant.outputs()[yi].unit;
+    charts::ReferenceTrack r;
+    r.name = l.pv;
+    r.tag = l.name + ".sp";
+    r.label = l.pv + " setpoint of " + l.name + " (predicted)";
+    r.unit = unit;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+      const double v = xi >= 0 ? tr.x[i][xi] : tr.y[i][yi];
+      if (!r.points.empty() && tr.t[i] <= r.points.back().t) continue;  // a time sampled twice
+      r.points.push_back({tr.t[i], v});
+    }
+    if (r.points.empty()) {
+      *error = "the solution has no trajectories (solve with trajectories on)";
+      return false;
+    }
+    Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(s.x0.data(), static_cast<Eigen::Index>(s.x0.size()));
+    Eigen::VectorXd xf = Eigen::Map<const Eigen::VectorXd>(s.xf.data(), static_cast<Eigen::Index>(s.xf.size()));
+    double from_value = 0, to_value = 0;
+    if (xi >= 0) {
+      from_value = x0(xi);
+      to_value = xf(xi);
+    } else {
+      Eigen::VectorXd y;
+      plant.CalcOutputs(x0, &y);
+      from_value = y(yi);
+      plant.CalcOutputs(xf, &y);
+      to_value = y(yi);
+    }
+    q.references.push_back(std::move(r));
+    q.start_check.values.push_back({l.pv, from_value, std::max(start_tolerance * std::abs(from_value), 0.01), unit});
+    q.start_check.modes.push_back({l.name, true});
+    q.hand_over.values.push_back({l.name + ".sp", to_value, unit});
+    q.abort.hold.push_back(l.name + ".sp");
+    q.abort.hold.push_back(l.name + ".ff");
+    q.abort.set.push_back({l.name + ".mode", 1, ""});
+  }
+  for (const auto& c : q.controls)
+    if (c.tag == c.name) q.abort.hold.push_back(c.tag);
+  q.properties = {{"generator", OptimizerVersion()},
+                  {"problem_hash", s.problem_hash},
+                  {"status", StatusName(s.status)},
+                  {"cost", Num(s.cost)},
+                  {"max_terminal_residual", Num(s.max_residual)},
+                  {"horizon", Num(problem.horizon)},
+                  {"plant", plant.name()},
+                  {"plant_config", plant.config()},
+                  {"dcs", dcs.name}};
+  q.metadata_xml = "<problem format=\"json\">" + Escape(ProblemToJson(problem).dump()) + "</problem>";
+  *out = std::move(q);
+  return true;
+}
+
+}  // namespace gradeflow::optimizer

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// From a solved grade change to the plain sequence value that charts/ turns into a Grafcet
+/// chart (charts/sequence.h; thesis section 3.6): each control becomes the feedforward of the
+/// DCS loop that drives its input (or the input itself when no loop does), each loop's
+/// setpoint gets the predicted trajectory of its measured value as a function table, the start
+/// check expects the from-grade and the loops in automatic, the hand-over writes the new
+/// grade's stationary feedforwards and setpoints, and an abort holds the present values with
+/// the loops back in automatic.
+
+#include <string>
+
+#include "charts/sequence.h"
+#include "optimizer/optimizer.h"
+#include "optimizer/problem.h"
+#include "plants/dcs.h"
+#include "plants/plant.h"
+
+namespace gradeflow::optimizer {
+
+/// Builds the sequence of a solution. `dcs` maps inputs to loops (LoopConfig::output) and
+/// loops to their measured quantity (LoopConfig::pv). `start_tolerance` is the start check's
+/// tolerance on each measured value, as a fraction of the value (at least 0.01 units).
+/// @returns false with the reason in *error (a solution without segments or trajectories, a
+///   loop measuring something the plant does not have).
+bool ToSequence(const Problem& problem, const Solution& solution, const plants::Plant& plant,
+                const plants::DcsConfig& dcs, charts::Sequence* out, std::string* error,
+                double start_tolerance = 0.01);
+
+}  // namespace gradeflow::optimizer

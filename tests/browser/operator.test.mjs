@@ -1,0 +1,227 @@
+// Browser test of the operator interface against a real `gradeflow serve` (quadruple tank,
+// a library holding the A-to-B chart of examples/), driven by playwright-core in Debian's
+// Chromium, headless. One scenario, in the order an operator works:
+//   start A→B semi-automatic → the first pending request → acknowledge → the next step active
+//   and the trend moving → manual mode, fire a transition → hold and resume → the server
+//   restarts and the page recovers by itself.
+// Screenshots of every stage go to $ARTIFACTS. Run by tests/browser/run.sh (ctest
+// browser_operator_ui).
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import net from 'node:net';
+import { createRequire } from 'node:module';
+
+const src = process.env.GRADEFLOW_SOURCE;
+const require = createRequire(path.join(src, 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+
+const GRADEFLOW = process.env.GRADEFLOW;
+const ARTIFACTS = process.env.ARTIFACTS || fs.mkdtempSync(path.join(os.tmpdir(), 'gf-shots-'));
+const SPEED = 4;
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.on('error', reject);
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+/// Starts `gradeflow serve` and waits until it answers. Returns {proc, output()}.
+async function startServer(port, library) {
+  const args = ['serve', '--plant', 'quadtank', '--library', library, '--bind', '127.0.0.1',
+    '--port', String(port), '--speed', String(SPEED), '--static', path.join(src, 'web', 'static')];
+  const proc = spawn(GRADEFLOW, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+  let out = '';
+  proc.stdout.on('data', (d) => (out += d));
+  proc.stderr.on('data', (d) => (out += d));
+  const exited = new Promise((r) => proc.on('exit', (code) => r(code)));
+  proc.exited = exited;
+  const deadline = Date.now() + 20000;
+  for (;;) {
+    if (proc.exitCode !== null) throw new Error(`gradeflow serve exited (${proc.exitCode}):\n${out}`);
+    try {
+      const r = await fetch(`http://127.0.0.1:${port}/api/v1/plant`);
+      if (r.ok) break;
+    } catch {
+      // not up yet
+    }
+    if (Date.now() > deadline) {
+      proc.kill('SIGKILL');
+      throw new Error(`gradeflow serve did not answer on port ${port}:\n${out}`);
+    }
+    await sleep(100);
+  }
+  proc.output = () => out;
+  return proc;
+}
+
+async function stopServer(proc) {
+  if (proc.exitCode !== null) return;
+  proc.kill('SIGTERM');
+  const code = await Promise.race([proc.exited, sleep(5000).then(() => 'timeout')]);
+  if (code === 'timeout') {
+    proc.kill('SIGKILL');
+    await proc.exited;
+  }
+}
+
+test('operator drives a grade change in the browser', { timeout: 150000 }, async (t) => {
+  assert.ok(GRADEFLOW && fs.existsSync(GRADEFLOW), `gradeflow binary: ${GRADEFLOW}`);
+  const library = fs.mkdtempSync(path.join(os.tmpdir(), 'gf-library-'));
+  fs.copyFileSync(path.join(src, 'examples', 'quadtank-a-to-b.xml'), path.join(library, 'A-B.xml'));
+  const port = await freePort();
+  let server = await startServer(port, library);
+  let browser = null;
+  t.after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    await stopServer(server).catch(() => {});
+    fs.rmSync(library, { recursive: true, force: true });
+  });
+  const drawing = await fetch(`http://127.0.0.1:${port}/api/v1/library/A-B/drawing`);
+  assert.equal(drawing.status, 200,
+    `the server must serve the chart's drawing data (GET /api/v1/library/A-B/drawing): ${await drawing.clone().text()}`);
+  assert.equal((await drawing.json()).format, 'gradeflow-drawing-1');
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu'],
+  });
+  const errors = [];
+  const page = await browser.newPage({ viewport: { width: 1600, height: 1200 } });
+  page.on('pageerror', (e) => errors.push(e.stack || e.message));
+  let shot = 0;
+  const snap = async (name) => {
+    const file = path.join(ARTIFACTS, `${String(++shot).padStart(2, '0')}-${name}.png`);
+    await page.screenshot({ path: file, fullPage: true });
+    return file;
+  };
+  const T = 20000;
+  const byId = (id) => page.getByTestId(id);
+  const stepActive = (id) =>
+    page.waitForSelector(`svg.grafcet [data-testid="step-${id}"].active`, { timeout: T });
+
+  await page.goto(`http://127.0.0.1:${port}/`);
+  await page.waitForFunction(() => document.getElementById('connection').textContent === 'live', null, { timeout: T });
+  await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
+  assert.match(await byId('grade').textContent(), /at grade A/);
+  assert.match(await byId('faceplates').textContent(), /LC1/);
+  await snap('grade-A');
+
+  // Start A→B in semi-automatic mode.
+  await byId('start-mode-A-B').selectOption('semi');
+  await byId('start-A-B').click();
+  await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
+  assert.equal(await byId('run-mode').textContent(), 'semi-automatic');
+  await stepActive('Grade_A');
+
+  // The first pending request: start_change, once Grade_A has been active 10 s.
+  const request = byId('request-start_change');
+  await request.waitFor({ timeout: T });
+  assert.match(await request.textContent(), /start_change/);
+  await page.waitForSelector('svg.grafcet [data-testid="transition-start_change"].pending', { timeout: T });
+  const waiting = await byId('waiting').textContent();
+  assert.match(waiting, /waiting for acknowledgement/);
+  assert.match(waiting, /Grade_A active ≥ 10 s/);
+  await snap('first-request');
+
+  // Acknowledge it: Change becomes active (the view follows into the macro step).
+  await byId('ack-start_change').click();
+  await page.waitForSelector('svg.grafcet[data-level="Change"]', { timeout: T });
+  await stepActive('Change_enter');
+  assert.match(await byId('crumbs').textContent(), /Change/);
+  // Inside, the split waits for its own acknowledgement; acknowledge it and the tables run.
+  await byId('request-split').waitFor({ timeout: T });
+  const x1Before = await page.evaluate(() => window.gradeflow.live.value('x1'));
+  const pointsBefore = Number(await page.locator('.trend-latest').first().getAttribute('data-points'));
+  await byId('ack-split').click();
+  for (const s of ['FF_u1', 'FF_u2', 'SP_x1', 'SP_x2']) await stepActive(s);
+  // The trend moves: new samples, and the level leaves grade A.
+  await page.waitForFunction((x0) => Math.abs(window.gradeflow.live.value('x1') - x0) > 0.01, x1Before, { timeout: T });
+  await page.waitForFunction((n0) => Number(document.querySelector('.trend-latest').dataset.points) > n0 + 10, pointsBefore, { timeout: T });
+  const timer = await page.locator('[data-testid="step-SP_x1"] .timer').textContent();
+  assert.match(timer, /active \d/);
+  await snap('tables-running');
+
+  // Manual mode: the manual panel offers the enabled transition; fire it.
+  await byId('mode-chart').selectOption('manual');
+  await page.waitForFunction(() => document.getElementById('run-mode').textContent === 'manual', null, { timeout: T });
+  const fire = byId('fire-tables_done');
+  await fire.waitFor({ timeout: T });
+  await snap('manual');
+  await fire.click();
+  await stepActive('Change_exit');
+  for (const s of ['FF_u1', 'SP_x1']) {
+    assert.equal(await page.locator(`[data-testid="step-${s}"].active`).count(), 0, `${s} left`);
+  }
+
+  // Back to semi-automatic: leaving manual asks for confirmation first.
+  await byId('mode-chart').selectOption('semi');
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  assert.match(await byId('dialog').textContent(), /Leave manual mode/);
+  await page.locator('#dialog-ok').click();
+  await page.waitForFunction(() => document.getElementById('run-mode').textContent === 'semi-automatic', null, { timeout: T });
+
+  // Hold and resume; measure how long the page takes to show the new state.
+  const holdMs = await page.evaluate(async () => {
+    const t0 = performance.now();
+    document.querySelector('button[data-cmd="hold"]').click();
+    const el = document.getElementById('run-state');
+    while (el.textContent !== 'held') {
+      if (performance.now() - t0 > 10000) return -1;
+      await new Promise((r) => requestAnimationFrame(r));
+    }
+    return performance.now() - t0;
+  });
+  assert.ok(holdMs > 0, 'the page shows held');
+  assert.ok(await page.locator('button[data-cmd="resume"]:not([disabled])').count(), 'resume enabled');
+  assert.equal(await page.locator('button[data-cmd="hold"][disabled]').count(), 1, 'hold disabled');
+  await snap('held');
+  await page.locator('button[data-cmd="resume"]').click();
+  await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
+  const stats = await page.evaluate(() => window.gradeflow.stats);
+  const times = stats.times.slice().sort((a, b) => a - b);
+  const q = (p) => times[Math.min(times.length - 1, Math.floor(p * times.length))];
+  console.log(`hold shown after ${holdMs.toFixed(0)} ms (click → REST → control loop → push → page); ` +
+    `applying a push: p50 ${q(0.5).toFixed(2)} ms, p99 ${q(0.99).toFixed(2)} ms, ` +
+    `max ${stats.maxMs.toFixed(2)} ms over ${stats.updates} pushes`);
+  assert.ok(q(0.99) < 100, `a push is applied in under 100 ms (p99 ${q(0.99)} ms)`);
+  assert.ok(holdMs < 1000, `hold shown within 1 s (${holdMs} ms)`);
+
+  // Abort asks for confirmation; cancelling changes nothing.
+  await page.locator('button[data-cmd="abort"]').click();
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  await snap('abort-confirmation');
+  await page.locator('#dialog-cancel').click();
+  await sleep(300);
+  assert.equal(await byId('run-state').textContent(), 'running');
+
+  // The server restarts: the page says so, reconnects by itself and shows the new server.
+  const timeBefore = await page.evaluate(() => window.gradeflow.live.time);
+  await stopServer(server);
+  await page.waitForFunction(() => document.getElementById('connection').classList.contains('lost'), null, { timeout: T });
+  assert.equal(await byId('banner').isVisible(), true);
+  await snap('connection-lost');
+  server = await startServer(port, library);
+  await page.waitForFunction(() => document.getElementById('connection').textContent.startsWith('live'), null, { timeout: T });
+  await page.waitForFunction((t0) => window.gradeflow.live.time < t0, timeBefore, { timeout: T });
+  await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
+  assert.equal(await byId('banner').isVisible(), false);
+  assert.equal(await byId('run-title').textContent(), 'No grade change');
+  // Live again: the clock moves.
+  const t1 = await page.evaluate(() => window.gradeflow.live.time);
+  await page.waitForFunction((x) => window.gradeflow.live.time > x + 0.5, t1, { timeout: T });
+  await snap('recovered');
+
+  assert.deepEqual(errors, [], 'no script errors on the page');
+});

@@ -1,0 +1,25 @@
+#!/bin/sh
+# Browser tests of the operator interface: playwright-core drives Debian's Chromium, headless,
+# against a real `gradeflow serve`. Usage: run.sh GRADEFLOW SOURCE_DIR ARTIFACT_DIR
+# Installs the npm packages (web/package-lock.json) when web/node_modules is missing; after
+# that it needs no network. Exit 77 (skipped) only when Chromium is not installed.
+set -eu
+gradeflow=$1
+src=$2
+artifacts=$3
+chromium=${CHROMIUM:-/usr/bin/chromium}
+if [ ! -x "$chromium" ]; then
+  echo "SKIP: Chromium is not installed ($chromium); install Debian's chromium package to run the browser tests"
+  exit 77
+fi
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  echo "FAIL: node and npm are needed for the browser tests (Debian packages nodejs and npm)"
+  exit 1
+fi
+if [ ! -f "$src/web/node_modules/playwright-core/package.json" ]; then
+  echo "installing the npm packages of web/package-lock.json (once)"
+  (cd "$src/web" && npm ci --ignore-scripts --no-audit --no-fund)
+fi
+mkdir -p "$artifacts"
+export GRADEFLOW="$gradeflow" GRADEFLOW_SOURCE="$src" ARTIFACTS="$artifacts" CHROMIUM="$chromium"
+exec node --test --test-reporter=spec "$src/tests/browser/operator.test.mjs"

@@ -1,0 +1,152 @@
+// Table 3.3 of the thesis (quadruple tank, section 3.7) by the optimizer, against the printed
+// values and the independent scipy reference solution (its results are copied here as
+// constants; the product never reads the reference). Tolerances: docs/optimizer.md
+// "Acceptance".
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "optimizer/optimizer.h"
+
+namespace gradeflow::optimizer {
+namespace {
+
+struct Row {
+  const char* from;
+  const char* to;
+  double tf;
+  // Thesis Table 3.3 (printed, 4 decimals).
+  double thesis_pwc2, thesis_pwl2, thesis_pwl4, thesis_riots;
+  // Reference (scipy SLSQP with exact sensitivities; RIOTS: Pontryagin shooting).
+  double ref_pwc2, ref_pwl2, ref_pwl4, ref_riots;
+};
+
+constexpr Row kRows[] = {
+    {"A", "B", 50, 1.5309, 1.2190, 1.2148, 1.2143, 1.5308757663293546, 1.2189900642249791, 1.2147972512416108,
+     1.2143254952709854},
+    {"B", "C", 100, 1.1255, 0.8950, 0.8664, 0.8655, 1.0672891652739942, 0.8710182867364951, 0.8667296201404344,
+     0.8654932116377699},
+    {"C", "A", 70, 0.9753, 0.7900, 0.7864, 0.7861, 0.9675558321468545, 0.7888428576374017, 0.7863621521443114,
+     0.7861187554040374},
+};
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+Problem MakeProblem(const Row& r, int order, int segments, Times times) {
+  Problem p;
+  p.from = r.from;
+  p.to = r.to;
+  p.horizon = r.tf;
+  p.default_control.order = order;
+  p.default_control.segments = segments;
+  p.default_control.times = times;
+  return p;
+}
+
+Solution SolveOk(const Problem& p) {
+  Solution s;
+  std::string error;
+  SolveOptions o;
+  o.trajectories = false;
+  EXPECT_TRUE(Solve(p, o, &s, &error)) << error;
+  EXPECT_EQ(s.status, Status::kConverged) << s.message;
+  EXPECT_LT(s.max_residual, 1e-6) << "terminal residual [cm]";
+  return s;
+}
+
+std::string Name(const Row& r) { return std::string(r.from) + "->" + r.to; }
+
+TEST(Table33, Pwc2MatchesThesisForAToBAndReferenceOtherwise) {
+  for (const auto& r : kRows) {
+    SCOPED_TRACE(Name(r));
+    const auto s = SolveOk(MakeProblem(r, 0, 2, Times::kFree));
+    EXPECT_NEAR(s.cost, r.ref_pwc2, 2e-4);
+    if (std::string(r.from) == "A") {
+      EXPECT_NEAR(s.cost, r.thesis_pwc2, 2e-4);
+    } else {
+      EXPECT_LT(s.cost, r.thesis_pwc2);  // the thesis's solver stopped early
+    }
+  }
+}
+
+TEST(Table33, Pwl2MatchesThesisForAToBAndReferenceOtherwise) {
+  for (const auto& r : kRows) {
+    SCOPED_TRACE(Name(r));
+    const auto s = SolveOk(MakeProblem(r, 1, 2, Times::kFree));
+    EXPECT_NEAR(s.cost, r.ref_pwl2, 2e-4);
+    if (std::string(r.from) == "A") {
+      EXPECT_NEAR(s.cost, r.thesis_pwl2, 2e-4);
+    }
+  }
+}
+
+TEST(Table33, Pwl4EqualSegmentsMatchesReference) {
+  for (const auto& r : kRows) {
+    SCOPED_TRACE(Name(r));
+    const auto s = SolveOk(MakeProblem(r, 1, 4, Times::kFixed));
+    EXPECT_NEAR(s.cost, r.ref_pwl4, 2e-4);
+    if (std::string(r.from) == "A") {
+      EXPECT_NEAR(s.cost, r.thesis_pwl4, 2e-4);
+    }
+  }
+}
+
+// Free segment lengths of ramps. SLSQP crawls along the nearly flat switching-time directions
+// and may stop at its evaluation limit (reported as not converged, with the KKT residual); the
+// point reported is feasible, at or below the equal-segment optimum (which the staged solve
+// also computes) and at or below the thesis's PWL-4 values.
+TEST(Table33, Pwl4FreeSegmentsFeasibleAndAtOrBelowEqualSegments) {
+  if (kSanitized) GTEST_SKIP() << "slow under sanitizers (400 evaluations per change); runs in the release build";
+  for (const auto& r : kRows) {
+    SCOPED_TRACE(Name(r));
+    Problem p = MakeProblem(r, 1, 4, Times::kFree);
+    p.max_evaluations = 400;
+    Solution s;
+    std::string error;
+    SolveOptions o;
+    o.trajectories = false;
+    ASSERT_TRUE(Solve(p, o, &s, &error)) << error;
+    EXPECT_LT(s.max_residual, 1e-6) << "terminal residual [cm]";
+    EXPECT_NE(s.status, Status::kInfeasible);
+    if (s.status != Status::kConverged) {
+      EXPECT_GT(s.kkt_residual, 1e-6) << "not converged is reported honestly";
+    }
+    EXPECT_LE(s.cost, r.ref_pwl4 + 1e-6);
+    EXPECT_LE(s.cost, r.thesis_pwl4);
+    EXPECT_GE(s.cost, r.ref_riots - 1e-6);  // never below the continuous optimum
+  }
+}
+
+// The fine discretization approximates the continuous optimum (RIOTS column). One case runs
+// everywhere; the other two only without sanitizers (docs/optimizer.md "Tests").
+void CheckFine(const Row& r) {
+  SCOPED_TRACE(Name(r));
+  const auto s = SolveOk(MakeProblem(r, 1, 40, Times::kFixed));
+  EXPECT_NEAR(s.cost, r.thesis_riots, 2e-4);
+  EXPECT_GE(s.cost, r.ref_riots - 1e-7);
+  EXPECT_NEAR(s.cost, r.ref_riots, 5e-5);
+}
+
+TEST(Table33, Fine40RampsMatchRiotsAToB) { CheckFine(kRows[0]); }
+
+TEST(Table33, Fine40RampsMatchRiotsBToCAndCToA) {
+  if (kSanitized) GTEST_SKIP() << "slow under sanitizers; runs in the release build";
+  CheckFine(kRows[1]);
+  CheckFine(kRows[2]);
+}
+
+}  // namespace
+}  // namespace gradeflow::optimizer

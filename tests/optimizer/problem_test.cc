@@ -1,0 +1,215 @@
+// The problem description (JSON form, checks, hash), the solver's outcomes beyond Table 3.3
+// (infeasible horizon, multistart, other algorithms) and the sequence for the chart.
+
+#include <gtest/gtest.h>
+
+#include "charts/sequence.h"
+#include "optimizer/optimizer.h"
+#include "optimizer/problem.h"
+#include "optimizer/sequence.h"
+#include "plants/dcs.h"
+#include "plants/registry.h"
+
+namespace gradeflow::optimizer {
+namespace {
+
+using nlohmann::json;
+
+bool Parse(const std::string& text, Problem* p, std::string* error) {
+  return ProblemFromJson(json::parse(text), p, error);
+}
+
+std::string RefusedBefore(const std::string& text) {
+  Problem p;
+  std::string error;
+  if (!Parse(text, &p, &error)) return error;
+  Solution s;
+  if (Solve(p, {}, &s, &error)) return "";
+  EXPECT_EQ(s.status, Status::kNotSolved);
+  return error;
+}
+
+TEST(Problem, DefaultsAreTable33s) {
+  Problem p;
+  EXPECT_DOUBLE_EQ(p.cost_scale, 1.0 / 200);
+  EXPECT_TRUE(p.r.empty());  // R = I
+  EXPECT_TRUE(p.terminal_states.empty());  // all four levels
+  EXPECT_FALSE(p.u0_fixed);
+  EXPECT_FALSE(p.common_times);
+  EXPECT_EQ(p.plant, "quadtank");
+  EXPECT_EQ(p.algorithm, Algorithm::kSlsqp);
+  EXPECT_DOUBLE_EQ(p.min_segment, 1.0);
+}
+
+TEST(Problem, JsonRoundTripKeepsTheHash) {
+  Problem p;
+  std::string error;
+  ASSERT_TRUE(Parse(R"({"from": "B", "to": "C", "horizon": 100, "cost": {"R": [1, 2], "scale": 0.01},
+      "terminal": {"states": ["x1", "x2"], "tolerance": 1e-7},
+      "parameterization": {"control": "pwc", "segments": 3, "times": "free", "min_segment": 2, "u0": "fixed"},
+      "controls": {"u2": {"order": 1, "segments": 4, "times": "fixed", "max": 8}},
+      "algorithm": "cobyla", "multistart": {"count": 2, "seed": 9}})", &p, &error)) << error;
+  EXPECT_EQ(p.default_control.order, 0);
+  EXPECT_EQ(p.controls.size(), 1u);
+  EXPECT_EQ(p.controls[0].order, 1);
+  EXPECT_EQ(*p.controls[0].max, 8);
+  EXPECT_TRUE(p.u0_fixed);
+  EXPECT_EQ(p.multistart, 2);
+  Problem q;
+  ASSERT_TRUE(ProblemFromJson(json::parse(ProblemToJson(p).dump()), &q, &error)) << error;
+  EXPECT_EQ(ProblemHash(p), ProblemHash(q));
+  EXPECT_EQ(ProblemToJson(p).dump(), ProblemToJson(q).dump());
+  // Resolving the controls against the plant does not change the hash.
+  auto plant = plants::MakePlant("quadtank");
+  ASSERT_TRUE(ResolveControls(*plant, &q, &error)) << error;
+  EXPECT_EQ(q.controls.size(), 2u);
+  EXPECT_EQ(ProblemHash(p), ProblemHash(q));
+  // Any change changes it.
+  q.horizon = 101;
+  EXPECT_NE(ProblemHash(p), ProblemHash(q));
+  EXPECT_EQ(ProblemHash(p).size(), 16u);
+}
+
+TEST(Problem, EveryBadFieldIsRefusedBeforeSolvingNamingIt) {
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "colour": 1})").find("colour: unknown field"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "Q", "horizon": 50})").find("to: unknown grade \"Q\""),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"plant": "boiler", "from": "A", "to": "B", "horizon": 50})").find("plant"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": -5})").find("horizon"), std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B"})").find("horizon"), std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": "50"})").find("horizon: must be a number"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "cost": {"R": [1]}})").find("cost.R"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "terminal": {"states": ["x9"]}})")
+                .find("terminal.states"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "parameterization": {"order": 2}})")
+                .find("order"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "controls": {"u7": {}}})").find("controls.u7"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 5, "parameterization": {"segments": 10}})")
+                .find("do not fit"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "algorithm": "magic"})").find("algorithm"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "start": {"u1": {"values": [1]}}})")
+                .find("start.u1.values: needs 3"),
+            std::string::npos);
+  EXPECT_NE(RefusedBefore(R"({"from": "A", "to": "B", "horizon": 50, "controls": {"u1": {"min": 5, "max": 4}}})")
+                .find("controls.u1.min"),
+            std::string::npos);
+}
+
+TEST(Solve, TooShortAHorizonIsReportedAsNotConvergedOrInfeasibleWithItsBestPoint) {
+  Problem p;
+  p.from = "A";
+  p.to = "B";
+  p.horizon = 3;  // the pumps saturate long before the tanks can move 2 cm
+  p.default_control.order = 0;
+  p.max_evaluations = 200;
+  Solution s;
+  std::string error;
+  ASSERT_TRUE(Solve(p, {}, &s, &error)) << error;
+  EXPECT_NE(s.status, Status::kConverged);
+  EXPECT_GT(s.max_residual, 1e-3);
+  EXPECT_EQ(s.controls.size(), 2u);  // the best point is still reported
+  EXPECT_FALSE(s.trajectories.t.empty());
+}
+
+TEST(Solve, MultistartReportsEveryStartAndKeepsTheBest) {
+  Problem p;
+  p.from = "B";
+  p.to = "C";
+  p.horizon = 100;
+  p.default_control.order = 0;
+  p.multistart = 2;
+  p.seed = 3;
+  std::vector<StartResult> seen;
+  SolveOptions o;
+  o.trajectories = false;
+  o.start_done = [&](const StartResult& r) { seen.push_back(r); };
+  Solution s;
+  std::string error;
+  ASSERT_TRUE(Solve(p, o, &s, &error)) << error;
+  ASSERT_EQ(s.starts.size(), 3u);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(s.status, Status::kConverged);
+  for (const auto& r : s.starts) {
+    if (r.status == Status::kConverged) {
+      EXPECT_GE(r.cost, s.cost - 1e-9);
+    }
+  }
+  EXPECT_NEAR(s.cost, 1.0672891652739942, 2e-4);
+}
+
+TEST(Solve, ProgressCanStopTheSolve) {
+  Problem p;
+  p.from = "A";
+  p.to = "B";
+  p.horizon = 50;
+  SolveOptions o;
+  int calls = 0;
+  o.progress = [&](const Progress&) { return ++calls < 3; };
+  Solution s;
+  std::string error;
+  ASSERT_TRUE(Solve(p, o, &s, &error)) << error;
+  EXPECT_EQ(s.status, Status::kNotConverged);
+  EXPECT_LT(s.iterations, 10);
+}
+
+TEST(Solve, AuglagAlsoReachesThePwc2Optimum) {
+  Problem p;
+  p.from = "A";
+  p.to = "B";
+  p.horizon = 50;
+  p.default_control.order = 0;
+  p.algorithm = Algorithm::kAuglag;
+  p.max_evaluations = 3000;
+  SolveOptions o;
+  o.trajectories = false;
+  Solution s;
+  std::string error;
+  ASSERT_TRUE(Solve(p, o, &s, &error)) << error;
+  EXPECT_EQ(s.algorithm, "auglag");
+  EXPECT_LT(s.max_residual, 1e-6);
+  EXPECT_NEAR(s.cost, 1.5308757663293546, 1e-3);
+}
+
+TEST(Sequence, FeedforwardsOfTheCrossedLoopsAndPredictedSetpoints) {
+  Problem p;
+  p.from = "A";
+  p.to = "B";
+  p.horizon = 50;
+  p.default_control.order = 1;
+  p.default_control.segments = 4;
+  p.default_control.times = Times::kFixed;
+  Solution s;
+  std::string error;
+  ASSERT_TRUE(Solve(p, {}, &s, &error)) << error;
+  auto plant = plants::MakePlant("quadtank");
+  plants::DcsConfig dcs;
+  std::vector<std::string> errors;
+  ASSERT_TRUE(plants::FindDcsConfig("quadtank", &dcs, &errors));
+  charts::Sequence q;
+  ASSERT_TRUE(ToSequence(p, s, *plant, dcs, &q, &error)) << error;
+  ASSERT_EQ(q.controls.size(), 2u);
+  EXPECT_EQ(q.controls[0].tag, "LC2.ff");  // u1 is driven by LC2 (x2)
+  EXPECT_EQ(q.controls[1].tag, "LC1.ff");  // u2 by LC1 (x1)
+  EXPECT_EQ(q.controls[0].segments.size(), 4u);
+  EXPECT_DOUBLE_EQ(q.controls[0].segments[1].start, 12.5);
+  ASSERT_EQ(q.references.size(), 2u);
+  EXPECT_EQ(q.references[0].tag, "LC1.sp");
+  EXPECT_NEAR(q.references[0].points.front().value, 7.0, 1e-9);   // x1 at grade A
+  EXPECT_NEAR(q.references[0].points.back().value, 9.0, 1e-6);    // x1 at grade B
+  EXPECT_NEAR(q.references[0].points.back().t, 50, 1e-12);
+  std::vector<charts::Problem> problems;
+  auto chart = charts::BuildSequenceChart(q, {}, &problems);
+  EXPECT_TRUE(chart != nullptr) << (problems.empty() ? "" : problems[0].ToString());
+}
+
+}  // namespace
+}  // namespace gradeflow::optimizer

@@ -1,0 +1,10 @@
+# Web API and server tests: in process against the real host (engine, DCS, CVODES plant), over
+# loopback sockets, and a real `gradeflow serve` process.
+find_package(Boost 1.74 REQUIRED)
+gradeflow_test(web_api_test SOURCES api_test.cc LIBS gradeflow_web)
+gradeflow_test(web_server_test SOURCES server_test.cc LIBS gradeflow_web Boost::boost)
+add_test(NAME web_serve_process
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
+# GCC 12 with the sanitizers reports a false maybe-uninitialized inside Beast's response parser
+# (boost::optional in basic_parser::content_length_unchecked).
+target_compile_options(web_server_test PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# A real `gradeflow serve` process answers: the REST API, the browser files, a grade change
+# started over REST; it stops cleanly on SIGTERM.
+# Usage: serve_test.sh GRADEFLOW SOURCE_DIR
+set -euo pipefail
+gf="$1"
+src="$2"
+out="$(mktemp)"
+trap 'kill "$pid" 2>/dev/null || true; rm -f "$out"' EXIT
+"$gf" serve --plant quadtank --grade A --library "$src/library/quadtank" \
+  --chart "$src/examples/quadtank-a-to-b.xml" --port 0 --speed 10 --static "$src/web/static" >"$out" 2>&1 &
+pid=$!
+port=""
+for _ in $(seq 100); do
+  port=$(sed -n 's|.*http://127\.0\.0\.1:\([0-9]*\)/.*|\1|p' "$out")
+  [[ -n "$port" ]] && break
+  sleep 0.1
+done
+[[ -n "$port" ]] || { echo "serve did not start:"; cat "$out"; exit 1; }
+python3 - "$port" <<'PY'
+import json, sys, time, urllib.request, urllib.error
+base = f"http://127.0.0.1:{sys.argv[1]}"
+def call(method, path, body=None):
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(base + path, data=data, method=method,
+                                 headers={"Content-Type": "application/json"} if data else {})
+    try:
+        with urllib.request.urlopen(req, timeout=10) as r:
+            return r.status, r.read(), r.headers
+    except urllib.error.HTTPError as e:
+        return e.code, e.read(), e.headers
+s, b, _ = call("GET", "/api/v1/plant")
+assert s == 200 and json.loads(b)["plant"] == "quadtank", (s, b)
+s, b, _ = call("GET", "/api/v1/grades")
+assert json.loads(b)["current"] == "A", b
+s, b, _ = call("GET", "/api/v1/library")
+ids = [c["id"] for c in json.loads(b)["charts"]]
+assert "quadtank-a-to-b" in ids, ids
+s, b, h = call("GET", "/")
+assert s == 200 and h["Content-Type"].startswith("text/html"), (s, h)
+s, b, _ = call("POST", "/api/v1/runs", {"chart": "quadtank-a-to-b", "mode": "auto"})
+assert s == 201, (s, b)
+s, b, _ = call("POST", "/api/v1/runs", {"chart": "quadtank-a-to-b", "mode": "auto", "x": 1})
+assert s == 400 and json.loads(b)["field"] == "x", b
+# at speed 10 the change starts after 1 s and its macro step becomes active
+for _ in range(100):
+    run = json.loads(call("GET", "/api/v1/runs/r1")[1])
+    if any(a["id"] == "Change" for a in run["active_steps"]):
+        break
+    time.sleep(0.05)
+else:
+    raise SystemExit("the grade change did not progress: %s" % run)
+s, b, _ = call("POST", "/api/v1/runs/r1/commands", {"cmd": "resume"})
+assert s == 409 and "hold" in json.loads(b)["valid_commands"], b
+print("serve answers on port", sys.argv[1])
+PY
+kill -TERM "$pid"
+wait "$pid"
+grep -q "stopping" "$out"
+echo "ok"

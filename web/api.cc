@@ -1,0 +1,778 @@
+#include "web/api.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "engine/command.h"
+
+namespace gradeflow::web {
+
+namespace {
+
+using host::Reply;
+using host::Request;
+
+// ---- small helpers ----
+
+std::string Decode(std::string_view s, bool* ok) {
+  std::string out;
+  *ok = true;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%') {
+      if (i + 2 >= s.size()) {
+        *ok = false;
+        return out;
+      }
+      int v = 0;
+      auto r = std::from_chars(s.data() + i + 1, s.data() + i + 3, v, 16);
+      if (r.ec != std::errc() || r.ptr != s.data() + i + 3 || v == 0) {
+        *ok = false;
+        return out;
+      }
+      out += static_cast<char>(v);
+      i += 2;
+    } else if (s[i] == '+') {
+      out += ' ';
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> Split(std::string_view path) {
+  std::vector<std::string> seg;
+  std::size_t i = 0;
+  while (i < path.size()) {
+    while (i < path.size() && path[i] == '/') ++i;
+    std::size_t j = i;
+    while (j < path.size() && path[j] != '/') ++j;
+    if (j > i) seg.emplace_back(path.substr(i, j - i));
+    i = j;
+  }
+  return seg;
+}
+
+HttpResponse JsonResponse(int status, const Json& body) {
+  HttpResponse r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+HttpResponse FromReply(const Reply& rep) { return JsonResponse(rep.status, rep.body); }
+
+
+Json Bound(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+/// The parsed query string; refuses unknown parameters and bad numbers.
+struct Query {
+  std::map<std::string, std::string> values;
+  std::string error, field;
+  bool Unsigned(const std::string& name, std::uint64_t* out) {
+    auto it = values.find(name);
+    if (it == values.end()) return true;
+    const std::string& s = it->second;
+    auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+      error = "query parameter '" + name + "': expected a non-negative integer, got '" + s + "'";
+      field = name;
+      return false;
+    }
+    return true;
+  }
+  bool Number(const std::string& name, double* out) {
+    auto it = values.find(name);
+    if (it == values.end()) return true;
+    const std::string& s = it->second;
+    auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(*out)) {
+      error = "query parameter '" + name + "': expected a number, got '" + s + "'";
+      field = name;
+      return false;
+    }
+    return true;
+  }
+};
+
+/// A request body checked field by field.
+class Body {
+ public:
+  bool Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err) {
+    if (r.body.size() > limit) {
+      *err = Api::Error(413, "the body has " + std::to_string(r.body.size()) +
+                                 " bytes; at most " + std::to_string(limit) + " are accepted");
+      return false;
+    }
+    std::string ct = r.content_type.substr(0, r.content_type.find(';'));
+    while (!ct.empty() && ct.back() == ' ') ct.pop_back();
+    std::transform(ct.begin(), ct.end(), ct.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (r.body.empty()) {  // no body: no fields
+      j_ = Json::object();
+      return true;
+    }
+    if (ct != "application/json") {
+      *err = Api::Error(415, "the body must be JSON (Content-Type: application/json), not '" +
+                                 r.content_type + "'");
+      return false;
+    }
+    try {
+      j_ = Json::parse(r.body);
+    } catch (const Json::exception& e) {
+      *err = Api::Error(400, std::string("bad JSON: ") + e.what());
+      return false;
+    }
+    if (!j_.is_object()) {
+      *err = Api::Error(400, "the body must be a JSON object");
+      return false;
+    }
+    return true;
+  }
+  /// Refuses fields that are not in `allowed`.
+  bool Only(std::initializer_list<const char*> allowed, HttpResponse* err) const {
+    for (const auto& [k, v] : j_.items()) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || k == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        *err = Api::Error(400, "unknown field '" + k + "' (accepted: " + list + ")", k);
+        return false;
+      }
+    }
+    return true;
+  }
+  bool Has(const char* k) const { return j_.contains(k); }
+  bool String(const char* k, std::string* out, HttpResponse* err) const {
+    if (!j_.contains(k)) return true;
+    if (!j_[k].is_string()) return Wrong(k, "a string", err);
+    *out = j_[k].get<std::string>();
+    if (out->size() > 1000) {
+      *err = Api::Error(400, std::string("field '") + k + "': longer than 1000 characters", k);
+      return false;
+    }
+    return true;
+  }
+  bool Number(const char* k, double* out, HttpResponse* err) const {
+    if (!j_.contains(k)) return true;
+    if (!j_[k].is_number()) return Wrong(k, "a number", err);
+    *out = j_[k].get<double>();
+    if (!std::isfinite(*out)) return Wrong(k, "a finite number", err);
+    return true;
+  }
+  bool Bool(const char* k, bool* out, HttpResponse* err) const {
+    if (!j_.contains(k)) return true;
+    if (!j_[k].is_boolean()) return Wrong(k, "true or false", err);
+    *out = j_[k].get<bool>();
+    return true;
+  }
+  const Json& json() const { return j_; }
+
+ private:
+  bool Wrong(const char* k, const char* what, HttpResponse* err) const {
+    *err = Api::Error(400, std::string("field '") + k + "': expected " + what + ", got " +
+                               j_[k].type_name() + " " + j_[k].dump(),
+                      k);
+    return false;
+  }
+  Json j_;
+};
+
+Json TagJson(const host::Host& h, const host::Snapshot& s, std::size_t i) {
+  const auto& info = h.tag_info()[i];
+  const auto& v = s.tags[i];
+  Json j;
+  j["name"] = info.name;
+  j["type"] = charts::ValueTypeName(info.type);
+  j["unit"] = info.unit;
+  j["description"] = info.description;
+  j["min"] = Bound(info.min);
+  j["max"] = Bound(info.max);
+  j["value"] = v.value;
+  j["timestamp"] = v.timestamp;
+  j["quality"] = tags::QualityName(v.quality);
+  j["writer"] = v.writer;
+  j["owner"] = v.owner;
+  j["writable"] = v.writable;
+  j["role"] = h.tag_writer_role(i);
+  return j;
+}
+
+Json LoopJson(const host::Host& h, const host::Snapshot& s, std::size_t k) {
+  const auto& l = h.dcs().loops[k];
+  auto val = [&](const std::string& f) { return s.tags[*h.FindTag(l.name + "." + f)].value; };
+  auto own = [&](const std::string& f) { return s.tags[*h.FindTag(l.name + "." + f)].owner; };
+  Json j;
+  j["name"] = l.name;
+  j["description"] = l.description;
+  j["pv_tag"] = l.pv;
+  j["output_input"] = l.output;
+  j["mode"] = val("mode") != 0 ? "auto" : "manual";
+  j["sp"] = val("sp");
+  j["pv"] = val("pv");
+  j["ff"] = val("ff");
+  j["out"] = val("out");
+  j["alarm"] = val("alarm") != 0;
+  j["out_min"] = h.loop_out_min(k);
+  j["out_max"] = h.loop_out_max(k);
+  j["kp"] = l.kp;
+  j["ti"] = l.ti;
+  j["td"] = l.td;
+  j["owner"] = {{"sp", own("sp")}, {"ff", own("ff")}, {"out", own("out")}, {"mode", own("mode")}};
+  return j;
+}
+
+Json LoopStats(const host::Snapshot& s, const host::Host& h) {
+  Json j;
+  j["lateness_us"] = {{"p50", s.loop.p50_us}, {"p99", s.loop.p99_us}, {"max", s.loop.max_us}};
+  j["scans"] = s.loop.scans;
+  j["overruns"] = s.loop.overruns;
+  j["queue"] = {{"capacity", h.options().queue_capacity}, {"length", s.queue_length}};
+  j["realtime"] = h.realtime_active();
+  return j;
+}
+
+const Json* FindRunJson(const host::Snapshot& s, const std::string& id) {
+  for (const auto& r : s.runs)
+    if ((*r)["id"] == id) return r.get();
+  return nullptr;
+}
+
+Json TagsObject(const host::Host& h, const host::Snapshot& s, const host::Snapshot* prev) {
+  Json t = Json::object();
+  for (std::size_t i = 0; i < s.tags.size(); ++i) {
+    const auto& v = s.tags[i];
+    if (prev) {
+      const auto& p = prev->tags[i];
+      if (p.value == v.value && p.quality == v.quality && p.owner == v.owner) continue;
+    }
+    t[h.tag_info()[i].name] = {{"value", v.value}, {"quality", tags::QualityName(v.quality)}, {"owner", v.owner}};
+  }
+  return t;
+}
+
+}  // namespace
+
+// ---- Api ----
+
+Api::Api(host::Host* host, ApiOptions options) : host_(host), options_(std::move(options)) {}
+
+HttpResponse Api::Error(int status, const std::string& message, const std::string& field) {
+  Json j;
+  j["status"] = status;
+  j["error"] = message;
+  if (!field.empty()) j["field"] = field;
+  return JsonResponse(status, j);
+}
+
+const std::vector<Route>& Api::Routes() {
+  static const std::vector<Route> routes = {
+      {"GET", "/api/v1"},
+      {"GET", "/api/v1/openapi.json"},
+      {"GET", "/api/v1/plant"},
+      {"GET", "/api/v1/snapshot"},
+      {"POST", "/api/v1/stats/reset"},
+      {"GET", "/api/v1/tags"},
+      {"GET", "/api/v1/tags/{name}"},
+      {"PUT", "/api/v1/tags/{name}"},
+      {"GET", "/api/v1/loops"},
+      {"GET", "/api/v1/loops/{name}"},
+      {"PUT", "/api/v1/loops/{name}"},
+      {"GET", "/api/v1/grades"},
+      {"GET", "/api/v1/library"},
+      {"GET", "/api/v1/library/{id}"},
+      {"GET", "/api/v1/library/{id}/xml"},
+      {"GET", "/api/v1/library/{id}/drawing"},
+      {"GET", "/api/v1/runs"},
+      {"POST", "/api/v1/runs"},
+      {"GET", "/api/v1/runs/{id}"},
+      {"POST", "/api/v1/runs/{id}/commands"},
+      {"GET", "/api/v1/runs/{id}/events"},
+      {"GET", "/api/v1/runs/{id}/trend"},
+      {"GET", "/api/v1/events"},
+      {"GET", "/api/v1/trend"},
+      {"GET", "/api/v1/alarms"},
+      {"POST", "/api/v1/alarms/{id}/acknowledge"},
+      {"POST", "/api/v1/alarms/{id}/shelve"},
+      {"POST", "/api/v1/alarms/{id}/unshelve"},
+      {"GET", "/api/v1/ws"},
+  };
+  return routes;
+}
+
+bool Api::Allow(const std::string& client, bool write) {
+  const double rate = write ? options_.write_rate : options_.read_rate;
+  const double burst = write ? options_.write_burst : options_.read_burst;
+  if (rate <= 0) return true;
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(limit_mutex_);
+  if (buckets_.size() > 10000) buckets_.clear();  // bounded memory
+  auto [it, fresh] = buckets_.try_emplace(client);
+  Bucket& b = write ? it->second.first : it->second.second;
+  if (fresh || b.last.time_since_epoch().count() == 0) {
+    it->second.first = {options_.write_burst, now};
+    it->second.second = {options_.read_burst, now};
+  }
+  b.tokens = std::min(burst, b.tokens + rate * std::chrono::duration<double>(now - b.last).count());
+  b.last = now;
+  if (b.tokens < 1) return false;
+  b.tokens -= 1;
+  return true;
+}
+
+bool Api::AllowConnection(const std::string& client) { return Allow(client, false); }
+
+HttpResponse Api::Static(const HttpRequest& r) const {
+  if (options_.static_dir.empty()) return Error(404, "no such resource: " + r.target);
+  std::string path = r.target.substr(0, r.target.find('?'));
+  bool ok = true;
+  path = Decode(path, &ok);
+  std::string file, why;
+  if (!ok || !ResolveStaticPath(options_.static_dir, path, &file, &why))
+    return Error(ok ? 404 : 400, ok ? why : "bad percent-encoding in the path");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return Error(404, "no such file: " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  HttpResponse resp;
+  resp.content_type = ContentType(file);
+  resp.body = ss.str();
+  resp.headers.push_back({"Content-Security-Policy",
+                          "default-src 'self'; style-src 'self' 'unsafe-inline'; frame-ancestors 'none'"});
+  resp.headers.push_back({"Cache-Control", "no-cache"});
+  return resp;
+}
+
+void Api::Handle(const HttpRequest& req, std::function<void(HttpResponse)> done) {
+  auto finish = [&done](HttpResponse r) {
+    r.headers.push_back({"Cache-Control", "no-store"});
+    done(std::move(r));
+  };
+  const bool write = req.method != "GET" && req.method != "HEAD";
+  if (!Allow(req.client.empty() ? "-" : req.client, write)) {
+    HttpResponse r = Error(429, std::string("too many ") + (write ? "state-changing requests" : "requests") +
+                                    " from this client; retry in a second");
+    r.headers.push_back({"Retry-After", "1"});
+    return done(std::move(r));
+  }
+  const std::string raw_path = req.target.substr(0, req.target.find('?'));
+  if (raw_path.rfind("/api/", 0) != 0 && raw_path != "/api") {
+    if (req.method != "GET" && req.method != "HEAD") {
+      HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + raw_path);
+      r.headers.push_back({"Allow", "GET, HEAD"});
+      return done(std::move(r));
+    }
+    return done(Static(req));
+  }
+  // Path segments and query.
+  bool ok = true;
+  std::vector<std::string> seg;
+  for (auto& s : Split(raw_path)) {
+    seg.push_back(Decode(s, &ok));
+    if (!ok) return finish(Error(400, "bad percent-encoding in the path"));
+  }
+  Query q;
+  if (auto qm = req.target.find('?'); qm != std::string::npos) {
+    std::string_view qs(req.target);
+    qs.remove_prefix(qm + 1);
+    while (!qs.empty()) {
+      auto amp = qs.find('&');
+      std::string_view kv = qs.substr(0, amp);
+      auto eq = kv.find('=');
+      const std::string k = Decode(kv.substr(0, eq), &ok);
+      const std::string v = eq == std::string_view::npos ? "" : Decode(kv.substr(eq + 1), &ok);
+      if (!ok) return finish(Error(400, "bad percent-encoding in the query"));
+      if (!k.empty()) q.values[k] = v;
+      if (amp == std::string_view::npos) break;
+      qs.remove_prefix(amp + 1);
+    }
+  }
+  // Route match.
+  const Route* route = nullptr;
+  std::map<std::string, std::string> params;
+  std::vector<std::string> allowed;
+  for (const auto& r : Routes()) {
+    auto ps = Split(r.pattern);
+    if (ps.size() != seg.size()) continue;
+    std::map<std::string, std::string> p;
+    bool match = true;
+    for (std::size_t i = 0; i < ps.size() && match; ++i) {
+      if (ps[i].front() == '{') p[ps[i].substr(1, ps[i].size() - 2)] = seg[i];
+      else match = ps[i] == seg[i];
+    }
+    if (!match) continue;
+    allowed.push_back(r.method);
+    if (r.method == req.method || (req.method == "HEAD" && r.method == "GET")) {
+      route = &r;
+      params = std::move(p);
+      break;
+    }
+  }
+  if (!route) {
+    if (allowed.empty()) return finish(Error(404, "no such resource: " + raw_path));
+    std::string a;
+    for (const auto& m : allowed) a += (a.empty() ? "" : ", ") + m;
+    HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + raw_path + " (allowed: " + a + ")");
+    r.headers.push_back({"Allow", a});
+    return finish(std::move(r));
+  }
+  // Query parameters each route accepts.
+  std::vector<std::string> accepted;
+  const std::string& pat = route->pattern;
+  if (pat == "/api/v1/runs/{id}/events" || pat == "/api/v1/events") accepted = {"since", "limit"};
+  if (pat == "/api/v1/runs/{id}/trend" || pat == "/api/v1/trend") accepted = {"since", "until"};
+  for (const auto& [k, v] : q.values)
+    if (std::find(accepted.begin(), accepted.end(), k) == accepted.end())
+      return finish(Error(400, "unknown query parameter '" + k + "'", k));
+
+  auto snap = host_->snapshot();
+  const host::Host& h = *host_;
+
+  // A request to the control loop; the answer comes back from the loop thread.
+  auto submit = [&](Request r) {
+    auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
+    r.done = [cb](Reply rep) {
+      HttpResponse resp = FromReply(rep);
+      resp.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(resp));
+    };
+    if (!host_->Submit(std::move(r))) {
+      HttpResponse resp = Error(503, "the control loop's command queue is full; retry shortly");
+      resp.headers.push_back({"Retry-After", "1"});
+      (*cb)(std::move(resp));
+    }
+  };
+  HttpResponse err;
+
+  if (pat == "/api/v1") {
+    Json j;
+    j["name"] = "gradeflow";
+    j["api"] = "v1";
+    Json rs = Json::array();
+    for (const auto& r : Routes()) rs.push_back(r.method + " " + r.pattern);
+    j["routes"] = rs;
+    return finish(JsonResponse(200, j));
+  }
+  if (pat == "/api/v1/openapi.json") return finish(JsonResponse(200, OpenApi()));
+  if (pat == "/api/v1/plant") {
+    Json j = h.plant_json();
+    j["time"] = snap->time;
+    j["scan"] = snap->scan;
+    j["current_grade"] = snap->current_grade;
+    j["plant_error"] = snap->plant_error.empty() ? Json(nullptr) : Json(snap->plant_error);
+    j["loop"] = LoopStats(*snap, h);
+    return finish(JsonResponse(200, j));
+  }
+  if (pat == "/api/v1/snapshot") {
+    HttpResponse r;
+    r.body = SnapshotMessage(*snap, std::nullopt);
+    return finish(std::move(r));
+  }
+  if (pat == "/api/v1/stats/reset") {
+    Body b;
+    if (!b.Parse(req, options_.body_limit, &err) || !b.Only({}, &err)) return finish(err);
+    Request r;
+    r.op = Request::Op::kResetStats;
+    return submit(std::move(r));
+  }
+  if (pat == "/api/v1/tags") {
+    Json a = Json::array();
+    for (std::size_t i = 0; i < snap->tags.size(); ++i) a.push_back(TagJson(h, *snap, i));
+    return finish(JsonResponse(200, Json{{"time", snap->time}, {"tags", a}}));
+  }
+  if (pat == "/api/v1/tags/{name}") {
+    auto i = h.FindTag(params["name"]);
+    if (!i) return finish(Error(404, "no tag '" + params["name"] + "'"));
+    if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, TagJson(h, *snap, *i)));
+    Body b;
+    if (!b.Parse(req, options_.body_limit, &err) ||
+        !b.Only({"value", "takeover", "user", "reason"}, &err))
+      return finish(err);
+    Request r;
+    r.op = Request::Op::kWriteTags;
+    double v = 0;
+    if (!b.Has("value")) return finish(Error(400, "field 'value' is required", "value"));
+    if (b.json()["value"].is_boolean()) {
+      v = b.json()["value"].get<bool>() ? 1 : 0;
+    } else if (!b.Number("value", &v, &err)) {
+      return finish(err);
+    }
+    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
+        !b.String("reason", &r.reason, &err))
+      return finish(err);
+    r.writes.push_back({h.tag_info()[*i].name, v});
+    const std::size_t idx = *i;
+    auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
+    host::Host* hp = host_;
+    r.done = [cb, hp, idx](Reply rep) {
+      if (rep.status == 200) rep.body = TagJson(*hp, *hp->snapshot(), idx);
+      HttpResponse resp = FromReply(rep);
+      resp.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(resp));
+    };
+    if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
+    return;
+  }
+  if (pat == "/api/v1/loops") {
+    Json a = Json::array();
+    for (std::size_t k = 0; k < h.dcs().loops.size(); ++k) a.push_back(LoopJson(h, *snap, k));
+    return finish(JsonResponse(200, Json{{"time", snap->time}, {"loops", a}}));
+  }
+  if (pat == "/api/v1/loops/{name}") {
+    std::optional<std::size_t> k;
+    for (std::size_t i = 0; i < h.dcs().loops.size(); ++i)
+      if (h.dcs().loops[i].name == params["name"]) k = i;
+    if (!k) return finish(Error(404, "no loop '" + params["name"] + "'"));
+    if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, LoopJson(h, *snap, *k)));
+    Body b;
+    if (!b.Parse(req, options_.body_limit, &err) ||
+        !b.Only({"mode", "sp", "ff", "out", "takeover", "user", "reason"}, &err))
+      return finish(err);
+    Request r;
+    r.op = Request::Op::kWriteTags;
+    const std::string& L = h.dcs().loops[*k].name;
+    std::string mode;
+    if (!b.String("mode", &mode, &err)) return finish(err);
+    if (b.Has("mode")) {
+      if (mode != "auto" && mode != "manual")
+        return finish(Error(400, "field 'mode': expected \"auto\" or \"manual\", got \"" + mode + "\"", "mode"));
+    }
+    double out = 0;
+    for (const char* f : {"sp", "ff", "out"}) {
+      double v = 0;
+      if (!b.Number(f, &v, &err)) return finish(err);
+      if (!b.Has(f)) continue;
+      const auto& info = h.tag_info()[*h.FindTag(L + "." + f)];
+      if ((info.min && v < *info.min) || (info.max && v > *info.max))
+        return finish(Error(400, "field '" + std::string(f) + "': " + Json(v).dump() + " is outside the limits of " + info.name, f));
+      if (std::string(f) == "out") out = v;
+      else r.writes.push_back({L + "." + f, v});
+    }
+    if (b.Has("mode")) r.writes.push_back({L + ".mode", mode == "auto" ? 1.0 : 0.0});
+    if (b.Has("out")) {
+      if (b.Has("mode") && mode == "manual") {
+        // The loop releases its output at its next execution in manual: write it then.
+        auto second = std::make_shared<Request>();
+        second->op = Request::Op::kWriteTags;
+        second->writes.push_back({L + ".out", out});
+        second->wait_unlock = 2.0;  // the loop's next execution in manual releases its output
+        r.next = second;
+      } else {
+        r.writes.insert(r.writes.begin(), {L + ".out", out});
+      }
+    }
+    if (r.writes.empty()) return finish(Error(400, "nothing to write: give mode, sp, ff or out"));
+    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
+        !b.String("reason", &r.reason, &err))
+      return finish(err);
+    const std::size_t loop = *k;
+    auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
+    host::Host* hp = host_;
+    r.done = [cb, hp, loop](Reply rep) {
+      if (rep.status == 200) rep.body = LoopJson(*hp, *hp->snapshot(), loop);
+      HttpResponse resp = FromReply(rep);
+      resp.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(resp));
+    };
+    if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
+    return;
+  }
+  if (pat == "/api/v1/grades")
+    return finish(JsonResponse(200, Json{{"grades", h.grades_json()}, {"current", snap->current_grade}}));
+  if (pat == "/api/v1/library") {
+    Json a = Json::array();
+    for (const auto& c : h.library().charts()) a.push_back(c.info);
+    return finish(JsonResponse(200, Json{{"charts", a}}));
+  }
+  if (pat.rfind("/api/v1/library/{id}", 0) == 0) {
+    const host::LibraryChart* c = h.library().Find(params["id"]);
+    if (!c) return finish(Error(404, "no chart '" + params["id"] + "' in the library"));
+    if (pat == "/api/v1/library/{id}") return finish(JsonResponse(200, c->info));
+    if (pat == "/api/v1/library/{id}/xml") {
+      HttpResponse r;
+      r.content_type = "application/xml";
+      r.body = c->xml;
+      return finish(std::move(r));
+    }
+    HttpResponse d;
+    d.body = c->drawing;
+    return finish(std::move(d));
+  }
+  if (pat == "/api/v1/runs") {
+    if (req.method == "GET" || req.method == "HEAD") {
+      Json a = Json::array();
+      for (const auto& r : snap->runs) a.push_back(*r);
+      return finish(JsonResponse(200, Json{{"runs", a}}));
+    }
+    Body b;
+    if (!b.Parse(req, options_.body_limit, &err) ||
+        !b.Only({"chart", "mode", "start", "user", "reason"}, &err))
+      return finish(err);
+    Request r;
+    r.op = Request::Op::kStartRun;
+    if (!b.Has("chart")) return finish(Error(400, "field 'chart' is required (a library id)", "chart"));
+    std::string mode = "auto";
+    if (!b.String("chart", &r.chart, &err) || !b.String("mode", &mode, &err) ||
+        !b.Bool("start", &r.start, &err) || !b.String("user", &r.user, &err) ||
+        !b.String("reason", &r.reason, &err))
+      return finish(err);
+    auto m = charts::ParseMode(mode);
+    if (!m) return finish(Error(400, "field 'mode': expected auto, semi or manual, got \"" + mode + "\"", "mode"));
+    r.mode = *m;
+    if (!h.library().Find(r.chart))
+      return finish(Error(404, "field 'chart': no chart '" + r.chart + "' in the library", "chart"));
+    auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
+    r.done = [cb](Reply rep) {
+      HttpResponse resp = FromReply(rep);
+      if (rep.status == 201) resp.headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
+      resp.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(resp));
+    };
+    if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
+    return;
+  }
+  if (pat.rfind("/api/v1/runs/{id}", 0) == 0) {
+    const Json* run = FindRunJson(*snap, params["id"]);
+    if (!run) return finish(Error(404, "no run '" + params["id"] + "'"));
+    if (pat == "/api/v1/runs/{id}") return finish(JsonResponse(200, *run));
+    if (pat == "/api/v1/runs/{id}/commands") {
+      Body b;
+      if (!b.Parse(req, options_.body_limit, &err)) return finish(err);
+      if (b.Has("t"))
+        return finish(Error(400, "field 't': script times are not accepted here; commands apply at once", "t"));
+      std::string why;
+      auto cmd = engine::ParseCommand(req.body, &why);
+      if (!cmd) {
+        std::string field;
+        // The engine's message names the field in quotes: 'mode' or "bogus".
+        if (auto a = why.find_first_of("'\""); a != std::string::npos)
+          if (auto e = why.find(why[a], a + 1); e != std::string::npos) field = why.substr(a + 1, e - a - 1);
+        return finish(Error(400, why, field));
+      }
+      Request r;
+      r.op = Request::Op::kCommand;
+      r.run = params["id"];
+      r.command = *cmd;
+      return submit(std::move(r));
+    }
+    if (pat == "/api/v1/runs/{id}/events") {
+      std::uint64_t since = 0, limit = 1000;
+      if (!q.Unsigned("since", &since) || !q.Unsigned("limit", &limit)) return finish(Error(400, q.error, q.field));
+      limit = std::clamp<std::uint64_t>(limit, 1, 1000);
+      std::uint64_t last = 0;
+      auto ev = h.EventsSince(since, limit, params["id"], &last);
+      Json a = Json::array();
+      for (auto& e : ev) a.push_back(std::move(e));
+      return finish(JsonResponse(200, Json{{"events", a}, {"last", last}}));
+    }
+    if (pat == "/api/v1/runs/{id}/trend") {
+      double since = (*run)["started"].get<double>();
+      double until = (*run)["ended"].is_null() ? snap->time : (*run)["ended"].get<double>();
+      if (!q.Number("since", &since) || !q.Number("until", &until)) return finish(Error(400, q.error, q.field));
+      Json j = h.Trend(std::max(since, (*run)["started"].get<double>()), until);
+      j["start"] = (*run)["started"];
+      j["end"] = (*run)["ended"];
+      j["predicted"] = (*run)["predicted"];
+      return finish(JsonResponse(200, j));
+    }
+  }
+  if (pat == "/api/v1/events") {
+    std::uint64_t since = 0, limit = 1000;
+    if (!q.Unsigned("since", &since) || !q.Unsigned("limit", &limit)) return finish(Error(400, q.error, q.field));
+    limit = std::clamp<std::uint64_t>(limit, 1, 1000);
+    std::uint64_t last = 0;
+    auto ev = h.EventsSince(since, limit, "", &last);
+    Json a = Json::array();
+    for (auto& e : ev) a.push_back(std::move(e));
+    return finish(JsonResponse(200, Json{{"events", a}, {"last", last}}));
+  }
+  if (pat == "/api/v1/trend") {
+    double since = 0, until = snap->time;
+    if (!q.Number("since", &since) || !q.Number("until", &until)) return finish(Error(400, q.error, q.field));
+    return finish(JsonResponse(200, h.Trend(since, until)));
+  }
+  if (pat == "/api/v1/alarms") return finish(JsonResponse(200, Json{{"alarms", *snap->alarms}}));
+  if (pat.rfind("/api/v1/alarms/{id}/", 0) == 0) {
+    std::uint64_t id = 0;
+    const std::string& s = params["id"];
+    auto rr = std::from_chars(s.data(), s.data() + s.size(), id);
+    if (s.empty() || rr.ec != std::errc() || rr.ptr != s.data() + s.size())
+      return finish(Error(400, "alarm id '" + s + "': expected a positive integer"));
+    Body b;
+    Request r;
+    r.op = Request::Op::kAlarm;
+    r.alarm = static_cast<std::int64_t>(id);
+    r.action = pat.substr(pat.rfind('/') + 1);
+    const bool shelve = r.action == "shelve";
+    if (!b.Parse(req, options_.body_limit, &err)) return finish(err);
+    if (shelve ? !b.Only({"duration", "user", "reason"}, &err) : !b.Only({"user", "reason"}, &err))
+      return finish(err);
+    if (!b.String("user", &r.user, &err) || !b.String("reason", &r.reason, &err) ||
+        !b.Number("duration", &r.duration, &err))
+      return finish(err);
+    if (shelve && !(r.duration > 0))
+      return finish(Error(400, "field 'duration': expected a positive number of seconds", "duration"));
+    return submit(std::move(r));
+  }
+  if (pat == "/api/v1/ws")
+    return finish(Error(426, "this route is a WebSocket: send an upgrade request"));
+  finish(Error(404, "no such resource: " + raw_path));
+}
+
+std::string Api::SnapshotMessage(const host::Snapshot& s, std::optional<std::uint64_t> since) const {
+  Json j;
+  j["type"] = "snapshot";
+  j["seq"] = s.seq;
+  j["event_seq"] = s.event_seq;
+  j["time"] = s.time;
+  j["scan"] = s.scan;
+  j["published_ns"] = s.published_ns;
+  j["tags"] = TagsObject(*host_, s, nullptr);
+  Json runs = Json::array();
+  for (const auto& r : s.runs) runs.push_back(*r);
+  j["runs"] = runs;
+  j["alarms"] = *s.alarms;
+  std::uint64_t last = 0;
+  const std::uint64_t from = since ? *since : (s.event_seq > 100 ? s.event_seq - 100 : 0);
+  auto ev = host_->EventsSince(from, 10000, "", &last);
+  Json a = Json::array();
+  for (auto& e : ev)
+    if (e["seq"].get<std::uint64_t>() <= s.event_seq) a.push_back(std::move(e));
+  j["events"] = a;
+  j["current_grade"] = s.current_grade;
+  j["plant_error"] = s.plant_error.empty() ? Json(nullptr) : Json(s.plant_error);
+  j["loop"] = LoopStats(s, *host_);
+  return j.dump();
+}
+
+std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot& s) const {
+  Json j;
+  j["type"] = "update";
+  j["seq"] = s.seq;
+  j["event_seq"] = s.event_seq;
+  j["time"] = s.time;
+  j["scan"] = s.scan;
+  j["published_ns"] = s.published_ns;
+  j["tags"] = TagsObject(*host_, s, &prev);
+  Json runs = Json::array();
+  for (std::size_t i = 0; i < s.runs.size(); ++i)
+    if (i >= prev.runs.size() || prev.runs[i] != s.runs[i]) runs.push_back(*s.runs[i]);
+  j["runs"] = runs;
+  if (prev.alarms != s.alarms) j["alarms"] = *s.alarms;
+  Json a = Json::array();
+  if (s.event_seq > prev.event_seq) {
+    std::uint64_t last = 0;
+    for (auto& e : host_->EventsSince(prev.event_seq, 10000, "", &last))
+      if (e["seq"].get<std::uint64_t>() <= s.event_seq) a.push_back(std::move(e));
+  }
+  j["events"] = a;
+  if (prev.current_grade != s.current_grade) j["current_grade"] = s.current_grade;
+  if (prev.plant_error != s.plant_error) j["plant_error"] = s.plant_error;
+  j["loop"] = LoopStats(s, *host_);
+  return j.dump();
+}
+
+}  // namespace gradeflow::web

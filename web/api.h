@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// The REST API (docs/api.md) as plain request → response handling, without any networking:
+/// the Beast server (web/server.h) parses HTTP and hands requests here, and tests call it
+/// directly. Reads are answered from the host's published snapshots; changes go to the control
+/// loop through its queue and are answered when the loop has applied them (possibly on the
+/// loop thread). Every body is checked in full before anything is sent to the loop.
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "host/host.h"
+
+namespace gradeflow::web {
+
+using Json = nlohmann::ordered_json;
+
+struct HttpRequest {
+  std::string method;        ///< GET, PUT, POST, ...
+  std::string target;        ///< path and query, e.g. /api/v1/runs/r1/events?since=3
+  std::string content_type;  ///< the Content-Type header ("" when absent)
+  std::string body;
+  std::string client;        ///< the client's address (rate limits)
+};
+
+struct HttpResponse {
+  int status{200};
+  std::string content_type{"application/json"};
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;
+};
+
+struct ApiOptions {
+  std::string static_dir;            ///< browser files (web/static); "" serves none
+  std::size_t body_limit{64 * 1024};
+  /// Token buckets per client address: state-changing requests, and reads. 0: no limit.
+  double write_rate{50}, write_burst{100};
+  double read_rate{2000}, read_burst{4000};
+};
+
+/// One route: method and path pattern ({name} matches one path segment).
+struct Route {
+  std::string method;
+  std::string pattern;
+};
+
+class Api {
+ public:
+  Api(host::Host* host, ApiOptions options);
+
+  /// Handles one request. `done` is called exactly once, on this thread or on the control
+  /// loop's thread.
+  void Handle(const HttpRequest& request, std::function<void(HttpResponse)> done);
+
+  /// The WebSocket messages (docs/api.md, "WebSocket push"): the full snapshot (with the last
+  /// 100 events, or every event after `since`), and the changes from `prev` to `cur`.
+  std::string SnapshotMessage(const host::Snapshot& snap, std::optional<std::uint64_t> since) const;
+  std::string UpdateMessage(const host::Snapshot& prev, const host::Snapshot& cur) const;
+
+  /// Whether a WebSocket upgrade request may proceed (rate limit of its client).
+  bool AllowConnection(const std::string& client);
+
+  /// Every route the API serves (the OpenAPI description is checked against it).
+  static const std::vector<Route>& Routes();
+
+  /// A JSON error response: {"status", "error", "field"?}.
+  static HttpResponse Error(int status, const std::string& message, const std::string& field = "");
+
+ private:
+  struct Bucket {
+    double tokens{0};
+    std::chrono::steady_clock::time_point last;
+  };
+  bool Allow(const std::string& client, bool write);
+  HttpResponse Static(const HttpRequest& r) const;
+
+  host::Host* host_;
+  ApiOptions options_;
+  std::mutex limit_mutex_;
+  std::map<std::string, std::pair<Bucket, Bucket>> buckets_;
+};
+
+/// The OpenAPI 3 description of the API (served at /api/v1/openapi.json).
+const Json& OpenApi();
+
+/// Static files: resolves a request path below `root` (no "..", no hidden or absolute parts,
+/// "/" and folders give index.html). @returns false with a reason when the path is refused.
+bool ResolveStaticPath(const std::string& root, const std::string& path, std::string* file,
+                       std::string* why);
+/// The content type for a file name, by extension ("application/octet-stream" if unknown).
+const char* ContentType(const std::string& file);
+
+}  // namespace gradeflow::web

@@ -1,0 +1,53 @@
+#pragma once
+/// @file
+/// The web server: HTTP (the REST API of web/api.h and the browser's static files) and the
+/// WebSocket push on one port, with Boost.Beast (docs/api.md). Beast stays inside server.cc.
+///
+/// Limits: body 64 KiB (413), header 8 KiB (431), 30 s idle time-out, a connection cap, per
+/// client rate limits (Api), WebSocket client messages of at most 4 KiB, and a bounded queue
+/// per WebSocket client (a client that falls behind is disconnected; it resynchronizes on
+/// reconnect). The WebSocket handshake is refused when an Origin header names another host.
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "host/host.h"
+#include "web/api.h"
+
+namespace gradeflow::web {
+
+struct ServerOptions {
+  std::string bind{"127.0.0.1"};
+  unsigned short port{8080};      ///< 0: any free port (see Server::port())
+  int threads{1};                 ///< I/O threads
+  std::size_t max_connections{1024};
+  std::size_t ws_queue_limit{64}; ///< queued messages per WebSocket client before it is dropped
+  int idle_seconds{30};
+  ApiOptions api;
+};
+
+class Server {
+ public:
+  Server(host::Host* host, ServerOptions options);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Binds and starts serving on the I/O threads. @returns false with the reason.
+  bool Start(std::string* error);
+  /// The port bound (after Start()).
+  unsigned short port() const;
+  /// Stops serving: closes every connection and joins the I/O threads.
+  void Stop();
+  /// WebSocket clients connected now.
+  std::size_t websocket_clients() const;
+
+  Api& api();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gradeflow::web

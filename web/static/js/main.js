@@ -1,0 +1,702 @@
+// The operator page: wires the live push, the REST calls and the views together.
+// docs/operator-ui.md describes what the operator sees; docs/api.md the server it talks to.
+
+import { Live } from './live.js';
+import { get, post, put, command, errorText, USER } from './api.js';
+import { ChartView, formatSeconds } from './chart.js';
+import { Trend } from './trend.js';
+import { evaluate, scopeOf } from './condition.js';
+
+const $ = (id) => document.getElementById(id);
+const h = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === undefined || v === null || v === false) continue;
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (k === 'text') e.textContent = v;
+    else e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) e.append(c);
+  return e;
+};
+const num = (v, d = 2) => (typeof v === 'number' && Number.isFinite(v) ? v.toFixed(d) : '—');
+
+const live = new Live();
+const view = new ChartView($('chart-area'));
+const stats = { updates: 0, lastMs: 0, maxMs: 0, times: [] };
+window.gradeflow = { live, stats };
+
+let plant = null;
+let library = [];
+let grades = { grades: [], current: null };
+let loops = [];
+let trend = null;
+let drawings = new Map(); // chart id → drawing (or {error})
+let shownChart = null; // chart id drawn
+let shownLevel = null; // macro id drawn
+let selectedLevel = ''; // chosen by the operator when not following
+let lastActiveKey = '';
+let lastRunKey = '';
+let messageTimer = null;
+
+// ---- Static data (reloaded after every reconnection: the server may have restarted) -------
+
+async function loadStatic() {
+  const [p, l, g, lp] = await Promise.all([get('/plant'), get('/library'), get('/grades'), get('/loops')]);
+  if (p.ok) plant = p.body;
+  if (l.ok) library = l.body.charts || [];
+  if (g.ok) grades = g.body;
+  if (lp.ok) loops = lp.body.loops || [];
+  drawings = new Map();
+  shownChart = null;
+  buildTrend();
+  renderHeader();
+  renderLibrary();
+  renderFaceplates(true);
+  render(true);
+}
+
+async function refreshGrades() {
+  const g = await get('/grades');
+  if (g.ok) {
+    grades = g.body;
+    renderHeader();
+    renderLibrary();
+  }
+}
+
+function buildTrend() {
+  if (!plant) return;
+  const unitOf = (list, name) => (list.find((x) => x.name === name) || {}).unit || '';
+  const states = (plant.states || []).map((s) => s.name);
+  const inputs = (plant.inputs || []).map((s) => s.name);
+  const levelTags = states.map((t, k) => ({ tag: t, hue: k }));
+  const pumpTags = inputs.map((t, k) => ({ tag: t, hue: k }));
+  for (const lp of loops) {
+    const k = states.indexOf(lp.pv_tag);
+    levelTags.push({ tag: `${lp.name}.sp`, label: `${lp.name}.sp`, dashed: true, hue: k < 0 ? 0 : k });
+    const j = inputs.indexOf(lp.output_input);
+    pumpTags.push({ tag: `${lp.name}.ff`, label: `${lp.name}.ff`, dashed: true, hue: j < 0 ? 0 : j });
+  }
+  const groups = [
+    { title: 'Levels and setpoints', unit: unitOf(plant.states || [], states[0]) || 'cm', tags: levelTags },
+    { title: 'Pumps and feedforwards', unit: unitOf(plant.inputs || [], inputs[0]) || 'V', tags: pumpTags },
+  ];
+  trend = new Trend($('trends'), groups, 300);
+  const since = Math.max(0, (plant.time || live.time || 0) - 300);
+  get(`/trend?since=${since}`).then((r) => {
+    if (r.ok && trend) trend.load(r.body);
+  });
+}
+
+// ---- Messages and dialogs ----------------------------------------------------------------
+
+function message(text, kind = 'warn') {
+  const m = $('run-message');
+  m.textContent = text;
+  m.className = `message ${kind}`;
+  m.hidden = !text;
+  clearTimeout(messageTimer);
+  if (text) messageTimer = setTimeout(() => (m.hidden = true), 10000);
+}
+
+function ask(title, body, { reason = false, ok = 'Confirm' } = {}) {
+  const d = $('dialog');
+  $('dialog-title').textContent = title;
+  const b = $('dialog-body');
+  b.textContent = '';
+  if (typeof body === 'string') b.append(h('p', { text: body }));
+  else b.append(body);
+  $('dialog-reason-label').hidden = !reason;
+  $('dialog-reason').value = '';
+  $('dialog-ok').textContent = ok;
+  return new Promise((resolve) => {
+    d.onclose = () => resolve(d.returnValue === 'ok' ? { reason: $('dialog-reason').value } : null);
+    d.returnValue = '';
+    d.showModal();
+  });
+}
+
+async function sendCommand(cmd, extra = {}) {
+  const run = live.currentRun();
+  if (!run) return null;
+  const res = await command(run.id, cmd, extra);
+  if (res.ok) {
+    message('');
+    return res;
+  }
+  const b = res.body || {};
+  if (res.status === 409 && b.needs_confirmation) {
+    const list = h('table', { class: 'table' },
+      h('thead', {}, h('tr', {}, h('th', { text: 'step' }), h('th', { text: 'tag' }),
+        h('th', { text: 'value' }), h('th', { text: 'present' }))),
+      h('tbody', {}, ...(b.preview || []).map((p) => h('tr', {},
+        h('td', { text: p.step }), h('td', { text: p.tag }), h('td', { text: num(p.value, 3) }),
+        h('td', { text: num(p.present, 3) })))));
+    const body = (b.preview || []).length
+      ? h('div', {}, h('p', { text: 'These values will be written when the chart takes over again:' }), list)
+      : h('p', { text: 'The chart takes over again; it writes no value now.' });
+    const ok = await ask('Leave manual mode?', body, { ok: 'Leave manual' });
+    if (ok) return sendCommand(cmd, { ...extra, confirm: true });
+    return null;
+  }
+  message(`${cmd} refused: ${errorText(res)}`);
+  return res;
+}
+
+// ---- Commands ------------------------------------------------------------------------------
+
+for (const b of document.querySelectorAll('.commands button[data-cmd]')) {
+  b.addEventListener('click', async () => {
+    const cmd = b.dataset.cmd;
+    if (cmd === 'abort') {
+      const run = live.currentRun();
+      const ok = await ask('Abort the grade change?',
+        `Aborting ${run ? run.name || run.chart : 'the run'} runs the abort actions of every active step and ends the run.`,
+        { reason: true, ok: 'Abort' });
+      if (!ok) return;
+      sendCommand('abort', ok.reason ? { reason: ok.reason } : {});
+      return;
+    }
+    sendCommand(cmd);
+  });
+}
+
+$('mode-chart').addEventListener('change', (e) => {
+  e.target.blur();
+  sendCommand('mode', { mode: e.target.value }).then(() => render(true));
+});
+$('follow').addEventListener('change', () => render(true));
+
+view.addEventListener('open', (e) => {
+  selectedLevel = e.detail;
+  $('follow').checked = false;
+  render(true);
+});
+view.addEventListener('transition', (e) => {
+  const run = live.currentRun();
+  if (run && manualSteps(run) && enabledSet(run).has(e.detail.id)) fire(e.detail.id);
+});
+
+function fire(id) {
+  return sendCommand('fire', { transition: id });
+}
+
+// ---- Chart data ----------------------------------------------------------------------------
+
+async function ensureDrawing(chartId) {
+  if (drawings.has(chartId)) return drawings.get(chartId);
+  drawings.set(chartId, null);
+  const r = await get(`/library/${encodeURIComponent(chartId)}/drawing`);
+  const d = r.ok ? r.body : { error: errorText(r) };
+  drawings.set(chartId, d);
+  render(true);
+  return d;
+}
+
+function levelsOf(drawing) {
+  const byMacro = new Map();
+  for (const l of drawing.levels) byMacro.set(l.macro, l);
+  const stepLevel = new Map();
+  for (const l of drawing.levels) for (const s of l.steps) stepLevel.set(s.id, l.macro);
+  return { byMacro, stepLevel };
+}
+
+function depthOf(byMacro, macro) {
+  let d = 0;
+  for (let m = macro; m; m = (byMacro.get(m) || {}).parent) d++;
+  return d;
+}
+
+function activeMap(run) {
+  const m = new Map();
+  for (const a of run.active_steps || []) m.set(a.id, a.since);
+  return m;
+}
+
+/// Transitions whose preceding steps are all active (a macro step: with its exit step active).
+function enabledSet(run) {
+  const d = drawings.get(run.chart);
+  const out = new Set();
+  if (!d || !d.levels) return out;
+  const { byMacro } = levelsOf(d);
+  const active = activeMap(run);
+  const ready = (id) => {
+    if (!active.has(id)) return false;
+    const inside = byMacro.get(id);
+    if (!inside) return true;
+    const exit = inside.steps.find((s) => s.exit);
+    return exit ? active.has(exit.id) : true;
+  };
+  for (const l of d.levels)
+    for (const t of l.transitions)
+      if (t.exception ? t.from.every((f) => active.has(f)) : t.from.every(ready)) out.add(t.id);
+  return out;
+}
+
+function manualSteps(run) {
+  return run.mode === 'manual' || (run.active_steps || []).some((a) => a.mode === 'manual');
+}
+
+// ---- Rendering -----------------------------------------------------------------------------
+
+function renderHeader() {
+  $('plant').textContent = plant ? `${plant.plant}${plant.config ? ` (${plant.config})` : ''}` : '—';
+  $('clock').textContent = `t = ${num(live.time, 1)} s`;
+  $('grade').textContent = grades.current ? `at grade ${grades.current}` : 'between grades';
+  const c = $('connection');
+  c.textContent = live.connected ? 'live' : 'connection lost — reconnecting';
+  c.classList.toggle('lost', !live.connected);
+  const banner = $('banner');
+  banner.hidden = live.connected;
+  banner.textContent = live.connected ? '' : 'No connection to the server: the values shown are not current. Reconnecting…';
+  document.body.classList.toggle('stale', !live.connected);
+}
+
+function render(force = false) {
+  const t0 = performance.now();
+  renderHeader();
+  const run = live.currentRun();
+  renderRun(run);
+  renderChart(run, force);
+  renderPending(run);
+  renderManual(run, force);
+  renderMacroModes(run, force);
+  renderFaceplates(false);
+  if (trend && run) {
+    trend.setMarks(run.started ?? null, run.ended ?? null);
+  }
+  stats.lastMs = performance.now() - t0;
+  stats.maxMs = Math.max(stats.maxMs, stats.lastMs);
+}
+
+function renderRun(run) {
+  const cmds = new Set(run ? run.valid_commands || [] : []);
+  for (const b of document.querySelectorAll('.commands button[data-cmd]')) {
+    b.disabled = !cmds.has(b.dataset.cmd);
+  }
+  const sel = $('mode-chart');
+  sel.disabled = !cmds.has('mode');
+  if (!run) {
+    $('run-title').textContent = 'No grade change';
+    $('run-state').textContent = '—';
+    $('run-state').className = 'badge state';
+    $('run-mode').textContent = '—';
+    $('run-elapsed').textContent = '';
+    return;
+  }
+  const info = library.find((c) => c.id === run.chart);
+  const change = info && info.from && info.to ? ` (${info.from} → ${info.to})` : '';
+  $('run-title').textContent = `${run.name || run.chart}${change}`;
+  $('run-state').textContent = run.run_state;
+  $('run-state').className = `badge state ${run.run_state}`;
+  $('run-mode').textContent = { auto: 'automatic', semi: 'semi-automatic', manual: 'manual' }[run.mode] || run.mode;
+  if (document.activeElement !== sel) sel.value = run.mode;
+  const end = run.ended ?? run.time;
+  const horizon = info && info.horizon ? ` of ${formatSeconds(info.horizon)} planned` : '';
+  $('run-elapsed').textContent = run.started != null ? `${formatSeconds(end - run.started)}${horizon}` : '';
+}
+
+function renderChart(run, force) {
+  const crumbs = $('crumbs');
+  if (!run) {
+    if (shownChart !== null || force) {
+      shownChart = null;
+      $('chart-area').textContent = '';
+      $('chart-area').append(h('p', { class: 'empty', text: 'No chart to show. Start a grade change from the library.' }));
+      crumbs.textContent = '';
+      $('waiting').textContent = '';
+    }
+    return;
+  }
+  const d = drawings.get(run.chart);
+  if (d === undefined) {
+    ensureDrawing(run.chart);
+    return;
+  }
+  if (d === null) return; // loading
+  if (d.error || !d.levels) {
+    if (shownChart !== run.chart) {
+      shownChart = run.chart;
+      $('chart-area').textContent = '';
+      $('chart-area').append(h('p', { class: 'empty', text: `The drawing of ${run.chart} is not available: ${d.error || 'no data'}` }));
+    }
+    renderWaiting(run, null);
+    return;
+  }
+  const { byMacro, stepLevel } = levelsOf(d);
+  const active = activeMap(run);
+  let level = selectedLevel;
+  if ($('follow').checked) {
+    let best = '', bestDepth = -1;
+    for (const id of active.keys()) {
+      const m = stepLevel.get(id) ?? '';
+      const dep = depthOf(byMacro, m);
+      if (dep > bestDepth) {
+        best = m;
+        bestDepth = dep;
+      }
+    }
+    level = best;
+  }
+  if (!byMacro.has(level)) level = '';
+  if (force || shownChart !== run.chart || shownLevel !== level) {
+    shownChart = run.chart;
+    shownLevel = level;
+    view.draw(byMacro.get(level));
+    crumbs.textContent = '';
+    const chain = [];
+    for (let m = level; m; m = (byMacro.get(m) || {}).parent) chain.unshift(m);
+    chain.unshift('');
+    chain.forEach((m, k) => {
+      if (k) crumbs.append(' ▸ ');
+      const l = byMacro.get(m);
+      crumbs.append(h('button', {
+        class: `crumb${m === level ? ' here' : ''}`, 'data-level': m,
+        text: m ? m : (l && l.label) || run.chart,
+        onclick: () => {
+          selectedLevel = m;
+          $('follow').checked = false;
+          render(true);
+        },
+      }));
+    });
+  }
+  const pending = new Set((run.requests || []).filter((r) => !r.acknowledged).map((r) => r.transition));
+  const alarmed = new Set((run.alarms || []).map((a) => a.step));
+  view.mark({ active, pending, enabled: enabledSet(run), alarmed, held: run.run_state === 'held' });
+  renderWaiting(run, d);
+}
+
+function renderWaiting(run, d) {
+  const box = $('waiting');
+  const active = activeMap(run);
+  const key = JSON.stringify([run.id, run.run_state, [...active.keys()], run.requests, d ? 1 : 0,
+    Math.floor(live.time * 4)]);
+  if (key === box.dataset.key) return;
+  box.dataset.key = key;
+  box.textContent = '';
+  if (!d || !d.levels || !['running', 'held'].includes(run.run_state)) return;
+  const steps = new Map();
+  for (const l of d.levels) for (const s of l.steps) steps.set(s.id, { active: active.has(s.id), since: active.get(s.id) });
+  const scope = scopeOf(live.tags, run.variables || {}, steps);
+  const pending = new Map((run.requests || []).filter((r) => !r.acknowledged).map((r) => [r.transition, r]));
+  const enabled = enabledSet(run);
+  const rows = [];
+  for (const l of d.levels) {
+    for (const t of l.transitions) {
+      if (!enabled.has(t.id)) continue;
+      const p = pending.get(t.id);
+      const partEls = (t.parts.length ? t.parts : [{ source: t.condition, text: t.text }]).map((part) => {
+        const v = evaluate(part.source, scope);
+        const cls = v === true ? 'part true' : v === false ? 'part false' : 'part unknown';
+        return h('span', { class: cls, title: part.source, 'data-truth': String(v) },
+          h('span', { class: 'mark', text: v === true ? '✓' : v === false ? '✗' : '?' }), ` ${part.text}`);
+      });
+      const whoWaits = t.from.join(', ');
+      rows.push(h('li', { class: p ? 'wait pending' : 'wait', 'data-transition': t.id },
+        h('span', { class: 'wfrom', text: `${whoWaits} → ${t.to.join(', ')}` }),
+        t.hold !== undefined
+          ? h('span', { class: 'wtext', text: `${t.text}: ${formatSeconds(Math.max(0, t.hold - (active.get(t.from[0]) ?? 0)))} left` })
+          : null,
+        h('span', { class: 'parts' }, ...partEls.flatMap((e, k) => (k ? [h('span', { class: 'and', text: 'and' }), e] : [e]))),
+        p ? h('span', { class: 'wflag', text: 'waiting for acknowledgement' }) : null,
+        l.macro ? h('span', { class: 'wlevel', text: `in ${l.macro}` }) : null));
+    }
+  }
+  box.append(h('h3', { text: 'Waiting on' }),
+    rows.length ? h('ul', { class: 'list' }, ...rows) : h('p', { class: 'empty', text: 'no enabled transition' }));
+}
+
+function renderPending(run) {
+  const ul = $('pending');
+  const reqs = run ? (run.requests || []).filter((r) => !r.acknowledged) : [];
+  const key = JSON.stringify([run && run.id, reqs.map((r) => r.request), run && run.valid_commands]);
+  if (ul.dataset.key === key) {
+    for (const li of ul.querySelectorAll('li[data-since]')) {
+      li.querySelector('.age').textContent = formatSeconds(live.time - Number(li.dataset.since));
+    }
+    return;
+  }
+  ul.dataset.key = key;
+  ul.textContent = '';
+  if (!reqs.length) {
+    ul.append(h('li', { class: 'empty', text: 'none' }));
+    return;
+  }
+  const canAck = (run.valid_commands || []).includes('acknowledge');
+  for (const r of reqs) {
+    ul.append(h('li', { class: 'request', 'data-request': r.request, 'data-since': r.since, 'data-testid': `request-${r.transition}` },
+      h('div', { class: 'rtext' },
+        h('strong', { text: r.transition }), ' ',
+        h('span', { text: r.description || '' })),
+      h('div', { class: 'rmeta' }, 'waiting ', h('span', { class: 'age', text: formatSeconds(live.time - r.since) })),
+      h('button', {
+        class: 'ack', disabled: !canAck, text: 'Acknowledge', 'data-testid': `ack-${r.transition}`,
+        onclick: (e) => {
+          e.target.disabled = true;
+          sendCommand('acknowledge', { request: r.request });
+        },
+      })));
+  }
+}
+
+function renderManual(run, force) {
+  const box = $('manual');
+  const d = run && drawings.get(run.chart);
+  const manual = run && manualSteps(run) && ['running', 'held'].includes(run.run_state);
+  const enabled = run ? [...enabledSet(run)] : [];
+  const sug = run ? run.suggestions || [] : [];
+  const key = JSON.stringify([run && run.id, manual, enabled, sug.map((x) => `${x.step}/${x.tag}`),
+    run && run.active_steps.map((a) => a.id)]);
+  if (!force && box.dataset.key === key) {
+    // Same structure: only the suggested and present values change.
+    const rows = box.querySelectorAll('[data-testid="suggestions"] tbody tr');
+    sug.forEach((x, k) => {
+      const r = rows[k];
+      if (!r) return;
+      r.children[2].textContent = num(x.value, 3);
+      r.children[3].textContent = num(x.present, 3);
+      r.children[4].textContent = num(x.distance, 3);
+    });
+    return;
+  }
+  box.dataset.key = key;
+  box.textContent = '';
+  $('manual-panel').classList.toggle('on', !!manual);
+  if (!manual) {
+    box.append(h('p', { class: 'empty', text: 'Manual controls appear in manual mode.' }));
+    return;
+  }
+  box.append(h('h3', { text: 'Suggested values' }));
+  if (sug.length) {
+    box.append(h('table', { class: 'table', 'data-testid': 'suggestions' },
+      h('thead', {}, h('tr', {}, h('th', { text: 'step' }), h('th', { text: 'tag' }), h('th', { text: 'suggested' }),
+        h('th', { text: 'present' }), h('th', { text: 'difference' }))),
+      h('tbody', {}, ...sug.map((s) => h('tr', {}, h('td', { text: s.step }), h('td', { text: s.tag }),
+        h('td', { text: num(s.value, 3) }), h('td', { text: num(s.present, 3) }), h('td', { text: num(s.distance, 3) }))))));
+  } else {
+    box.append(h('p', { class: 'empty', text: 'none' }));
+  }
+  box.append(h('h3', { text: 'Fire a transition' }));
+  const tdefs = new Map();
+  if (d && d.levels) for (const l of d.levels) for (const t of l.transitions) tdefs.set(t.id, t);
+  const fireList = h('ul', { class: 'list' });
+  for (const id of enabled) {
+    const t = tdefs.get(id);
+    fireList.append(h('li', {},
+      h('button', { text: `Fire ${id}`, 'data-testid': `fire-${id}`, onclick: () => fire(id) }),
+      ' ', h('span', { class: 'muted', text: t ? t.text : '' })));
+  }
+  box.append(enabled.length ? fireList : h('p', { class: 'empty', text: 'no enabled transition' }));
+  box.append(h('h3', { text: 'Switch a step' }));
+  const sel = h('select', { 'data-testid': 'step-select' });
+  if (d && d.levels) for (const l of d.levels) for (const s of l.steps)
+    sel.append(h('option', { value: s.id, text: `${s.id}${l.macro ? ` (in ${l.macro})` : ''}` }));
+  box.append(h('div', { class: 'row' }, sel,
+    h('button', { text: 'On', onclick: () => sendCommand('step', { step: sel.value, on: true }) }),
+    h('button', { text: 'Off', onclick: () => sendCommand('step', { step: sel.value, on: false }) })));
+}
+
+function renderMacroModes(run, force) {
+  const box = $('macro-modes');
+  const d = run && drawings.get(run.chart);
+  const macros = [];
+  if (d && d.levels) for (const l of d.levels) for (const s of l.steps) if (s.kind === 'macrostep') macros.push(s);
+  const can = run && (run.valid_commands || []).includes('mode');
+  const key = JSON.stringify([run && run.id, macros.map((m) => m.id), run && run.macro_modes, can]);
+  if (!force && box.dataset.key === key) return;
+  box.dataset.key = key;
+  box.textContent = '';
+  if (!macros.length) {
+    box.append(h('p', { class: 'empty', text: '—' }));
+    return;
+  }
+  for (const m of macros) {
+    const cur = (run.macro_modes || {})[m.id] || '';
+    const sel = h('select', { 'data-testid': `mode-${m.id}`, disabled: !can },
+      h('option', { value: '', text: `as the chart (${run.mode})` }),
+      h('option', { value: 'auto', text: 'automatic' }),
+      h('option', { value: 'semi', text: 'semi-automatic' }),
+      h('option', { value: 'manual', text: 'manual' }));
+    sel.value = cur;
+    sel.addEventListener('change', () => {
+      const v = sel.value;
+      sendCommand('mode', v ? { mode: v, macro: m.id } : { mode: run.mode, macro: m.id, clear: true });
+    });
+    box.append(h('label', { class: 'row' }, h('span', { class: 'mname', text: m.label || m.id }), sel));
+  }
+}
+
+function renderAlarms() {
+  const tb = $('alarms');
+  tb.textContent = '';
+  const list = live.alarms || [];
+  if (!list.length) {
+    tb.append(h('tr', {}, h('td', { colspan: 5, class: 'empty', text: 'no alarms' })));
+    return;
+  }
+  for (const a of list) {
+    const act = (what, body) => h('button', {
+      text: what, onclick: async () => {
+        const r = await post(`/alarms/${a.id}/${what.toLowerCase()}`, { user: USER, ...body });
+        if (!r.ok) message(`alarm ${a.id}: ${errorText(r)}`);
+      },
+    });
+    tb.append(h('tr', { class: `alarm ${a.state} prio-${a.priority}${a.active ? ' active' : ''}`, 'data-alarm': a.id },
+      h('td', { text: num(a.raised, 1) }),
+      h('td', { text: `${a.source} (${a.kind})` }),
+      h('td', { text: a.message }),
+      h('td', { text: { unack: 'unacknowledged', ack: 'acknowledged', 'rtn-unack': 'normal, unacknowledged', shelved: 'shelved' }[a.state] || a.state }),
+      h('td', {},
+        a.state === 'unack' || a.state === 'rtn-unack' ? act('Acknowledge') : null,
+        a.state === 'shelved' ? act('Unshelve') : act('Shelve', { duration: 600 }))));
+  }
+}
+
+function renderFaceplates(rebuild) {
+  const box = $('faceplates');
+  if (rebuild || box.childElementCount !== loops.length) {
+    box.textContent = '';
+    for (const lp of loops) {
+      const range = (plant && (plant.states || []).find((s) => s.name === lp.pv_tag)) || { min: 0, max: 20 };
+      const fp = h('div', { class: 'faceplate', 'data-loop': lp.name, 'data-testid': `faceplate-${lp.name}` },
+        h('div', { class: 'fp-head' }, h('strong', { text: lp.name }), ' ', h('span', { class: 'fp-mode' })),
+        h('div', { class: 'fp-desc', text: lp.description || '' }),
+        h('div', { class: 'fp-body' },
+          h('div', { class: 'fp-bar', title: `${lp.pv_tag}: ${range.min ?? 0} … ${range.max ?? 20}` },
+            h('div', { class: 'fp-fill' }), h('div', { class: 'fp-sp' })),
+          h('dl', {},
+            h('dt', { text: 'PV' }), h('dd', { class: 'fp-pv' }),
+            h('dt', { text: 'SP' }), h('dd', { class: 'fp-spv' }),
+            h('dt', { text: 'OUT' }), h('dd', { class: 'fp-out' }),
+            h('dt', { text: 'FF' }), h('dd', { class: 'fp-ff' }))),
+        h('div', { class: 'fp-owner' }));
+      fp.dataset.min = range.min ?? 0;
+      fp.dataset.max = range.max ?? 20;
+      box.append(fp);
+    }
+  }
+  for (const fp of box.children) {
+    const n = fp.dataset.loop;
+    const v = (s) => live.value(`${n}.${s}`);
+    const min = Number(fp.dataset.min), max = Number(fp.dataset.max);
+    const pct = (x) => `${Math.max(0, Math.min(100, ((x - min) / (max - min || 1)) * 100))}%`;
+    const mode = v('mode');
+    fp.querySelector('.fp-mode').textContent = mode === undefined ? '' : mode ? 'AUTO' : 'MAN';
+    fp.querySelector('.fp-pv').textContent = num(v('pv'));
+    fp.querySelector('.fp-spv').textContent = num(v('sp'));
+    fp.querySelector('.fp-out').textContent = num(v('out'));
+    fp.querySelector('.fp-ff').textContent = num(v('ff'));
+    if (typeof v('pv') === 'number') fp.querySelector('.fp-fill').style.height = pct(v('pv'));
+    if (typeof v('sp') === 'number') fp.querySelector('.fp-sp').style.bottom = pct(v('sp'));
+    fp.classList.toggle('alarm', !!v('alarm'));
+    const owner = (live.tags[`${n}.sp`] || {}).owner;
+    fp.querySelector('.fp-owner').textContent = owner ? `SP held by ${owner}` : '';
+  }
+}
+
+function renderLibrary() {
+  const tb = $('library');
+  tb.textContent = '';
+  const run = live.currentRun();
+  const busy = run && ['idle', 'running', 'held'].includes(run.run_state);
+  if (!library.length) {
+    tb.append(h('tr', {}, h('td', { colspan: 7, class: 'empty', text: 'the library is empty' })));
+    return;
+  }
+  for (const c of library) {
+    const fromHere = !grades.current || !c.from || c.from === grades.current;
+    const sel = h('select', { 'data-testid': `start-mode-${c.id}` },
+      h('option', { value: 'auto', text: 'automatic' }),
+      h('option', { value: 'semi', text: 'semi-automatic' }),
+      h('option', { value: 'manual', text: 'manual' }));
+    const why = busy ? 'a grade change is running' : fromHere ? '' : `the plant is not at grade ${c.from}`;
+    tb.append(h('tr', { class: fromHere ? '' : 'muted', 'data-chart': c.id },
+      h('td', { text: c.from && c.to ? `${c.from} → ${c.to}` : c.id }),
+      h('td', { text: c.name || '' }),
+      h('td', { text: c.parameterization ?? '—' }),
+      h('td', { text: c.cost == null ? '—' : num(c.cost, 4) }),
+      h('td', { text: c.horizon == null ? '—' : `${c.horizon} s` }),
+      h('td', {}, sel),
+      h('td', {}, h('button', {
+        text: 'Start', disabled: !!why, title: why || `start ${c.id}`, 'data-testid': `start-${c.id}`,
+        onclick: async (e) => {
+          e.target.disabled = true;
+          const r = await post('/runs', { chart: c.id, mode: sel.value, start: true, user: USER });
+          if (!r.ok) message(`start ${c.id} refused: ${errorText(r)}`);
+          renderLibrary();
+        },
+      }))));
+  }
+}
+
+function eventRow(e) {
+  const { seq, t, run, type, scan, ...rest } = e;
+  void scan;
+  const detail = Object.entries(rest).map(([k, v]) => `${k}: ${typeof v === 'object' ? JSON.stringify(v) : v}`).join(', ');
+  return h('tr', { class: `ev ${type}`, 'data-seq': seq },
+    h('td', { text: seq }), h('td', { text: num(t, 1) }), h('td', { text: run || '' }),
+    h('td', { text: type }), h('td', { text: detail }));
+}
+
+/// Newest first, at most 200 rows; only new events are added (a full rebuild after a restart).
+function renderEvents() {
+  const tb = $('events');
+  const list = live.events;
+  const top = tb.firstElementChild ? Number(tb.firstElementChild.dataset.seq) : -1;
+  const newest = list.length ? list[list.length - 1].seq : -1;
+  if (top > newest || (top >= 0 && !list.some((e) => e.seq === top))) tb.textContent = '';
+  const shown = tb.firstElementChild ? Number(tb.firstElementChild.dataset.seq) : -1;
+  const fresh = [];
+  for (let k = list.length - 1; k >= 0 && list[k].seq > shown && fresh.length < 200; k--) fresh.push(list[k]);
+  const frag = document.createDocumentFragment();
+  for (const e of fresh) frag.append(eventRow(e));
+  tb.prepend(frag);
+  while (tb.childElementCount > 200) tb.lastElementChild.remove();
+}
+
+// ---- Live wiring ---------------------------------------------------------------------------
+
+live.addEventListener('connection', () => {
+  renderHeader();
+  if (live.connected) loadStatic();
+});
+
+live.addEventListener('change', (e) => {
+  const t0 = performance.now();
+  stats.updates++;
+  if (trend) trend.push(live.time, live.tags);
+  const run = live.currentRun();
+  const activeKey = run ? JSON.stringify([run.id, run.active_steps.map((a) => a.id)]) : '';
+  const runKey = run ? `${run.id}:${run.run_state}` : '';
+  render(false);
+  if (e.detail.alarmsChanged) renderAlarms();
+  if (e.detail.events.length || e.detail.runsChanged) renderEvents();
+  if (runKey !== lastRunKey) {
+    lastRunKey = runKey;
+    renderLibrary();
+    refreshGrades();
+  }
+  if (activeKey !== lastActiveKey) {
+    lastActiveKey = activeKey;
+    if (run && trend) {
+      get(`/runs/${encodeURIComponent(run.id)}/trend?since=${live.time}`).then((r) => {
+        if (r.ok && trend) trend.setPredicted(r.body.predicted);
+      });
+    }
+  }
+  stats.lastMs = performance.now() - t0;
+  stats.maxMs = Math.max(stats.maxMs, stats.lastMs);
+  if (stats.times.length < 5000) stats.times.push(stats.lastMs);
+});
+
+live.addEventListener('tick', () => {
+  if (live.connected && performance.now() - live.lastMessageAt > 5000) {
+    $('connection').textContent = 'live (no change for 5 s)';
+  }
+});
+
+setInterval(refreshGrades, 10000);
+live.start();
