@@ -3,7 +3,9 @@
 // Chromium, headless. One scenario, in the order an operator works:
 //   start A→B semi-automatic → the first pending request → acknowledge → the next step active
 //   and the trend moving → manual mode, fire a transition → hold and resume → the server
-//   restarts and the page recovers by itself.
+//   restarts and the page recovers by itself. The DCS faceplates: an SP owned by the running
+//   chart is refused (take over asks first); with no chart, LC1 to manual, OUT written and u2
+//   follows, back to auto and a new SP applied.
 // Screenshots of every stage go to $ARTIFACTS. Run by tests/browser/run.sh (ctest
 // browser_operator_ui).
 
@@ -153,6 +155,29 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   assert.match(timer, /active \d/);
   await snap('tables-running');
 
+  // The chart owns LC1's setpoint: the operator's SP write is refused with the server's words
+  // next to the faceplate, and taking over asks first; cancelling leaves the chart in charge.
+  const spOwner = await (await fetch(`http://127.0.0.1:${port}/api/v1/tags/LC1.sp`)).json();
+  assert.match(spOwner.owner, /^chart:/, 'a running chart holds LC1.sp');
+  assert.match(await byId('faceplate-LC1').textContent(), /SP held by chart:/);
+  await byId('fp-sp-input-LC1').fill('7.3');
+  await byId('fp-sp-set-LC1').click();
+  const fpMsg = byId('fp-msg-LC1');
+  await fpMsg.waitFor({ state: 'visible', timeout: T });
+  const refusal = await fpMsg.textContent();
+  assert.match(refusal, /LC1 SP refused: /);
+  assert.match(refusal, new RegExp(`${spOwner.owner}`), `the message names the owner: ${refusal}`);
+  await snap('sp-refused');
+  await byId('fp-takeover-LC1').click();
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  assert.match(await byId('dialog').textContent(), /Take over LC1 SP/);
+  await page.locator('#dialog-cancel').click();
+  await sleep(300);
+  const spAfter = await (await fetch(`http://127.0.0.1:${port}/api/v1/tags/LC1.sp`)).json();
+  assert.equal(spAfter.owner, spOwner.owner, 'the chart still holds LC1.sp');
+  assert.equal(spAfter.writer, spOwner.owner, 'nobody else wrote LC1.sp');
+  assert.notEqual(spAfter.value, 7.3);
+
   // Manual mode: the manual panel offers the enabled transition; fire it.
   await byId('mode-chart').selectOption('manual');
   await page.waitForFunction(() => document.getElementById('run-mode').textContent === 'manual', null, { timeout: T });
@@ -206,6 +231,22 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   await sleep(300);
   assert.equal(await byId('run-state').textContent(), 'running');
 
+  // Taking over LC1's setpoint, confirmed: the operator's value is written with "takeover" and
+  // the operator holds the tag from then on.
+  await byId('fp-sp-input-LC1').fill('7.3');
+  await byId('fp-sp-set-LC1').click();
+  await byId('fp-takeover-LC1').waitFor({ timeout: T });
+  await byId('fp-takeover-LC1').click();
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  assert.match(await byId('dialog').textContent(), /chart:r\d+ writes LC1\.sp/);
+  await snap('takeover-confirmation');
+  await page.locator('#dialog-ok').click();
+  await page.waitForFunction(() => window.gradeflow.live.value('LC1.sp') === 7.3, null, { timeout: T });
+  const taken = await (await fetch(`http://127.0.0.1:${port}/api/v1/tags/LC1.sp`)).json();
+  assert.equal(taken.owner, 'operator', `the operator holds LC1.sp after taking over: ${JSON.stringify(taken)}`);
+  assert.equal(await byId('fp-msg-LC1').isVisible(), false);
+  await page.waitForFunction(() => /SP held by operator/.test(document.querySelector('[data-testid="faceplate-LC1"]').textContent), null, { timeout: T });
+
   // The server restarts: the page says so, reconnects by itself and shows the new server.
   const timeBefore = await page.evaluate(() => window.gradeflow.live.time);
   await stopServer(server);
@@ -222,6 +263,53 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   const t1 = await page.evaluate(() => window.gradeflow.live.time);
   await page.waitForFunction((x) => window.gradeflow.live.time > x + 0.5, t1, { timeout: T });
   await snap('recovered');
+
+  // No chart running: the operator puts LC1 in manual (confirming, the dialog names the loop),
+  // writes its output and sees u2 follow; an output outside the range is refused and changes
+  // nothing; back in automatic, a new setpoint is applied.
+  const u2Before = await page.evaluate(() => window.gradeflow.live.value('u2'));
+  assert.equal(await byId('fp-mode-LC1').textContent(), 'AUTO');
+  assert.equal(await byId('fp-out-input-LC1').isVisible(), false, 'OUT is locked in automatic');
+  await byId('fp-toggle-LC1').click();
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  const toMan = await byId('dialog').textContent();
+  assert.match(toMan, /Switch LC1 to MAN/);
+  assert.match(toMan, /level of tank 1 by pump 2/);
+  await page.locator('#dialog-ok').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="fp-mode-LC1"]').textContent === 'MAN', null, { timeout: T });
+  assert.equal(await byId('fp-sp-input-LC1').isVisible(), false, 'SP entry hidden in manual');
+  assert.match(await page.locator('[data-testid="faceplate-LC1"] .fp-entry-out').textContent(), /OUT\s*V/);
+  await byId('fp-out-input-LC1').fill('30');
+  await byId('fp-out-set-LC1').click();
+  await page.waitForFunction(() => /outside the limits/.test(document.querySelector('[data-testid="fp-msg-LC1"]').textContent), null, { timeout: T });
+  assert.ok(Math.abs(await page.evaluate(() => window.gradeflow.live.value('u2')) - u2Before) < 1e-9, 'a refused OUT changes nothing');
+  const outValue = Number((u2Before + 1).toFixed(2));
+  await byId('fp-out-input-LC1').fill(String(outValue));
+  await byId('fp-out-set-LC1').click();
+  await page.waitForFunction((x) => Math.abs(window.gradeflow.live.value('u2') - x) < 1e-9, outValue, { timeout: T });
+  await page.waitForFunction((x) => document.querySelector('[data-testid="fp-out-LC1"]').textContent === x.toFixed(2), outValue, { timeout: T });
+  assert.equal(await byId('fp-msg-LC1').isVisible(), false, 'the refusal is cleared by a good write');
+  const u2Tag = await (await fetch(`http://127.0.0.1:${port}/api/v1/tags/u2`)).json();
+  assert.ok(Math.abs(u2Tag.value - outValue) < 1e-9, `u2 follows OUT: ${u2Tag.value}`);
+  await snap('lc1-manual');
+  await byId('faceplate-LC1').screenshot({ path: path.join(ARTIFACTS, `${String(++shot).padStart(2, '0')}-faceplate-LC1-manual.png`) });
+
+  await byId('fp-toggle-LC1').click();
+  await byId('dialog').waitFor({ state: 'visible', timeout: T });
+  assert.match(await byId('dialog').textContent(), /Switch LC1 to AUTO/);
+  await page.locator('#dialog-ok').click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="fp-mode-LC1"]').textContent === 'AUTO', null, { timeout: T });
+  assert.match(await page.locator('[data-testid="faceplate-LC1"] .fp-entry-sp').textContent(), /SP\s*cm/);
+  await byId('fp-sp-input-LC1').fill('7.4');
+  await byId('fp-sp-set-LC1').press('Enter');
+  await page.waitForFunction(() => window.gradeflow.live.value('LC1.sp') === 7.4, null, { timeout: T });
+  await page.waitForFunction(() => document.querySelector('[data-testid="fp-sp-LC1"]').textContent === '7.40', null, { timeout: T });
+  const loop = await (await fetch(`http://127.0.0.1:${port}/api/v1/loops/LC1`)).json();
+  assert.equal(loop.mode, 'auto');
+  assert.equal(loop.sp, 7.4);
+  assert.equal(await byId('fp-sp-input-LC1').inputValue(), '', 'the entry clears after a write');
+  await snap('lc1-auto-sp');
+  await byId('faceplates').screenshot({ path: path.join(ARTIFACTS, `${String(++shot).padStart(2, '0')}-faceplates.png`) });
 
   assert.deepEqual(errors, [], 'no script errors on the page');
 });

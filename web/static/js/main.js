@@ -555,28 +555,149 @@ function renderAlarms() {
   }
 }
 
+// ---- DCS faceplates: display and operator writes (PUT /api/v1/loops/{name}) --------------
+
+/// The engineering unit of a plant variable (state or input) by name, '' if unknown.
+function unitOf(name) {
+  if (!plant) return '';
+  const all = [...(plant.states || []), ...(plant.inputs || []), ...(plant.outputs || [])];
+  return (all.find((v) => v.name === name) || {}).unit || '';
+}
+
+/// Shows `text` in the faceplate's message line (empty hides it); `takeover` adds a button
+/// that repeats `body` with "takeover": true after an explicit confirmation.
+function faceplateMessage(fp, text, takeover = null) {
+  const m = fp.querySelector('.fp-msg');
+  m.textContent = '';
+  m.hidden = !text;
+  if (!text) return;
+  m.append(h('span', { text }));
+  if (takeover) {
+    m.append(' ', h('button', {
+      type: 'button', class: 'danger', 'data-testid': `fp-takeover-${fp.dataset.loop}`,
+      text: 'Take over…', onclick: takeover,
+    }));
+  }
+}
+
+/// Sends one write to a loop. A refusal shows the server's message next to the faceplate and
+/// changes nothing; a 409 (owned by a running chart) offers to take the value over.
+async function writeLoop(fp, body, what) {
+  const name = fp.dataset.loop;
+  const res = await put(`/loops/${encodeURIComponent(name)}`, { ...body, user: USER });
+  if (res.ok) {
+    faceplateMessage(fp, '');
+    return true;
+  }
+  const text = `${name} ${what} refused: ${errorText(res)}`;
+  if (res.status === 409 && !body.takeover) {
+    const field = Object.keys(body).find((k) => k !== 'takeover') || 'sp';
+    const owner = ((live.tags[`${name}.${field}`] || {}).owner) || 'a running chart';
+    const unit = { sp: fp.dataset.pvUnit, out: fp.dataset.outUnit, ff: fp.dataset.outUnit }[field] || '';
+    faceplateMessage(fp, text, async () => {
+      const ok = await ask(`Take over ${name} ${what}?`,
+        `${owner} writes ${name}.${field}. If you take it over, ${name} ${what} is set to ` +
+        `${body[field]}${unit ? ` ${unit}` : ''} and the chart no longer writes it for the rest of the run.`,
+        { ok: `Take over ${name} ${what}`, reason: true });
+      if (!ok) return;
+      const extra = ok.reason ? { reason: ok.reason } : {};
+      await writeLoop(fp, { ...body, takeover: true, ...extra }, what);
+    });
+  } else {
+    faceplateMessage(fp, text);
+  }
+  return false;
+}
+
+/// Reads a number from a faceplate entry field; shows what is wrong and returns null if it is
+/// not one.
+function entryValue(fp, input, what) {
+  const raw = input.value.trim().replace(',', '.');
+  const x = raw === '' ? NaN : Number(raw);
+  if (!Number.isFinite(x)) {
+    faceplateMessage(fp, `${fp.dataset.loop} ${what}: enter a number${raw ? `, not '${input.value}'` : ''}`);
+    return null;
+  }
+  return x;
+}
+
+async function toggleMode(fp) {
+  const name = fp.dataset.loop;
+  const auto = live.value(`${name}.mode`) === 1;
+  const to = auto ? 'manual' : 'auto';
+  const desc = fp.dataset.description ? ` (${fp.dataset.description})` : '';
+  const out = `${num(live.value(`${name}.out`))} ${fp.dataset.outUnit}`.trim();
+  const text = auto
+    ? `${name}${desc} goes to manual: its output stays at ${out} until you enter another; ` +
+      'the controller no longer follows the setpoint.'
+    : `${name}${desc} goes to automatic: the controller takes over from the present output ` +
+      `${out} and drives the level to the setpoint ${num(live.value(`${name}.sp`))} ${fp.dataset.pvUnit}.`;
+  const ok = await ask(`Switch ${name} to ${auto ? 'MAN' : 'AUTO'}?`, text,
+    { ok: `${name} to ${auto ? 'manual' : 'automatic'}` });
+  if (!ok) return;
+  await writeLoop(fp, { mode: to }, 'mode');
+}
+
+function entry(lp, field, label, unit, onset) {
+  const input = h('input', {
+    type: 'text', inputmode: 'decimal', class: 'fp-input', size: 6, autocomplete: 'off',
+    'aria-label': `${lp.name} ${label}`, 'data-testid': `fp-${field}-input-${lp.name}`,
+  });
+  const form = h('form', { class: `fp-entry fp-entry-${field}` },
+    h('label', {}, h('span', { class: 'fp-elabel', text: label }), input,
+      h('span', { class: 'fp-unit', text: unit })),
+    h('button', { type: 'submit', 'data-testid': `fp-${field}-set-${lp.name}`, text: 'Set' }));
+  form.addEventListener('submit', (e) => {
+    e.preventDefault();
+    onset(input);
+  });
+  return form;
+}
+
+function buildFaceplate(lp) {
+  const range = (plant && (plant.states || []).find((s) => s.name === lp.pv_tag)) || { min: 0, max: 20 };
+  const pvUnit = unitOf(lp.pv_tag);
+  const outUnit = unitOf(lp.output_input);
+  const fp = h('div', { class: 'faceplate', 'data-loop': lp.name, 'data-testid': `faceplate-${lp.name}` },
+    h('div', { class: 'fp-head' }, h('strong', { text: lp.name }), ' ',
+      h('span', { class: 'fp-mode', 'data-testid': `fp-mode-${lp.name}` })),
+    h('div', { class: 'fp-desc', text: lp.description || '' }),
+    h('div', { class: 'fp-body' },
+      h('div', { class: 'fp-bar', title: `${lp.pv_tag}: ${range.min ?? 0} … ${range.max ?? 20} ${pvUnit}` },
+        h('div', { class: 'fp-fill' }), h('div', { class: 'fp-sp' })),
+      h('dl', {},
+        h('dt', { text: 'PV' }), h('dd', { class: 'fp-pv', 'data-testid': `fp-pv-${lp.name}` }),
+        h('dt', { text: 'SP' }), h('dd', { class: 'fp-spv', 'data-testid': `fp-sp-${lp.name}` }),
+        h('dt', { text: 'OUT' }), h('dd', { class: 'fp-out', 'data-testid': `fp-out-${lp.name}` }),
+        h('dt', { text: 'FF' }), h('dd', { class: 'fp-ff', 'data-testid': `fp-ff-${lp.name}` }))),
+    h('div', { class: 'fp-owner' }),
+    h('div', { class: 'fp-ops' },
+      h('button', { type: 'button', class: 'fp-toggle', 'data-testid': `fp-toggle-${lp.name}` })),
+    h('div', { class: 'fp-msg', role: 'alert', 'data-testid': `fp-msg-${lp.name}`, hidden: true }));
+  fp.dataset.min = range.min ?? 0;
+  fp.dataset.max = range.max ?? 20;
+  fp.dataset.pvUnit = pvUnit;
+  fp.dataset.outUnit = outUnit;
+  fp.dataset.description = lp.description || '';
+  const ops = fp.querySelector('.fp-ops');
+  ops.querySelector('.fp-toggle').addEventListener('click', () => toggleMode(fp));
+  ops.append(
+    entry(lp, 'sp', 'SP', pvUnit, async (input) => {
+      const x = entryValue(fp, input, 'SP');
+      if (x !== null && await writeLoop(fp, { sp: x }, 'SP')) input.value = '';
+    }),
+    entry(lp, 'out', 'OUT', outUnit, async (input) => {
+      const x = entryValue(fp, input, 'OUT');
+      if (x !== null && await writeLoop(fp, { out: x }, 'OUT')) input.value = '';
+    }));
+  return fp;
+}
+
 function renderFaceplates(rebuild) {
   const box = $('faceplates');
   if (rebuild || box.childElementCount !== loops.length) {
     box.textContent = '';
-    for (const lp of loops) {
-      const range = (plant && (plant.states || []).find((s) => s.name === lp.pv_tag)) || { min: 0, max: 20 };
-      const fp = h('div', { class: 'faceplate', 'data-loop': lp.name, 'data-testid': `faceplate-${lp.name}` },
-        h('div', { class: 'fp-head' }, h('strong', { text: lp.name }), ' ', h('span', { class: 'fp-mode' })),
-        h('div', { class: 'fp-desc', text: lp.description || '' }),
-        h('div', { class: 'fp-body' },
-          h('div', { class: 'fp-bar', title: `${lp.pv_tag}: ${range.min ?? 0} … ${range.max ?? 20}` },
-            h('div', { class: 'fp-fill' }), h('div', { class: 'fp-sp' })),
-          h('dl', {},
-            h('dt', { text: 'PV' }), h('dd', { class: 'fp-pv' }),
-            h('dt', { text: 'SP' }), h('dd', { class: 'fp-spv' }),
-            h('dt', { text: 'OUT' }), h('dd', { class: 'fp-out' }),
-            h('dt', { text: 'FF' }), h('dd', { class: 'fp-ff' }))),
-        h('div', { class: 'fp-owner' }));
-      fp.dataset.min = range.min ?? 0;
-      fp.dataset.max = range.max ?? 20;
-      box.append(fp);
-    }
+    for (const lp of loops) box.append(buildFaceplate(lp));
   }
   for (const fp of box.children) {
     const n = fp.dataset.loop;
@@ -584,7 +705,9 @@ function renderFaceplates(rebuild) {
     const min = Number(fp.dataset.min), max = Number(fp.dataset.max);
     const pct = (x) => `${Math.max(0, Math.min(100, ((x - min) / (max - min || 1)) * 100))}%`;
     const mode = v('mode');
-    fp.querySelector('.fp-mode').textContent = mode === undefined ? '' : mode ? 'AUTO' : 'MAN';
+    const known = mode !== undefined && live.connected;
+    const auto = mode === 1;
+    fp.querySelector('.fp-mode').textContent = mode === undefined ? '' : auto ? 'AUTO' : 'MAN';
     fp.querySelector('.fp-pv').textContent = num(v('pv'));
     fp.querySelector('.fp-spv').textContent = num(v('sp'));
     fp.querySelector('.fp-out').textContent = num(v('out'));
@@ -594,6 +717,17 @@ function renderFaceplates(rebuild) {
     fp.classList.toggle('alarm', !!v('alarm'));
     const owner = (live.tags[`${n}.sp`] || {}).owner;
     fp.querySelector('.fp-owner').textContent = owner ? `SP held by ${owner}` : '';
+    // The operator enters SP in automatic and OUT in manual; the other entry is locked.
+    const toggle = fp.querySelector('.fp-toggle');
+    toggle.textContent = auto ? 'to MAN…' : 'to AUTO…';
+    toggle.title = auto ? `switch ${n} to manual` : `switch ${n} to automatic`;
+    toggle.disabled = !known;
+    const sp = fp.querySelector('.fp-entry-sp'), out = fp.querySelector('.fp-entry-out');
+    sp.hidden = known && !auto;
+    out.hidden = known && auto;
+    for (const b of fp.querySelectorAll('.fp-entry input, .fp-entry button')) b.disabled = !known;
+    fp.querySelector('.fp-entry-sp input').placeholder = num(v('sp'));
+    fp.querySelector('.fp-entry-out input').placeholder = num(v('out'));
   }
 }
 
