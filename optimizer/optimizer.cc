@@ -142,6 +142,7 @@ class Nlp {
   }
 
   int size() const { return ny_; }
+  bool free_times() const { return !groups_.empty(); }
   const std::vector<double>& lower() const { return lo_; }
   const std::vector<double>& upper() const { return hi_; }
   const std::vector<int>& terminal() const { return terminal_; }
@@ -285,7 +286,7 @@ class Nlp {
   }
 
   /// Runs one local (or global) solve from y0. @returns the NLopt code; y0 holds the result.
-  nlopt_result Run(std::vector<double>* y, std::string* error) {
+  nlopt_result Run(std::vector<double>* y, int max_evaluations, std::string* error) {
     const nlopt_algorithm alg = [&] {
       switch (problem_.algorithm) {
         case Algorithm::kSlsqp: return NLOPT_LD_SLSQP;
@@ -313,7 +314,7 @@ class Nlp {
     for (auto& l : continuity_) nlopt_add_equality_constraint(opt.get(), &Nlp::Continuity, &l, 1e-10);
     nlopt_set_ftol_rel(opt.get(), 1e-12);
     nlopt_set_xtol_rel(opt.get(), 1e-10);
-    nlopt_set_maxeval(opt.get(), problem_.max_evaluations);
+    nlopt_set_maxeval(opt.get(), std::max(1, max_evaluations));
     if (problem_.algorithm == Algorithm::kAuglag || problem_.algorithm == Algorithm::kAuglagLbfgs) {
       std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> local(
           nlopt_create(problem_.algorithm == Algorithm::kAuglag ? NLOPT_LD_SLSQP : NLOPT_LD_LBFGS,
@@ -423,6 +424,111 @@ class Nlp {
     if (e.ok)
       for (int i : terminal_) v = std::max(v, std::abs(e.x_final(i) - xf_(i)));
     return v;
+  }
+
+  /// Newton (SQP) steps on the KKT system in the reduced space of the free variables, for when
+  /// SLSQP stalls in a flat valley: exact constraint Jacobians, a forward-difference Hessian of
+  /// the Lagrangian from the exact gradients, a null-space step with the reduced Hessian's
+  /// eigenvalues floored positive (descent on the constraints' tangent space) inside a trust
+  /// region. A trial point is projected back onto the terminal constraints (Polish) and taken
+  /// when it lowers the cost (equal costs within the integration noise: the KKT residual).
+  /// Stops at the KKT residual target, after `steps` steps, or before the evaluation count
+  /// would pass max_evaluations. @returns the KKT residual at the result; y changes only by
+  /// accepted steps.
+  double NewtonKkt(std::vector<double>* y, int steps, double target, int max_evaluations) {
+    double kkt = KktResidual(*y);
+    double radius = 0.05;
+    for (int it = 0; it < steps && kkt > target && !stop_; ++it) {
+      double f = 0;
+      Eigen::VectorXd g, c;
+      Eigen::MatrixXd A;
+      if (!Linearize(*y, &f, &g, &A, &c)) break;
+      const std::vector<int> free = FreeVariables(*y);
+      const auto nf = static_cast<Eigen::Index>(free.size());
+      if (nf == 0) break;
+      const Eigen::Index mc = A.rows();
+      Eigen::VectorXd gf(nf);
+      Eigen::MatrixXd Af(mc, nf);
+      for (Eigen::Index k = 0; k < nf; ++k) {
+        gf(k) = g(free[static_cast<std::size_t>(k)]);
+        Af.col(k) = A.col(free[static_cast<std::size_t>(k)]);
+      }
+      const Eigen::VectorXd lambda =
+          mc > 0 ? Eigen::VectorXd(Af.transpose().completeOrthogonalDecomposition().solve(-gf)) : Eigen::VectorXd();
+      // ∇L on the free variables at y + h·e_j: forward differences (inside the bounds).
+      auto grad_lagrangian = [&](const std::vector<double>& yy, Eigen::VectorXd* out) {
+        double ff = 0;
+        Eigen::VectorXd gg, cc;
+        Eigen::MatrixXd AA;
+        if (!Linearize(yy, &ff, &gg, &AA, &cc)) return false;
+        if (mc > 0) gg += AA.transpose() * lambda;
+        out->resize(nf);
+        for (Eigen::Index k = 0; k < nf; ++k) (*out)(k) = gg(free[static_cast<std::size_t>(k)]);
+        return true;
+      };
+      if (evaluations_ + nf + 8 > max_evaluations) break;  // a Hessian and a step must fit
+      Eigen::VectorXd g0;
+      bool ok = grad_lagrangian(*y, &g0);
+      Eigen::MatrixXd H(nf, nf);
+      for (Eigen::Index j = 0; j < nf && ok; ++j) {
+        const int v = free[static_cast<std::size_t>(j)];
+        double h = 1e-5 * std::max(1.0, std::abs((*y)[v]));
+        if ((*y)[v] + h > hi_[v]) h = -h;
+        std::vector<double> yp = *y;
+        yp[v] += h;
+        Eigen::VectorXd gp;
+        ok = grad_lagrangian(yp, &gp);
+        if (ok) H.col(j) = (gp - g0) / h;
+      }
+      if (!ok || stop_) break;
+      H = 0.5 * (H + H.transpose()).eval();
+      // Null-space step: normal part onto the linearized constraints, tangential Newton part.
+      Eigen::VectorXd dn = Eigen::VectorXd::Zero(nf);
+      Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(nf, nf);
+      if (mc > 0) {
+        Eigen::JacobiSVD<Eigen::MatrixXd> svd(Af, Eigen::ComputeFullV);
+        const Eigen::VectorXd sv = svd.singularValues();
+        Eigen::Index rank = 0;
+        for (Eigen::Index k = 0; k < sv.size(); ++k)
+          if (sv(k) > 1e-10 * sv(0)) ++rank;
+        Z = svd.matrixV().rightCols(nf - rank);
+        dn = Af.completeOrthogonalDecomposition().solve(-c);
+      }
+      Eigen::VectorXd d = dn;
+      if (Z.cols() > 0) {
+        const Eigen::MatrixXd Hr = Z.transpose() * H * Z;
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Hr + Hr.transpose()));
+        const Eigen::VectorXd ev = es.eigenvalues();
+        const double floor = std::max(1e-8, 1e-6 * ev.cwiseAbs().maxCoeff());
+        const Eigen::VectorXd rhs = es.eigenvectors().transpose() * (Z.transpose() * (gf + H * dn));
+        Eigen::VectorXd t(rhs.size());
+        for (Eigen::Index k = 0; k < rhs.size(); ++k) t(k) = -rhs(k) / std::max(std::abs(ev(k)), floor);
+        d += Z * (es.eigenvectors() * t);
+      }
+      // A trust region on the step (∞-norm, scaled variables): the reduced Hessian is nearly
+      // singular along the switching times, and the constraints are nonlinear.
+      const double dmax = d.cwiseAbs().maxCoeff();
+      if (dmax > radius) d *= radius / dmax;
+      bool accepted = false;
+      for (double alpha = 1; alpha > 0.05 && !accepted && evaluations_ + 5 <= max_evaluations; alpha *= 0.5) {
+        std::vector<double> trial = *y;
+        for (Eigen::Index k = 0; k < nf; ++k) {
+          const int v = free[static_cast<std::size_t>(k)];
+          trial[v] = std::clamp(trial[v] + alpha * d(k), lo_[v], hi_[v]);
+        }
+        if (Polish(&trial, 3) > problem_.terminal_tolerance) continue;  // back onto the constraints
+        const double kt = KktResidual(trial);
+        const Evaluation& e = At(trial.data(), false);
+        // Feasible points on both sides: the cost is the merit (equal costs: the KKT residual).
+        if (!e.ok || !(e.cost < f - 1e-13 || (e.cost <= f + 1e-10 && kt < kkt))) continue;
+        *y = trial;
+        kkt = kt;
+        accepted = true;
+        radius = alpha == 1 ? std::min(2 * radius, 1.0) : alpha * radius;
+      }
+      if (!accepted) break;
+    }
+    return kkt;
   }
 
   void ForceStop() {
@@ -633,7 +739,13 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     std::vector<double> y = start == 0 ? nlp.ToScaled(p0) : nlp.RandomStart(&rng);
     nlp.BeginStart(start);
     const int evals_before = nlp.evaluations();
-    nlopt_result r = nlp.Run(&y, error);
+    // With free switching times SLSQP can crawl along their flat directions to its limit: part
+    // of the budget is kept for the Newton steps below.
+    const int newton_reserve = problem.algorithm == Algorithm::kSlsqp && nlp.free_times()
+                                   ? std::min(problem.max_evaluations / 2, 20 * (nlp.size() + 8))
+                                   : 0;
+    const int slsqp_budget = problem.max_evaluations - newton_reserve;
+    nlopt_result r = nlp.Run(&y, slsqp_budget, error);
     // SLSQP can stop early (or claim success) off the constraints: restart it from where it
     // stopped, a few times, while that keeps improving the residual.
     for (int again = 0; again < 3 && !nlp.stopped(); ++again) {
@@ -643,7 +755,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
         for (int i : nlp.terminal()) viol = std::max(viol, std::abs(e.x_final(i) - to.x(i)));
       if (e.ok && viol <= problem.terminal_tolerance && NormalStop(r)) break;
       if (r == NLOPT_MAXEVAL_REACHED || r == NLOPT_FORCED_STOP || r == NLOPT_INVALID_ARGS) break;
-      r = nlp.Run(&y, error);
+      r = nlp.Run(&y, slsqp_budget, error);
     }
     // The reported point: NLopt's after Newton steps onto the terminal constraints, or the
     // best point seen if that is better (feasible and cheaper, or less violating).
@@ -667,7 +779,23 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
         viol = vb;
       }
     }
-    const double kkt = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(y);
+    double kkt = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(y);
+    // SLSQP stopped short (typically its evaluation limit while crawling along flat switching-time
+    // directions) at a feasible point: Newton steps on the KKT system, kept when they reach a
+    // point that is feasible, no more expensive and closer to first-order optimality.
+    if (!nlp.stopped() && !NormalStop(r) && kkt > kKktTolerance && viol <= problem.terminal_tolerance) {
+      std::vector<double> yn = y;
+      const double cost0 = nlp.At(y.data(), false).cost;
+      nlp.NewtonKkt(&yn, 20, 0.1 * kKktTolerance, evals_before + problem.max_evaluations);
+      const double vn = nlp.stopped() ? violation_of(yn) : nlp.Polish(&yn, 3);
+      const double kn = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(yn);
+      const Evaluation& en = nlp.At(yn.data(), false);
+      if (en.ok && vn <= problem.terminal_tolerance && kn < kkt && en.cost <= cost0 + 1e-9) {
+        y = yn;
+        viol = vn;
+        kkt = kn;
+      }
+    }
     StartResult sr;
     sr.index = start;
     sr.kkt_residual = kkt;

@@ -21,5 +21,6 @@ if [ ! -f "$src/web/node_modules/playwright-core/package.json" ]; then
   (cd "$src/web" && npm ci --ignore-scripts --no-audit --no-fund)
 fi
 mkdir -p "$artifacts"
+rm -f "$artifacts"/*.png  # this run's screenshots only
 export GRADEFLOW="$gradeflow" GRADEFLOW_SOURCE="$src" ARTIFACTS="$artifacts" CHROMIUM="$chromium"
 exec node --test --test-reporter=spec "$src/tests/browser/operator.test.mjs"

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <string>
 
 #include "optimizer/optimizer.h"
@@ -105,28 +106,26 @@ TEST(Table33, Pwl4EqualSegmentsMatchesReference) {
 }
 
 // Free segment lengths of ramps. SLSQP crawls along the nearly flat switching-time directions
-// and may stop at its evaluation limit (reported as not converged, with the KKT residual); the
-// point reported is feasible, at or below the equal-segment optimum (which the staged solve
-// also computes) and at or below the thesis's PWL-4 values.
-TEST(Table33, Pwl4FreeSegmentsFeasibleAndAtOrBelowEqualSegments) {
-  if (kSanitized) GTEST_SKIP() << "slow under sanitizers (400 evaluations per change); runs in the release build";
-  for (const auto& r : kRows) {
+// and stops at its evaluation limit; Newton steps on the KKT system then reach a verified
+// first-order optimum (docs/optimizer.md "Status"), below the equal-segment optimum and the
+// thesis's PWL-4 values, from the naive start.
+TEST(Table33, Pwl4FreeSegmentsConvergesBelowEqualSegmentsAndThesis) {
+  if (kSanitized) GTEST_SKIP() << "slow under sanitizers (1000 evaluations per change); runs in the release build";
+  // The points reached (free-length PWL-4, KKT residual below 1e-7 in scaled variables).
+  constexpr double kFreePwl4[] = {1.2146391434, 0.8658259610, 0.7862796338};
+  for (std::size_t i = 0; i < std::size(kRows); ++i) {
+    const Row& r = kRows[i];
     SCOPED_TRACE(Name(r));
-    Problem p = MakeProblem(r, 1, 4, Times::kFree);
-    p.max_evaluations = 400;
-    Solution s;
-    std::string error;
-    SolveOptions o;
-    o.trajectories = false;
-    ASSERT_TRUE(Solve(p, o, &s, &error)) << error;
-    EXPECT_LT(s.max_residual, 1e-6) << "terminal residual [cm]";
-    EXPECT_NE(s.status, Status::kInfeasible);
-    if (s.status != Status::kConverged) {
-      EXPECT_GT(s.kkt_residual, 1e-6) << "not converged is reported honestly";
-    }
-    EXPECT_LE(s.cost, r.ref_pwl4 + 1e-6);
-    EXPECT_LE(s.cost, r.thesis_pwl4);
+    const Problem p = MakeProblem(r, 1, 4, Times::kFree);  // 1000 evaluations, the default
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto s = SolveOk(p);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LE(s.kkt_residual, 1e-6) << s.message;
+    EXPECT_NEAR(s.cost, kFreePwl4[i], 1e-8);
+    EXPECT_LT(s.cost, r.ref_pwl4 - 1e-5);  // the free lengths are worth something
+    EXPECT_LT(s.cost, r.thesis_pwl4);
     EXPECT_GE(s.cost, r.ref_riots - 1e-6);  // never below the continuous optimum
+    EXPECT_LT(seconds, 10.0) << "free-length PWL-4 solve time";
   }
 }
 
