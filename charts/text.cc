@@ -1,5 +1,8 @@
 #include "charts/text.h"
 
+#include <charconv>
+#include <cmath>
+
 #include <fstream>
 
 namespace gradeflow {
@@ -35,6 +38,20 @@ bool ReadTextFile(const std::string& path, std::string* out) {
   out->resize(static_cast<std::size_t>(size));
   in.read(out->data(), static_cast<std::streamsize>(out->size()));
   return static_cast<bool>(in) || in.eof();
+}
+
+bool ParseNumber(std::string_view s, double* out) {
+  if (s.empty()) return false;
+  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
+  const char* e = s.data() + s.size();
+  auto r = std::from_chars(b, e, *out);
+  return r.ec == std::errc() && r.ptr == e && std::isfinite(*out);
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 }  // namespace gradeflow

@@ -1,9 +1,10 @@
 #pragma once
 /// @file
-/// Small text utilities shared by every library: names and whole-file reads.
+/// Small text utilities shared by every library: names, numbers, lists and whole-file reads.
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace gradeflow {
 
@@ -12,6 +13,13 @@ bool IsIdentifier(std::string_view s);
 
 /// Identifiers joined by dots (`u1`, `LC1.sp`), as tags are named.
 bool IsTagName(std::string_view s);
+
+/// Parses a whole text as a finite number (an optional leading '+' allowed), e.g. the value of
+/// a command-line `NAME=VALUE`. @returns false for anything else.
+bool ParseNumber(std::string_view s, double* out);
+
+/// "a, b, c": names in messages.
+std::string JoinNames(const std::vector<std::string>& names);
 
 /// Reads a whole file. @returns false when it cannot be opened or read.
 bool ReadTextFile(const std::string& path, std::string* out);

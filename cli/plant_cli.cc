@@ -1,6 +1,5 @@
 #include "cli/plant_cli.h"
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "charts/text.h"
 #include "cli/headless.h"
 #include "plants/registry.h"
 
@@ -18,19 +18,6 @@ namespace {
 using Json = nlohmann::ordered_json;
 using plants::Plant;
 using plants::Quantity;
-
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& e : v) s += (s.empty() ? "" : ", ") + e;
-  return s;
-}
-
-bool ParseDouble(const std::string& s, double* out) {
-  if (s.empty()) return false;
-  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
-  auto r = std::from_chars(b, s.data() + s.size(), *out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(*out);
-}
 
 Json Bound(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
@@ -124,7 +111,7 @@ bool ApplySets(const std::vector<std::string>& sets, double t, tags::TagTable* t
       if (num == "true" || num == "false") {
         v = num == "true" ? 1 : 0;
       } else {
-        ok = ParseDouble(num, &v);
+        ok = ParseNumber(num, &v);
       }
     }
     if (!ok) {
@@ -170,8 +157,8 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
     } else {
       out << "plants:\n";
       for (const auto& n : plants::PlantNames())
-        out << "  " << n << "  (configurations: " << Join(plants::Configs(n)) << ")\n";
-      out << "DCS configurations (built in): " << Join(plants::BuiltinDcsConfigNames()) << "\n";
+        out << "  " << n << "  (configurations: " << JoinNames(plants::Configs(n)) << ")\n";
+      out << "DCS configurations (built in): " << JoinNames(plants::BuiltinDcsConfigNames()) << "\n";
     }
     return kExitOk;
   }
@@ -283,7 +270,7 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
   }
 
   out << "plant " << p.name() << " (" << p.config() << "); configurations: "
-      << Join(plants::Configs(p.name())) << "\n";
+      << JoinNames(plants::Configs(p.name())) << "\n";
   out << "DCS: " << ps.dcs.name << " — " << ps.dcs_source << "\n";
   if (!ps.dcs.loops.empty()) {
     out << "  loops every " << (ps.dcs.period > 0 ? Fmt(ps.dcs.period) + " s" : "base scan")

@@ -1,35 +1,18 @@
 #include "host/plant_setup.h"
 
-#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
+#include "charts/text.h"
 #include "plants/registry.h"
 
 namespace gradeflow::host {
-
-namespace {
-
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& e : v) s += (s.empty() ? "" : ", ") + e;
-  return s;
-}
-
-bool ParseDouble(const std::string& s, double* out) {
-  if (s.empty()) return false;
-  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
-  auto r = std::from_chars(b, s.data() + s.size(), *out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(*out);
-}
-
-}  // namespace
 
 bool BuildPlant(const PlantArgs& a, bool simulate, tags::TagTable* table, PlantSetup* out,
                 std::vector<std::string>* errors) {
   const std::size_t before = errors->size();
   if (a.plant.empty()) {
-    errors->push_back("no plant given (--plant NAME; plants: " + Join(plants::PlantNames()) + ")");
+    errors->push_back("no plant given (--plant NAME; plants: " + JoinNames(plants::PlantNames()) + ")");
     return false;
   }
   try {
@@ -104,7 +87,7 @@ bool BuildPlant(const PlantArgs& a, bool simulate, tags::TagTable* table, PlantS
     for (const auto& n : a.noise) {
       const auto eq = n.find('=');
       double sigma = 0;
-      if (!ParseDouble(eq == std::string::npos ? n : n.substr(eq + 1), &sigma) || sigma < 0) {
+      if (!ParseNumber(eq == std::string::npos ? n : n.substr(eq + 1), &sigma) || sigma < 0) {
         errors->push_back("--noise " + n + ": expected TAG=SIGMA or SIGMA (a number >= 0)");
         continue;
       }

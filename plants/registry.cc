@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "charts/text.h"
 #include "plants/double_integrator.h"
 #include "plants/helicopter.h"
 #include "plants/quadtank.h"
@@ -38,18 +39,12 @@ const Entry kPlants[] = {
     {DoubleIntegrator::kName, &DoubleIntegrator::ConfigNames, &Make<DoubleIntegrator>},
 };
 
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& e : v) s += (s.empty() ? "" : ", ") + e;
-  return s;
-}
-
 const Entry& Find(std::string_view name) {
   for (const Entry& e : kPlants) {
     if (name == e.name) return e;
   }
   throw std::invalid_argument("unknown plant '" + std::string(name) + "' (plants: " +
-                              Join(PlantNames()) + ")");
+                              JoinNames(PlantNames()) + ")");
 }
 
 std::string_view Trim(std::string_view s) {
@@ -75,7 +70,7 @@ std::unique_ptr<Plant> MakePlant(std::string_view name, std::string_view config,
   if (config.empty()) config = configs.front();
   if (std::find(configs.begin(), configs.end(), config) == configs.end()) {
     throw std::invalid_argument("plant '" + std::string(name) + "' has no configuration '" +
-                                std::string(config) + "' (configurations: " + Join(configs) + ")");
+                                std::string(config) + "' (configurations: " + JoinNames(configs) + ")");
   }
   std::unique_ptr<Plant> plant = e.make(config);
   for (const auto& s : scalings) {
