@@ -268,7 +268,7 @@ struct Simulator::Impl {
     auto* s = static_cast<Impl*>(ud);
     const double* yd = N_VGetArrayPointer_Serial(yv);
     double* dd = N_VGetArrayPointer_Serial(ydot);
-    const int n = s->n, m = s->m, n1 = n + 1;
+    const int n = s->n, n1 = n + 1;
     s->Load(t, yd);
     s->plant.CalcDerivatives(s->x, s->u, &s->dx);
     for (int i = 0; i < n; ++i) dd[i] = s->dx(i);
@@ -276,22 +276,25 @@ struct Simulator::Impl {
     ++s->rhs_evals;
     s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
     s->InputSensitivity(t);
-    for (int i = 0; i < s->np; ++i) {
-      const double* S = yd + n1 * (1 + i);
-      double* dS = dd + n1 * (1 + i);
-      for (int rr = 0; rr < n; ++rr) {
-        double v = 0;
-        for (int c = 0; c < n; ++c) v += s->fx(rr, c) * S[c];
-        for (int j = 0; j < m; ++j) v += s->fu(rr, j) * s->du(j, i);
-        dS[rr] = v;
-      }
-      double dc = 0;
-      for (int j = 0; j < m; ++j) dc += 2 * s->scale * s->r(j) * (s->u(j) - s->u0(j)) * s->du(j, i);
-      if (s->has_q)
-        for (int c = 0; c < n; ++c) dc += 2 * s->scale * s->q(c) * (s->x(c) - s->xf(c)) * S[c];
-      dS[n] = dc;
-    }
+    for (int i = 0; i < s->np; ++i) s->SensitivityRhs(i, yd + n1 * (1 + i), dd + n1 * (1 + i));
     return 0;
+  }
+
+  /// d/dt of column i of the sensitivities, (∂x/∂p_i, ∂c/∂p_i), at the point loaded last (x, u,
+  /// fx, fu, du current): the variational equation and the running cost's derivative. Shared
+  /// by the augmented ODE and CVODES's sensitivity right-hand side.
+  void SensitivityRhs(int i, const double* S, double* dS) const {
+    for (int rr = 0; rr < n; ++rr) {
+      double v = 0;
+      for (int c = 0; c < n; ++c) v += fx(rr, c) * S[c];
+      for (int j = 0; j < m; ++j) v += fu(rr, j) * du(j, i);
+      dS[rr] = v;
+    }
+    double dc = 0;
+    for (int j = 0; j < m; ++j) dc += 2 * scale * r(j) * (u(j) - u0(j)) * du(j, i);
+    if (has_q)
+      for (int c = 0; c < n; ++c) dc += 2 * scale * q(c) * (x(c) - xf(c)) * S[c];
+    dS[n] = dc;
   }
 
   /// Column i of the sensitivities (∂(x, c)/∂p_i) of the current run.
@@ -381,22 +384,8 @@ struct Simulator::Impl {
     s->Load(t, N_VGetArrayPointer_Serial(yv));
     s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
     s->InputSensitivity(t);
-    const int n = s->n, m = s->m;
-    for (int i = 0; i < ns; ++i) {
-      const double* S = N_VGetArrayPointer_Serial(yS_[i]);
-      double* dS = N_VGetArrayPointer_Serial(ySdot[i]);
-      for (int rr = 0; rr < n; ++rr) {
-        double v = 0;
-        for (int c = 0; c < n; ++c) v += s->fx(rr, c) * S[c];
-        for (int j = 0; j < m; ++j) v += s->fu(rr, j) * s->du(j, i);
-        dS[rr] = v;
-      }
-      double dc = 0;
-      for (int j = 0; j < m; ++j) dc += 2 * s->scale * s->r(j) * (s->u(j) - s->u0(j)) * s->du(j, i);
-      if (s->has_q)
-        for (int c = 0; c < n; ++c) dc += 2 * s->scale * s->q(c) * (s->x(c) - s->xf(c)) * S[c];
-      dS[n] = dc;
-    }
+    for (int i = 0; i < ns; ++i)
+      s->SensitivityRhs(i, N_VGetArrayPointer_Serial(yS_[i]), N_VGetArrayPointer_Serial(ySdot[i]));
     return 0;
   }
 
