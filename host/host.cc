@@ -164,7 +164,8 @@ struct Host::JournalCapture {
   std::vector<std::pair<std::function<void(Reply)>, Reply>> replies;
 };
 
-Host::Host(const HostOptions& options) : options_(options), lateness_(std::make_unique<Lateness>()) {}
+Host::Host(const HostOptions& options)
+    : options_(options), lateness_(std::make_unique<Lateness>()), work_time_(std::make_unique<Lateness>()) {}
 
 Host::~Host() { Stop(); }
 
@@ -345,6 +346,7 @@ void Host::Loop() {
     const std::int64_t woke = SteadyNs();
     lateness_->Add(static_cast<double>(woke - deadline) / 1000.0, wall_period_ns / 1000.0);
     ScanOnce(k);
+    work_time_->Add(static_cast<double>(SteadyNs() - woke) / 1000.0, wall_period_ns / 1000.0);
   }
 }
 
@@ -436,6 +438,7 @@ void Host::Handle(Request& r) {
     case Request::Op::kAlarm: reply = AlarmAction(r); break;
     case Request::Op::kResetStats:
       lateness_->Reset();
+      work_time_->Reset();
       reply = {200, Json{{"status", "reset"}}};
       break;
   }
@@ -1053,6 +1056,9 @@ void Host::Publish() {
   snap->loop.p50_us = lateness_->Percentile(0.50);
   snap->loop.p99_us = lateness_->Percentile(0.99);
   snap->loop.max_us = lateness_->max_us;
+  snap->loop.work_p50_us = work_time_->Percentile(0.50);
+  snap->loop.work_p99_us = work_time_->Percentile(0.99);
+  snap->loop.work_max_us = work_time_->max_us;
   snap->loop.scans = lateness_->count;
   snap->loop.overruns = lateness_->overruns;
   {

@@ -76,9 +76,11 @@ struct RecoveryReport {
   std::vector<std::string> messages;  ///< what happened, or why the journal was refused
 };
 
-/// Lateness of the scans against their absolute deadlines (microseconds).
+/// Lateness of the scans against their absolute deadlines, and the loop's own work per scan
+/// (wake-up to the end of the scan: plant, requests, chart, DCS, trend, alarms, records), in µs.
 struct LatencyStats {
   double p50_us{0}, p99_us{0}, max_us{0};
+  double work_p50_us{0}, work_p99_us{0}, work_max_us{0};
   std::int64_t scans{0};
   std::int64_t overruns{0};  ///< scans that started later than one period
 };
@@ -253,6 +255,7 @@ class Host {
   double now_{0};
   std::string plant_error_;
   std::unique_ptr<Lateness> lateness_;
+  std::unique_ptr<Lateness> work_time_;  ///< scan work time, same histogram
   double next_trend_{0};
   std::int64_t last_publish_ns_{0};
   bool alarms_dirty_{true};

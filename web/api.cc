@@ -186,6 +186,7 @@ Json LoopJson(const host::Host& h, const host::Snapshot& s, std::size_t k) {
 Json LoopStats(const host::Snapshot& s, const host::Host& h) {
   Json j;
   j["lateness_us"] = {{"p50", s.loop.p50_us}, {"p99", s.loop.p99_us}, {"max", s.loop.max_us}};
+  j["scan_us"] = {{"p50", s.loop.work_p50_us}, {"p99", s.loop.work_p99_us}, {"max", s.loop.work_max_us}};
   j["scans"] = s.loop.scans;
   j["overruns"] = s.loop.overruns;
   j["queue"] = {{"capacity", h.options().queue_capacity}, {"length", s.queue_length}};

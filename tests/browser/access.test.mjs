@@ -8,12 +8,9 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
-const require = createRequire(path.join(src, 'web', 'package.json'));
-const { chromium } = require('playwright-core');
 const GRADEFLOW = process.env.GRADEFLOW;
 const ARTIFACTS = process.env.ARTIFACTS || fs.mkdtempSync(path.join(os.tmpdir(), 'gf-shots-'));
 
@@ -31,9 +28,7 @@ test('roles in the browser: login, viewer, operator', { timeout: 120000 }, async
     fs.rmSync(store.dir, { recursive: true, force: true });
   });
   assert.match(server.output(), /access control on/);
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu'],
-  });
+  browser = await launchChromium(src);
   const errors = [];
   const page = await browser.newPage({ viewport: { width: 1600, height: 1200 } });
   page.on('pageerror', (e) => errors.push(e.stack || e.message));

@@ -7,6 +7,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import net from 'node:net';
+import { createRequire } from 'node:module';
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
@@ -81,6 +82,15 @@ export async function stopServer(proc) {
     proc.kill('SIGKILL');
     await proc.exited;
   }
+}
+
+/// Debian's Chromium, headless, through playwright-core (resolved from web/package.json).
+export async function launchChromium(src) {
+  const require = createRequire(path.join(src, 'web', 'package.json'));
+  const { chromium } = require('playwright-core');
+  return chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true, args: ['--no-sandbox', '--disable-gpu'],
+  });
 }
 
 /// GET of the REST API with an API key; resolves to the parsed JSON.

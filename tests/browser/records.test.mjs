@@ -10,71 +10,16 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn, execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import net from 'node:net';
-import { createRequire } from 'node:module';
+import { freePort, sleep, makeStore, startServer, stopServer, launchChromium } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
-const require = createRequire(path.join(src, 'web', 'package.json'));
-const { chromium } = require('playwright-core');
-
 const GRADEFLOW = process.env.GRADEFLOW;
 const ARTIFACTS = process.env.ARTIFACTS || fs.mkdtempSync(path.join(os.tmpdir(), 'gf-shots-'));
-const ENG_PASSWORD = 'engineer-signs-here';
-const OP_PASSWORD = 'operator-password';
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.on('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function startServer(port, library, db) {
-  const args = ['serve', '--plant', 'quadtank', '--library', library, '--bind', '127.0.0.1',
-    '--port', String(port), '--speed', '10', '--store', db, '--static', path.join(src, 'web', 'static')];
-  const proc = spawn(GRADEFLOW, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-  let out = '';
-  proc.stdout.on('data', (d) => (out += d));
-  proc.stderr.on('data', (d) => (out += d));
-  proc.exited = new Promise((r) => proc.on('exit', (code) => r(code)));
-  const deadline = Date.now() + 20000;
-  for (;;) {
-    if (proc.exitCode !== null) throw new Error(`gradeflow serve exited (${proc.exitCode}):\n${out}`);
-    try {
-      const r = await fetch(`http://127.0.0.1:${port}/api/v1/openapi.json`);
-      if (r.ok) break;
-    } catch {
-      // not up yet
-    }
-    if (Date.now() > deadline) {
-      proc.kill('SIGKILL');
-      throw new Error(`gradeflow serve did not answer on port ${port}:\n${out}`);
-    }
-    await sleep(100);
-  }
-  proc.output = () => out;
-  return proc;
-}
-
-async function stopServer(proc) {
-  if (proc.exitCode !== null) return;
-  proc.kill('SIGTERM');
-  const code = await Promise.race([proc.exited, sleep(5000).then(() => 'timeout')]);
-  if (code === 'timeout') {
-    proc.kill('SIGKILL');
-    await proc.exited;
-  }
-}
+const ENG_PASSWORD = 'eng-password';  // makeStore's `${name}-password`
+const OP_PASSWORD = 'op-password';
 
 /// Signs a browser context in (the session cookie lands in the context) and returns the CSRF token.
 async function signIn(context, base, user, password) {
@@ -89,26 +34,18 @@ test('records page: audit trail, chain check, approvals, run history', { timeout
   const library = path.join(work, 'library');
   fs.mkdirSync(library);
   fs.copyFileSync(path.join(src, 'examples', 'quadtank-a-to-b.xml'), path.join(library, 'A-B.xml'));
-  const db = path.join(work, 'records.db');
-  for (const [name, role, pw] of [['eng', 'engineer', ENG_PASSWORD], ['op', 'operator', OP_PASSWORD]]) {
-    const pwFile = path.join(work, `${name}.pw`);
-    fs.writeFileSync(pwFile, `${pw}\n`, { mode: 0o600 });
-    execFileSync(GRADEFLOW, ['users', 'add', name, '--role', role, '--password-file', pwFile, '--store', db]);
-  }
+  const store = makeStore(GRADEFLOW, { eng: 'engineer', op: 'operator' });  // A-B not approved
   const port = await freePort();
   const base = `http://127.0.0.1:${port}`;
-  const server = await startServer(port, library, db);
+  const server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed: 10 });
   let browser = null;
   t.after(async () => {
     if (browser) await browser.close().catch(() => {});
     await stopServer(server).catch(() => {});
     fs.rmSync(work, { recursive: true, force: true });
+    fs.rmSync(store.dir, { recursive: true, force: true });
   });
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu'],
-  });
+  browser = await launchChromium(src);
   const T = 20000;
   const errors = [];
   const context = await browser.newContext({ viewport: { width: 1500, height: 1000 } });

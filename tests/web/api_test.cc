@@ -17,6 +17,8 @@ TEST_F(ApiTest, PlantTagsLoopsGrades) {
   EXPECT_EQ(j["plant"], "quadtank");
   EXPECT_EQ(j["start_grade"], "A");
   EXPECT_TRUE(j["loop"]["lateness_us"].contains("p99"));
+  ASSERT_TRUE(j["loop"]["scan_us"].contains("p99"));
+  EXPECT_LE(j["loop"]["scan_us"]["p50"].get<double>(), j["loop"]["scan_us"]["max"].get<double>());
 
   r = Call("GET", "/api/v1/tags");
   ASSERT_EQ(r.status, 200);
