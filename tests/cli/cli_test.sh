@@ -14,49 +14,9 @@ if [[ $# -ne 1 || ! -x "$1" ]]; then
   exit 2
 fi
 bin="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
-if ! command -v python3 >/dev/null 2>&1; then
-  echo "cli_test.sh: python3 not found; skipped" >&2
-  exit 77
-fi
-
-tmp="$(mktemp -d "${TMPDIR:-/tmp}/gradeflow-cli-test.XXXXXX")"
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 2
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); printf 'ok      %s\n' "$1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1))
-  printf 'FAIL    %s\n' "$1"
-  if [[ -s out ]]; then sed 's/^/        stdout: /' out | head -n 20; fi
-  if [[ -s err ]]; then sed 's/^/        stderr: /' err | head -n 20; fi
-}
-
-# run NAME EXPECTED_RC ARGS...: runs gradeflow with stdout in ./out, stderr in ./err.
-run() {
-  local name="$1" want="$2"
-  shift 2
-  "$bin" "$@" >out 2>err
-  local rc=$?
-  if [[ "$rc" == "$want" ]]; then ok "$name (exit $rc)"; else bad "$name: exit $rc, expected $want"; fi
-}
-
-# has NAME FILE FIXED-STRING: FILE contains the string.
-has() {
-  if grep -qF -- "$3" "$2"; then ok "$1"; else bad "$1: '$3' not in $2"; fi
-}
-hasnt() {
-  if grep -qF -- "$3" "$2"; then bad "$1: '$3' unexpectedly in $2"; else ok "$1"; fi
-}
-
-# py NAME SCRIPT ARGS...: a python check; it prints a reason and exits non-zero on failure.
-py() {
-  local name="$1" script="$2"
-  shift 2
-  local why
-  if why="$(python3 -c "$script" "$@" 2>&1)"; then ok "$name"; else bad "$name: $why"; fi
-}
+suite=cli_test.sh
+# shellcheck source=tests/lib/checks.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")/../lib" && pwd)/checks.sh"
 
 # ---- Charts and inputs --------------------------------------------------------------------------
 
@@ -384,5 +344,4 @@ import csv, sys
 rows = list(csv.reader(open("trend4.csv")))
 sys.exit(0 if [r[0] for r in rows] == ["t", "0"] else f"rows {rows}")'
 
-echo "cli_test.sh: $checks checks, $failures failure(s)"
-((failures == 0))
+checks_done

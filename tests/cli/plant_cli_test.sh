@@ -15,40 +15,9 @@ if [[ $# -ne 2 || ! -x "$1" || ! -d "$2" ]]; then
 fi
 bin="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 src="$(cd "$2" && pwd)"
-if ! command -v python3 >/dev/null 2>&1; then
-  echo "plant_cli_test.sh: python3 not found; skipped" >&2
-  exit 77
-fi
-
-tmp="$(mktemp -d "${TMPDIR:-/tmp}/gradeflow-plant-cli-test.XXXXXX")"
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 2
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); printf 'ok      %s\n' "$1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1))
-  printf 'FAIL    %s\n' "$1"
-  if [[ -s out ]]; then sed 's/^/        stdout: /' out | head -n 20; fi
-  if [[ -s err ]]; then sed 's/^/        stderr: /' err | head -n 20; fi
-}
-run() {
-  local name="$1" want="$2"
-  shift 2
-  "$bin" "$@" >out 2>err
-  local rc=$?
-  if [[ "$rc" == "$want" ]]; then ok "$name (exit $rc)"; else bad "$name: exit $rc, expected $want"; fi
-}
-has() {
-  if grep -qF -- "$3" "$2"; then ok "$1"; else bad "$1: '$3' not in $2"; fi
-}
-py() {
-  local name="$1" script="$2"
-  shift 2
-  local why
-  if why="$(python3 -c "$script" "$@" 2>&1)"; then ok "$name"; else bad "$name: $why"; fi
-}
+suite=plant_cli_test.sh
+# shellcheck source=tests/lib/checks.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")/../lib" && pwd)/checks.sh"
 
 chart="$src/examples/quadtank-a-to-b.xml"
 
@@ -237,5 +206,4 @@ run "run: --plant and --tags exclude each other" 2 run "$chart" --plant quadtank
 run "run --plant: a chart with other tags" 1 run "$src/examples/demo-gradechange.xml" --plant quadtank
 run "run --plant: speed-up pacing" 0 run "$chart" --plant quadtank --until 2 --speedup 20 --quiet
 
-echo "plant_cli_test.sh: $checks checks, $failures failed"
-((failures == 0))
+checks_done

@@ -21,35 +21,14 @@ if ! command -v xmllint >/dev/null 2>&1; then
   exit 77
 fi
 
-tmp="$(mktemp -d "${TMPDIR:-/tmp}/gradeflow-interop-test.XXXXXX")"
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 2
-
-checks=0
-failures=0
-ok() { checks=$((checks + 1)); printf 'ok      %s\n' "$1"; }
-bad() {
-  checks=$((checks + 1)); failures=$((failures + 1))
-  printf 'FAIL    %s\n' "$1"
-  if [[ -s out ]]; then sed 's/^/        stdout: /' out | head -n 20; fi
-  if [[ -s err ]]; then sed 's/^/        stderr: /' err | head -n 20; fi
-}
-# run NAME EXPECTED_RC ARGS...
-run() {
-  local name="$1" want="$2"
-  shift 2
-  "$bin" "$@" >out 2>err
-  local rc=$?
-  if [[ $rc -eq $want ]]; then ok "$name (exit $rc)"; else bad "$name: exit $rc, expected $want"; fi
-}
-contains() {  # contains NAME FILE TEXT
-  if grep -qF -- "$3" "$2"; then ok "$1"; else bad "$1: '$3' not in $2"; fi
-}
+suite=interop_cli_test.sh
+# shellcheck source=tests/lib/checks.sh
+source "$src/tests/lib/checks.sh"
 
 # Import: every SFC POU of a project into a folder.
 run "import matiec" 0 import plcopen "$data/matiec_SFC_TEST.xml" -o matiec
 if [[ -f matiec/MAIN_TEST.xml ]]; then ok "matiec/MAIN_TEST.xml written"; else bad "matiec/MAIN_TEST.xml missing"; fi
-contains "import summary" out "POU 'MAIN_TEST', 12 steps, 13 transitions"
+has "import summary" out "POU 'MAIN_TEST', 12 steps, 13 transitions"
 run "imported matiec chart validates" 0 validate matiec/MAIN_TEST.xml
 
 run "import first_steps (one SFC POU of five)" 0 import plcopen "$data/beremiz_first_steps.xml" -o first
@@ -59,17 +38,17 @@ if [[ -f first/CounterSFC.xml && $(ls first | wc -l) -eq 1 ]]; then ok "only Cou
 run "import --pou" 0 import plcopen "$data/beremiz_first_steps.xml" --pou CounterSFC -o counter.xml
 if [[ -f counter.xml ]]; then ok "counter.xml written"; else bad "counter.xml missing"; fi
 run "import --pou of an FBD POU" 1 import plcopen "$data/beremiz_first_steps.xml" --pou plc_prg -o x.xml
-contains "FBD POU refused" err "has no SFC body"
+has "FBD POU refused" err "has no SFC body"
 
 # FBD/LD conditions: refused element by element, or false with --partial.
 run "traffic light without --partial" 1 import plcopen "$data/beremiz_svghmi_traffic_light.xml" -o traffic
-contains "LD condition named" err "[localId 26] graphical (FBD/LD) condition"
-contains "FBD named transition named" err "[localId 16] condition refers to transition 'STOP'"
-contains "timer instance named" err "[TON1] variable 'TON1' has type derived type TON"
-contains "nothing written" err "nothing written"
+has "LD condition named" err "[localId 26] graphical (FBD/LD) condition"
+has "FBD named transition named" err "[localId 16] condition refers to transition 'STOP'"
+has "timer instance named" err "[TON1] variable 'TON1' has type derived type TON"
+has "nothing written" err "nothing written"
 if [[ ! -e traffic ]]; then ok "no output folder on failure"; else bad "traffic/ created on failure"; fi
 run "traffic light with --partial" 0 import plcopen "$data/beremiz_svghmi_traffic_light.xml" --partial -o traffic
-contains "partial warns" err "warning: [localId 37] graphical (FBD/LD) condition is not translated (the condition is false)"
+has "partial warns" err "warning: [localId 37] graphical (FBD/LD) condition is not translated (the condition is false)"
 run "imported traffic chart validates" 0 validate traffic/traffic_light_sequence.xml
 
 # The imported charts run headless and follow their SFC.
@@ -99,7 +78,7 @@ then ok "matiec chart: GO, STEP1, STEP2 when IX2 is set, then a branch"; else ba
 
 # Export: valid TC6 v2.01.
 run "export every-element (warnings)" 0 export plcopen "$src/examples/every-element.xml" -o ee.tc6.xml
-contains "export names what TC6 cannot say" err "warning: [Outer] the actions of a macro step have no TC6 form"
+has "export names what TC6 cannot say" err "warning: [Outer] the actions of a macro step have no TC6 form"
 for chart in "$src/examples/every-element.xml" "$src/examples/demo-gradechange.xml" "$src/library/quadtank/A-B.xml"; do
   name="$(basename "$chart" .xml)"
   run "export $name" 0 export plcopen "$chart" -o "$name.tc6.xml"
@@ -116,11 +95,10 @@ if xmllint --noout --schema "$data/tc6_xml_v201.xsd" matiec.tc6.xml >lint 2>&1; 
 # Bad input.
 printf '<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="bad"><step id="A" initial="true"/><transition id="T" from="A" to="B"/></chart>' >bad.xml
 run "export of an invalid chart" 1 export plcopen bad.xml -o bad.tc6.xml
-contains "dangling id named" err "B"
+has "dangling id named" err "B"
 printf '<project><types>' >broken.xml
 run "import of malformed XML" 1 import plcopen broken.xml -o out-broken
-contains "malformed named" err "malformed XML"
+has "malformed named" err "malformed XML"
 run "import without -o" 2 import plcopen "$data/matiec_SFC_TEST.xml"
 
-echo "$checks checks, $failures failures"
-[[ $failures -eq 0 ]]
+checks_done
