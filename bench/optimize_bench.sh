@@ -8,7 +8,8 @@
 #   REFERENCE.py  the scipy reference script (needs python3-scipy, python3-numpy); it is copied
 #                 to a temporary directory and run there (it writes results.json beside itself)
 #   RUNS          runs per case for the median (default 9)
-# Prints one row per case: gradeflow median [s], reference [s], ratio, both costs, |difference|.
+# Prints one row per case: gradeflow median [s], reference [s], ratio, both costs, |difference|,
+# then the ratios' minimum and median and the process start-up time (`gradeflow --version`).
 set -eu
 G="$1"
 REF="$2"
@@ -48,6 +49,12 @@ for gc, a, b, tf in cases:
         ratios.append(r["best_s"] / med)
         print("%-3s %-5s %12.4f %12.4f %8.1f %12.8f %12.8f %9.1e" % (gc, name, med, r["best_s"], r["best_s"] / med,
                                                                      cost, r["cost"], abs(cost - r["cost"])))
+startup = []
+for _ in range(runs):
+    t0 = time.perf_counter()
+    subprocess.run([g, "--version"], capture_output=True)
+    startup.append(time.perf_counter() - t0)
 print("ratio (reference / gradeflow): min %.1f, median %.1f; gradeflow: median of %d runs of the whole process"
       % (min(ratios), statistics.median(ratios), runs))
+print("process start-up (gradeflow --version, median of %d): %.4f s" % (runs, statistics.median(startup)))
 PY

@@ -67,6 +67,8 @@ const char* NloptName(nlopt_result r) {
 /// First-order optimality accepted as convergence when the solver stopped for another reason
 /// (e.g. its evaluation limit while crawling along a flat valley): ‖∇L‖∞ in scaled variables.
 constexpr double kKktTolerance = 1e-6;
+/// The KKT residual at which a running NLopt solve is stopped as finished (Nlp::CheckFirstOrder).
+constexpr double kKktStop = 0.1 * kKktTolerance;
 
 /// The code of a name from NloptName (NLOPT_FAILURE for anything else).
 nlopt_result NloptFromName(const std::string& name);
@@ -112,12 +114,14 @@ class Nlp {
     for (const auto& g : par.groups()) {
       GroupVars gv;
       gv.first = static_cast<int>(lo_.size());
-      gv.ts = ts_;
+      bool steps = true;
+      for (int j : g.controls) steps = steps && par.control(j).order == 0;
+      gv.ts = steps ? kStepTimeScale : 1.0;
       gv.segments = g.segments;
       gv.offset = g.offset;
       for (int k = 0; k < g.segments; ++k) {
-        lo_.push_back(ts_ * std::min(problem.min_segment / tf, 1.0 / g.segments));
-        hi_.push_back(ts_);
+        lo_.push_back(gv.ts * std::min(problem.min_segment / tf, 1.0 / g.segments));
+        hi_.push_back(gv.ts);
       }
       groups_.push_back(gv);
     }
@@ -156,7 +160,7 @@ class Nlp {
       double prev = 0;
       for (int k = 0; k < g.segments; ++k) {
         const double t = k + 1 < g.segments ? p(g.offset + k) : tf;
-        y[g.first + k] = std::max(ts_ * (t - prev) / tf, lo_[g.first + k]);
+        y[g.first + k] = std::max(g.ts * (t - prev) / tf, lo_[g.first + k]);
         prev = t;
       }
     }
@@ -203,7 +207,7 @@ class Nlp {
       for (const auto& g : groups_) {
         double D = 0;
         for (int k = 0; k < g.segments; ++k) D += y[g.first + k];
-        viol = std::max(viol, std::abs(D / ts_ - 1) * par_.horizon());
+        viol = std::max(viol, std::abs(D / g.ts - 1) * par_.horizon());
       }
       last_violation_ = viol;
       Track(viol);
@@ -232,6 +236,7 @@ class Nlp {
     if (grad) {
       const Eigen::VectorXd g = s->jac_.transpose() * e.dcost;
       for (unsigned i = 0; i < n; ++i) grad[i] = g(i);
+      s->CheckFirstOrder();
     }
     return e.cost;
   }
@@ -531,12 +536,32 @@ class Nlp {
     return kkt;
   }
 
+  /// At a point with gradients: when it is feasible to well within the tolerance (1 % of it,
+  /// NLopt's own constraint tolerance) and first-order optimal (KKT residual at most
+  /// kKktStop), the solve has its answer: NLopt is stopped there instead of polishing the cost
+  /// below the integration accuracy (SLSQP otherwise spends a third of its evaluations on
+  /// Table 3.3's step problems at a point that no longer changes).
+  void CheckFirstOrder() {
+    if (stop_ || kkt_stop_ || !eval_.ok || !opt_) return;
+    if (last_violation_ > 1e-2 * problem_.terminal_tolerance) return;
+    const std::vector<double> y = y_;
+    if (KktResidual(y) <= kKktStop) {
+      kkt_stop_ = true;
+      kkt_y_ = y;
+      nlopt_force_stop(opt_);
+    }
+  }
+  /// NLopt was stopped at a verified first-order optimum (CheckFirstOrder): kkt_point().
+  bool kkt_stopped() const { return kkt_stop_; }
+  const std::vector<double>& kkt_point() const { return kkt_y_; }
+
   void ForceStop() {
     if (opt_) nlopt_force_stop(opt_);
   }
 
   void BeginStart(int index) {
     start_ = index;
+    kkt_stop_ = false;
     best_ = {};
     have_ = false;
   }
@@ -560,7 +585,7 @@ class Nlp {
     for (const auto& g : groups_) {
       double D = 0;
       for (int k = 0; k < g.segments; ++k) D += (y[g.first + k] = 0.2 + U(*rng));
-      for (int k = 0; k < g.segments; ++k) y[g.first + k] = std::max(ts_ * y[g.first + k] / D, lo_[g.first + k]);
+      for (int k = 0; k < g.segments; ++k) y[g.first + k] = std::max(g.ts * y[g.first + k] / D, lo_[g.first + k]);
     }
     return y;
   }
@@ -586,8 +611,12 @@ class Nlp {
   Simulator* sim_;
   Eigen::VectorXd xf_;
   const SolveOptions& options_;
-  /// Time variables are ts_·d/tf (their scale against the values, which span [0, 1]).
-  double ts_{1.0};
+  /// Time variables are ts·d/tf per group (their scale against the values): 1 for groups
+  /// with ramps; for groups of steps only kStepTimeScale. Measured on Table 3.3's PWC-2 (one
+  /// free switching time per control), SLSQP from the naive start needs 22–31 evaluations at
+  /// 0.15 (with the KKT stop) against 26–91 at 1 (docs/optimizer.md "Numerics"); with ramps
+  /// 1 is better.
+  static constexpr double kStepTimeScale = 0.15;
   Eigen::VectorXd p_fixed_;
   std::vector<ValueVar> value_vars_;
   std::vector<GroupVars> groups_;
@@ -606,6 +635,8 @@ class Nlp {
   int failures_{0};
   int start_{0};
   bool stop_{false};
+  bool kkt_stop_{false};  // NLopt stopped by CheckFirstOrder at kkt_y_
+  std::vector<double> kkt_y_;
   nlopt_opt opt_{nullptr};
   Best best_;
 };
@@ -746,6 +777,8 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
                                    : 0;
     const int slsqp_budget = problem.max_evaluations - newton_reserve;
     nlopt_result r = nlp.Run(&y, slsqp_budget, error);
+    const bool kkt_stop = nlp.kkt_stopped();
+    if (kkt_stop) y = nlp.kkt_point();
     // SLSQP can stop early (or claim success) off the constraints: restart it from where it
     // stopped, a few times, while that keeps improving the residual.
     for (int again = 0; again < 3 && !nlp.stopped(); ++again) {
@@ -766,9 +799,11 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
         for (int i : nlp.terminal()) v = std::max(v, std::abs(ev.x_final(i) - to.x(i)));
       return v;
     };
-    double viol = nlp.stopped() ? violation_of(y) : nlp.Polish(&y, 3);
+    // A KKT stop's point is feasible to 1 % of the tolerance and verified first-order optimal:
+    // it is reported as it is.
+    double viol = nlp.stopped() || kkt_stop ? violation_of(y) : nlp.Polish(&y, 3);
     const auto best = nlp.best();
-    if (best.valid && best.y != y) {
+    if (!kkt_stop && best.valid && best.y != y) {
       std::vector<double> yb = best.y;
       const double vb = nlp.stopped() ? violation_of(yb) : nlp.Polish(&yb, 3);
       const double cb = nlp.At(yb.data(), false).cost;
@@ -801,6 +836,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     sr.kkt_residual = kkt;
     sr.evaluations = nlp.evaluations() - evals_before;
     sr.nlopt_result = NloptName(r);
+    sr.first_order_stop = kkt_stop;
     const Evaluation& ef = nlp.At(y.data(), false);
     sr.cost = ef.ok ? ef.cost : std::numeric_limits<double>::quiet_NaN();
     sr.max_residual = viol;
@@ -825,6 +861,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     const Evaluation& es = nlp.At(best_y.data(), false);
     if (es.ok) {
       stage_reported = true;
+      best_start.first_order_stop = false;
       best_start.cost = es.cost;
       best_start.max_residual = 0;
       for (int i : nlp.terminal()) best_start.max_residual = std::max(best_start.max_residual, std::abs(es.x_final(i) - to.x(i)));
@@ -854,7 +891,10 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     s.nlopt_result = best_start.nlopt_result;
     switch (s.status) {
       case Status::kConverged:
-        s.message = NormalStop(NloptFromName(best_start.nlopt_result))
+        s.message = best_start.first_order_stop
+                        ? "converged: first-order optimality verified (KKT residual within 1e-7); the solver was "
+                          "stopped there"
+                    : NormalStop(NloptFromName(best_start.nlopt_result))
                         ? "converged (" + best_start.nlopt_result + ")"
                         : "converged: first-order optimality verified (KKT residual within 1e-6) after " +
                               best_start.nlopt_result;

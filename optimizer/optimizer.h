@@ -74,6 +74,9 @@ struct StartResult {
   double kkt_residual{0};  ///< first-order optimality ‖∇L‖∞ (scaled variables)
   int evaluations{0};
   std::string nlopt_result;
+  /// NLopt was stopped (NLOPT_FORCED_STOP) at a feasible point whose KKT residual is at most
+  /// 1e-7: the solve had its answer (docs/optimizer.md "Status").
+  bool first_order_stop{false};
 };
 
 /// The whole result of Solve.

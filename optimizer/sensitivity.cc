@@ -187,6 +187,13 @@ double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
+/// The absolute tolerance of the sensitivities in the error test (the relative one is the
+/// states'). The gradients serve the NLP: 1e-6 absolute keeps them accurate to far better
+/// than the KKT tolerances ask (the gradient test checks them against central differences)
+/// and takes 15–40 % fewer steps than the states' 1e-10 on Table 3.3 (docs/optimizer.md
+/// "Sensitivities"); the state, the cost and so every reported value keep their tolerances.
+constexpr double kSensitivityAtol = 1e-6;
+
 }  // namespace
 
 struct Simulator::Impl {
@@ -235,10 +242,10 @@ struct Simulator::Impl {
         if (ism == CV_SIMULTANEOUS) Check(CVodeSetNonlinearSolverSensSim(mem->get(), nls_sens->get()), "CVodeSetNonlinearSolverSensSim");
         else Check(CVodeSetNonlinearSolverSensStg(mem->get(), nls_sens->get()), "CVodeSetNonlinearSolverSensStg");
       }
-      abstol_s.assign(static_cast<std::size_t>(np), atol);
+      abstol_s.assign(static_cast<std::size_t>(np), std::max(atol, kSensitivityAtol));
       Check(CVodeSensSStolerances(mem->get(), rtol, abstol_s.data()), "CVodeSensSStolerances");
-      // The sensitivities take part in the error test: the gradients are as accurate as the
-      // states (the gradient test checks them against central differences).
+      // The sensitivities take part in the error test, with an absolute tolerance of
+      // kSensitivityAtol (the gradient test checks them against central differences).
       Check(CVodeSetSensErrCon(mem->get(), SUNTRUE), "CVodeSetSensErrCon");
     }
     if (np > 0 && pr.sensitivity == SensitivityMethod::kAugmented) {
@@ -251,7 +258,11 @@ struct Simulator::Impl {
       amem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
       Check(CVodeInit(amem->get(), &Impl::AugRhs, 0.0, ya.get()), "CVodeInit");
       Check(CVodeSetUserData(amem->get(), this), "CVodeSetUserData");
-      Check(CVodeSStolerances(amem->get(), rtol, atol), "CVodeSStolerances");
+      // The same tolerances as the cvodes form: the states' on the state and the cost, the
+      // sensitivities' on every sensitivity column.
+      atol_a = plants::sundials::Vector(na, ctx);
+      for (int i = 0; i < na; ++i) atol_a.data()[i] = i <= n ? atol : std::max(atol, kSensitivityAtol);
+      Check(CVodeSVtolerances(amem->get(), rtol, atol_a.get()), "CVodeSVtolerances");
       Check(CVodeSetMaxNumSteps(amem->get(), 200000), "CVodeSetMaxNumSteps");
       if (bdf) {
         ajac = plants::sundials::DenseMatrix(na, na, ctx);
@@ -560,7 +571,7 @@ struct Simulator::Impl {
   // The augmented system (SensitivityMethod::kAugmented).
   bool augmented{false};
   bool aug_run{false};  // the current run integrates the augmented system
-  plants::sundials::Vector ya;
+  plants::sundials::Vector ya, atol_a;
   plants::sundials::DenseMatrix ajac;
   plants::sundials::DenseLinearSolver als;
   std::unique_ptr<CvodesMemory> amem;

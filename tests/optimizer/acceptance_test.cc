@@ -75,6 +75,10 @@ TEST(Table33, Pwc2MatchesThesisForAToBAndReferenceOtherwise) {
     SCOPED_TRACE(Name(r));
     const auto s = SolveOk(MakeProblem(r, 0, 2, Times::kFree));
     EXPECT_NEAR(s.cost, r.ref_pwc2, 2e-4);
+    // The time scale of step groups and the KKT stop (docs/optimizer.md "Numerics", "Status"):
+    // 22–31 evaluations; before them B->C took 75 and C->A 94.
+    EXPECT_LE(s.iterations, 45) << s.message;
+    EXPECT_LE(s.kkt_residual, 1e-6) << s.message;
     if (std::string(r.from) == "A") {
       EXPECT_NEAR(s.cost, r.thesis_pwc2, 2e-4);
     } else {
