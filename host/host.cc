@@ -67,6 +67,22 @@ std::string RoleOf(const std::string& name, const plants::Simulator& sim) {
   return "plant";
 }
 
+/// The refusal of a start whose chart begins at another grade than the one the plant is at
+/// (CurrentGrade()), or nullopt when the chart names no from-grade or the plant is at it.
+std::optional<Json> GradeRefusal(const std::string& chart, const std::string& from,
+                                 const std::string& current) {
+  if (from.empty() || from == current) return std::nullopt;
+  Json e = Error(409, "chart '" + chart + "' starts from grade " + from + ", but the plant is " +
+                          (current.empty() ? std::string("between grades (no grade's stationary "
+                                                         "levels within 0.1 cm)")
+                                           : "at grade " + current) +
+                          "; nothing was started",
+                 "chart");
+  e["from_grade"] = from;
+  e["current_grade"] = current.empty() ? Json(nullptr) : Json(current);
+  return e;
+}
+
 }  // namespace
 
 /// Lateness histogram: 1 µs bins up to 50 ms, then one overflow bin.
@@ -117,6 +133,16 @@ struct Host::Run {
   std::shared_ptr<const Json> json;  ///< last published form
   std::int64_t json_scan{-1};
   bool dirty{true};
+  /// The parts of each transition's condition as the drawing splits them (its top-level
+  /// `and`s), compiled against the chart's slots: built at the first publication, evaluated at
+  /// each one (never in the scan). Per transition; an empty program is a part that did not
+  /// compile (its value is unknown).
+  struct ConditionPart {
+    std::string source;
+    std::optional<expr::Program> program;
+  };
+  mutable std::vector<std::vector<ConditionPart>> parts;
+  mutable bool parts_built{false};
 };
 
 struct Host::HostAlarm {
@@ -473,6 +499,10 @@ Reply Host::StartRun(const Request& r) {
       return {409, e};
     }
   }
+  std::string from_grade;
+  if (lc->info.contains("from") && lc->info["from"].is_string()) from_grade = lc->info["from"].get<std::string>();
+  if (r.start)
+    if (auto refusal = GradeRefusal(lc->id, from_grade, CurrentGrade())) return {409, *refusal};
   auto run = std::make_unique<Run>();
   run->id = "r" + std::to_string(next_run_);
   run->chart_id = lc->id;
@@ -554,6 +584,13 @@ Reply Host::Command(const Request& r) {
   if (cmd.kind == CommandKind::kSet) {
     if (!FindTag(cmd.tag)) return {400, Error(400, "field 'tag': no tag '" + cmd.tag + "'", "tag")};
   }
+  if (cmd.kind == CommandKind::kStart && in.state().run_state == RunState::kIdle)
+    if (auto refusal = GradeRefusal(run->chart_id, run->from_grade, CurrentGrade())) {
+      Json e = std::move(*refusal);
+      e["run_state"] = engine::RunStateName(in.state().run_state);
+      e["valid_commands"] = in.ValidCommands();
+      return {409, e};
+    }
   const RunState before = in.state().run_state;
   const auto res = in.Apply(cmd, now_);
   DrainEvents(*run);
@@ -680,13 +717,14 @@ Reply Host::AlarmAction(const Request& r) {
   } else {
     return {400, Error(400, "unknown alarm action '" + r.action + "'")};
   }
+  // An acknowledged alarm whose condition has cleared is back to normal and leaves the list.
+  const bool normal = !a->active && a->acked && !a->shelved;
   AddEvent(Json{{"t", now_}, {"type", "alarm-state"}, {"alarm", a->id}, {"kind", a->kind},
-                {"source", a->source}, {"state", a->State()}, {"action", r.action},
-                {"user", r.user}, {"reason", r.reason}},
+                {"source", a->source}, {"state", normal ? std::string("normal") : a->State()},
+                {"action", r.action}, {"user", r.user}, {"reason", r.reason}},
            a->run);
   Json result = AlarmJson(*a);
-  // An acknowledged alarm whose condition has cleared leaves the list.
-  if (!a->active && a->acked && !a->shelved) {
+  if (normal) {
     alarms_.erase(std::remove_if(alarms_.begin(), alarms_.end(),
                                  [&](const auto& x) { return x.get() == a; }),
                   alarms_.end());
@@ -998,6 +1036,40 @@ Json Host::AlarmJson(const HostAlarm& a) const {
   return j;
 }
 
+namespace {
+
+/// Compiles a part of a transition's condition against the chart's slots, resolving names as
+/// the chart builder does (a step's x, t, n; a named action's q; tags and variables).
+std::optional<expr::Program> CompilePart(const charts::Chart& c, const std::string& text) {
+  const charts::SlotLayout& L = c.layout();
+  expr::Resolver resolver;
+  auto by_name = [&c, &L](std::string_view n) -> std::optional<expr::Symbol> {
+    for (expr::Slot s = L.tags_begin; s < L.x_begin; ++s)
+      if (c.SlotName(s) == n) return expr::Symbol{s, false};
+    return std::nullopt;
+  };
+  resolver.name = by_name;
+  resolver.attribute = [&c, &L, &by_name](std::string_view obj,
+                                          std::string_view attr) -> std::optional<expr::Symbol> {
+    const charts::Index s = c.FindStep(obj);
+    if (s == charts::kNone) {
+      if (attr == "q")
+        if (const std::int32_t a = c.FindAction(obj); a >= 0)
+          return expr::Symbol{L.q_begin + static_cast<expr::Slot>(a), false};
+      return by_name(std::string(obj) + "." + std::string(attr));
+    }
+    const auto u = static_cast<expr::Slot>(s);
+    if (attr == "x") return expr::Symbol{L.x_begin + u, false};
+    if (attr == "t") return expr::Symbol{L.t_begin + u, false};
+    if (attr == "n") return expr::Symbol{L.n_begin + u, false};
+    return std::nullopt;
+  };
+  std::vector<expr::Diagnostic> diags;
+  return expr::CompileCondition(text, resolver, &diags);
+}
+
+}  // namespace
+
 Json Host::RunJson(const Run& run) const {
   const engine::Instance& in = *run.instance;
   Json s = engine::Snapshot(in);
@@ -1011,6 +1083,44 @@ Json Host::RunJson(const Run& run) const {
     if (k != "chart") j[k] = v;
   j["valid_commands"] = in.ValidCommands();
   j["predicted"] = run.predicted;
+  // What each enabled transition waits on, part by part, as the engine sees it: its condition
+  // evaluated on the instance's slots (the tag image and step times of its last scan).
+  const charts::Chart& c = in.chart();
+  if (!run.parts_built) {
+    run.parts_built = true;
+    run.parts.assign(c.num_transitions(), {});
+    Json drawing;
+    if (const LibraryChart* lc = library_.Find(run.chart_id); lc && lc->chart == in.chart_ptr())
+      drawing = Json::parse(lc->drawing, nullptr, false);
+    if (drawing.is_object() && drawing.contains("levels") && drawing["levels"].is_array())
+      for (const auto& level : drawing["levels"])
+        for (const auto& t : level.value("transitions", Json::array())) {
+          const charts::Index ti = c.FindTransition(t.value("id", std::string()));
+          if (ti == charts::kNone) continue;
+          for (const auto& p : t.value("parts", Json::array()))
+            if (p.contains("source") && p["source"].is_string())
+              run.parts[static_cast<std::size_t>(ti)].push_back({p["source"].get<std::string>(), std::nullopt});
+        }
+    for (std::size_t ti = 0; ti < run.parts.size(); ++ti) {
+      auto& ps = run.parts[ti];
+      if (ps.empty()) ps.push_back({c.def().transitions[ti].condition, std::nullopt});
+      for (auto& p : ps) p.program = CompilePart(c, p.source);
+    }
+  }
+  Json waiting = Json::array();
+  const double* slots = in.state().slots.data();
+  for (std::size_t ti = 0; ti < c.num_transitions(); ++ti) {
+    const auto t = static_cast<charts::Index>(ti);
+    if (!in.Enabled(t)) continue;
+    Json parts = Json::array();
+    for (const auto& p : run.parts[ti])
+      parts.push_back({{"source", p.source},
+                       {"value", p.program ? Json(p.program->Test(slots)) : Json(nullptr)}});
+    waiting.push_back({{"transition", c.transition_id(t)},
+                       {"value", c.transition(t).condition.Test(slots)},
+                       {"parts", std::move(parts)}});
+  }
+  j["waiting_on"] = std::move(waiting);
   return j;
 }
 

@@ -91,7 +91,8 @@ const Json& OpenApi() {
          Obj({{"chart", T("string")}, {"mode", Enum({"auto", "semi", "manual"})}, {"start", T("boolean")},
               {"user", audit_user}, {"reason", T("string")}}, {"chart"}),
          {{201, Resp("created", Ref("Run"))}, {400, Resp("bad body", errors)}, {404, Resp("unknown chart", errors)},
-          {409, Resp("a grade change is running", errors)}}, {}},
+          {409, Resp("a grade change is running, or the plant is not at the chart's from-grade "
+                     "(from_grade, current_grade)", errors)}}, {}},
         {"GET", "/api/v1/runs/{id}", "A run's state with the commands valid now", nullptr,
          {{200, Resp("run", Ref("Run"))}, {404, Resp("unknown run", errors)}}, {}},
         {"POST", "/api/v1/runs/{id}/commands", "An operator command (docs/commands.md)", Ref("Command"),
@@ -232,7 +233,12 @@ const Json& OpenApi() {
                           {"ended", Nullable("number")}, {"active_steps", Array(T("object"))},
                           {"requests", Array(T("object"))}, {"alarms", Array(T("object"))},
                           {"suggestions", Array(T("object"))}, {"valid_commands", Array(T("string"))},
-                          {"predicted", Array(T("object"))}},
+                          {"predicted", Array(T("object"))},
+                          {"waiting_on", Array(Obj({{"transition", T("string")}, {"value", T("boolean")},
+                                                    {"parts", Array(Obj({{"source", T("string")},
+                                                                         {"value", Nullable("boolean")}},
+                                                                        {"source", "value"}, false))}},
+                                                   {"transition", "value", "parts"}, false))}},
                          {"id", "chart", "run_state", "mode", "valid_commands"}, false);
     schemas["Command"] = Obj(
         {{"cmd", Enum({"start", "hold", "resume", "stop", "abort", "reset", "acknowledge", "fire", "step", "mode", "set"})},

@@ -5,7 +5,7 @@
 //   and the trend moving → manual mode, fire a transition → hold and resume → the server
 //   restarts and the page recovers by itself. The DCS faceplates: an SP owned by the running
 //   chart is refused (take over asks first); with no chart, LC1 to manual, OUT written and u2
-//   follows, back to auto and a new SP applied.
+//   follows, back to auto and a new SP applied; an FF out of range refused, then one written.
 // The server runs with a records store (access control on): the operator logs in first; the
 // restart is onto another store, where the old session is unknown, so the page asks to log in
 // again. Screenshots of every stage go to $ARTIFACTS. Run by tests/browser/run.sh (ctest
@@ -94,6 +94,10 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   const waiting = await byId('waiting').textContent();
   assert.match(waiting, /waiting for acknowledgement/);
   assert.match(waiting, /Grade_A active ≥ 10 s/);
+  // The part's truth is the engine's (the run's `waiting_on`), not the page's guess.
+  const part = page.locator('[data-testid="waiting"] li[data-transition="start_change"] .part').first();
+  assert.equal(await part.getAttribute('data-by'), 'engine');
+  assert.equal(await part.getAttribute('data-truth'), 'true');
   await snap('first-request');
 
   // Acknowledge it: Change becomes active (the view follows into the macro step).
@@ -277,6 +281,19 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   assert.equal(loop.sp, 7.4);
   assert.equal(await byId('fp-sp-input-LC1').inputValue(), '', 'the entry clears after a write');
   await snap('lc1-auto-sp');
+  // FF: an entry in both modes; out of range refused with nothing changed, then written.
+  const ffBefore = await apiGet(port, key, '/loops/LC1');
+  assert.match(await page.locator('[data-testid="faceplate-LC1"] .fp-entry-ff').textContent(), /FF\s*V/);
+  await byId('fp-ff-input-LC1').fill('300');
+  await byId('fp-ff-set-LC1').click();
+  await page.waitForFunction(() => /LC1 FF refused: /.test(document.querySelector('[data-testid="fp-msg-LC1"]').textContent), null, { timeout: T });
+  assert.equal((await apiGet(port, key, '/loops/LC1')).ff, ffBefore.ff, 'a refused FF changes nothing');
+  await byId('fp-ff-input-LC1').fill('2.5');
+  await byId('fp-ff-set-LC1').press('Enter');
+  await page.waitForFunction(() => window.gradeflow.live.value('LC1.ff') === 2.5, null, { timeout: T });
+  await page.waitForFunction(() => document.querySelector('[data-testid="fp-ff-LC1"]').textContent === '2.50', null, { timeout: T });
+  await byId('fp-msg-LC1').waitFor({ state: 'hidden', timeout: T });
+  assert.equal((await apiGet(port, key, '/loops/LC1')).ff, 2.5);
   await byId('faceplates').screenshot({ path: path.join(ARTIFACTS, `${String(++shot).padStart(2, '0')}-faceplates.png`) });
 
   assert.deepEqual(errors, [], 'no script errors on the page');

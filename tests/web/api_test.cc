@@ -405,6 +405,249 @@ TEST_F(DeviationTest, LevelOutsideTheBandAroundThePrediction) {
   }));
 }
 
+/// The fixture's host made again, with other plant options and more charts in its library.
+class CustomHostTest : public HostFixture {
+ protected:
+  void Remake(host::HostOptions ho, const std::vector<std::pair<std::string, std::string>>& charts) {
+    api_.reset();
+    host_->Stop();
+    host_.reset();
+    for (const auto& [file, text] : charts) std::ofstream(dir_ / file) << text;
+    ho.plant.plant = "quadtank";
+    ho.plant.grade = "A";
+    ho.speed = speed_;
+    ho.publish_every = 0.01;
+    std::vector<std::string> errors, warnings;
+    host_ = host::Host::Create(ho, &errors);
+    ASSERT_NE(host_, nullptr) << (errors.empty() ? "" : errors.front());
+    host_->SetLibrary(host::LibrarySource::Load(
+        dir_.string(), {std::string(GRADEFLOW_SOURCE_DIR) + "/examples/quadtank-a-to-b.xml"},
+        host_->Catalog(), &warnings));
+    for (const auto& w : warnings) ADD_FAILURE() << w;
+    host_->Start();
+    ApiOptions ao;
+    ao.static_dir = (dir_ / "static").string();
+    ao.write_rate = 0;
+    ao.read_rate = 0;
+    api_ = std::make_unique<Api>(host_.get(), ao);
+  }
+  /// The listed alarms of one kind.
+  std::vector<Json> AlarmsOf(const std::string& kind) {
+    std::vector<Json> out;
+    for (const auto& a : Field(Call("GET", "/api/v1/alarms"), "alarms"))
+      if (a["kind"] == kind) out.push_back(a);
+    return out;
+  }
+  std::vector<std::string> AlarmStates(std::int64_t id) {
+    std::uint64_t last = 0;
+    std::vector<std::string> states;
+    for (const auto& e : host_->EventsSince(0, 100000, "", &last))
+      if (e["type"] == "alarm-state" && e["alarm"] == id) states.push_back(e["state"]);
+    return states;
+  }
+};
+
+TEST_F(CustomHostTest, OverflowAlarmRaisedAcknowledgedReturnsToNormal) {
+  speed_ = 60;
+  Remake({}, {});
+  // Both pumps at full voltage in manual: the upper tanks fill past their 20 cm and spill.
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC1", R"({"mode": "manual", "out": 10})").status, 200);
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC2", R"({"mode": "manual", "out": 10})").status, 200);
+  std::vector<Json> raised;
+  ASSERT_TRUE(WaitFor([&] { return (raised = AlarmsOf("overflow")).size() >= 2; }, 30))
+      << Call("GET", "/api/v1/alarms").body;
+  for (const auto& a : raised) {
+    EXPECT_EQ(a["state"], "unack") << a.dump();
+    EXPECT_EQ(a["priority"], "high");
+    EXPECT_TRUE(a["active"].get<bool>());
+    const std::string tag = a["source"];
+    ASSERT_EQ(tag.substr(tag.size() - 9), "_overflow") << tag;
+    EXPECT_EQ(a["message"], "tank " + tag.substr(0, tag.size() - 9) + " overflows");
+    // The alarm tag is raised, written by the plant only; the level holds at the top.
+    auto t = Body(Call("GET", "/api/v1/tags/" + tag));
+    EXPECT_EQ(t["value"], 1.0) << t.dump();
+    EXPECT_FALSE(t["writable"].get<bool>());
+    EXPECT_EQ(Call("PUT", "/api/v1/tags/" + tag, R"({"value": 0})").status, 403);
+    EXPECT_NEAR(Body(Call("GET", "/api/v1/tags/" + tag.substr(0, tag.size() - 9)))["value"].get<double>(), 20.0, 1e-6);
+  }
+  // The first acknowledged while active; the second left unacknowledged.
+  const Json first = raised[0], second = raised[1];
+  const std::string id1 = std::to_string(first["id"].get<std::int64_t>());
+  const std::string id2 = std::to_string(second["id"].get<std::int64_t>());
+  auto r = Call("POST", "/api/v1/alarms/" + id1 + "/acknowledge", R"({"reason": "pumps on manual test"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Body(r)["state"], "ack");
+  EXPECT_TRUE(Body(r)["active"].get<bool>());
+  // The pumps off: the levels fall, the tanks stop spilling.
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC1", R"({"out": 0})").status, 200);
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC2", R"({"out": 0})").status, 200);
+  // Acknowledged and returned to normal: it leaves the list. Unacknowledged: rtn-unack.
+  Json rtn;
+  ASSERT_TRUE(WaitFor([&] {
+    bool first_listed = false;
+    for (const auto& a : AlarmsOf("overflow")) {
+      if (a["id"] == first["id"]) first_listed = true;
+      if (a["id"] == second["id"] && a["state"] == "rtn-unack") rtn = a;
+    }
+    return !first_listed && !rtn.is_null();
+  }, 30)) << Call("GET", "/api/v1/alarms").body;
+  EXPECT_FALSE(rtn["active"].get<bool>());
+  EXPECT_TRUE(rtn["cleared"].is_number());
+  EXPECT_EQ(Body(Call("GET", "/api/v1/tags/" + second["source"].get<std::string>()))["value"], 0.0);
+  r = Call("POST", "/api/v1/alarms/" + id2 + "/acknowledge", "");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(WaitFor([&] {
+    for (const auto& a : AlarmsOf("overflow"))
+      if (a["id"] == second["id"]) return false;
+    return true;
+  }));
+  EXPECT_EQ(Call("POST", "/api/v1/alarms/" + id2 + "/acknowledge", "").status, 404);
+  // The history in the event log, from raised to normal.
+  auto s1 = AlarmStates(first["id"]), s2 = AlarmStates(second["id"]);
+  ASSERT_GE(s1.size(), 2u);
+  EXPECT_EQ(s1.front(), "unack");
+  EXPECT_EQ(s1.back(), "normal");
+  ASSERT_GE(s2.size(), 3u);
+  EXPECT_EQ(s2.front(), "unack");
+  EXPECT_NE(std::find(s2.begin(), s2.end(), "rtn-unack"), s2.end());
+  EXPECT_EQ(s2.back(), "normal");
+}
+
+TEST_F(CustomHostTest, BadQualityAlarmWhenThePlantSimulationFails) {
+  // An inflow into tank 3 at a rate no integrator can follow: CVODES fails at t = 2 s, and the
+  // simulator marks every measurement (states and outputs) bad.
+  host::HostOptions ho;
+  ho.plant.disturb = {"x3:ramp:2:1e300"};
+  Remake(ho, {});
+  std::vector<Json> bad;
+  ASSERT_TRUE(WaitFor([&] { return (bad = AlarmsOf("bad-quality")).size() >= 6; }, 20))
+      << Call("GET", "/api/v1/alarms").body;
+  std::set<std::string> sources;
+  for (const auto& a : bad) {
+    sources.insert(a["source"].get<std::string>());
+    EXPECT_EQ(a["state"], "unack");
+    EXPECT_EQ(a["priority"], "high");
+    EXPECT_EQ(a["message"], "tag " + a["source"].get<std::string>() + " has bad quality");
+  }
+  EXPECT_EQ(sources, (std::set<std::string>{"x1", "x2", "x3", "x4", "y1", "y2"}));
+  EXPECT_EQ(Body(Call("GET", "/api/v1/tags/x3"))["quality"], "bad");
+  EXPECT_EQ(Body(Call("GET", "/api/v1/tags/u1"))["quality"], "good");
+  auto plant = Body(Call("GET", "/api/v1/snapshot"));
+  ASSERT_TRUE(plant["plant_error"].is_string()) << plant["plant_error"];
+  EXPECT_NE(plant["plant_error"].get<std::string>().find("plant simulation failed at t = 2"), std::string::npos)
+      << plant["plant_error"];
+  // Acknowledged, it stays listed: the simulation does not recover, so the quality stays bad
+  // and the alarm active (there is no return to normal without a restart).
+  const std::string id = std::to_string(bad[0]["id"].get<std::int64_t>());
+  auto r = Call("POST", "/api/v1/alarms/" + id + "/acknowledge", "");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Body(r)["state"], "ack");
+  const double t0 = Body(Call("GET", "/api/v1/snapshot"))["time"].get<double>();
+  ASSERT_TRUE(WaitFor([&] { return Body(Call("GET", "/api/v1/snapshot"))["time"].get<double>() > t0 + 2; }));
+  bool listed = false;
+  for (const auto& a : AlarmsOf("bad-quality"))
+    if (a["id"] == bad[0]["id"]) listed = a["state"] == "ack" && a["active"].get<bool>();
+  EXPECT_TRUE(listed);
+  EXPECT_EQ(AlarmsOf("bad-quality").size(), 6u) << "one alarm per tag, not one per evaluation";
+}
+
+/// The supervision chart, but from grade B.
+std::string FromGradeB() {
+  std::string c = kSupervisionChart;
+  c.replace(c.find("from=\"A\""), 8, "from=\"B\"");
+  return c;
+}
+
+TEST_F(CustomHostTest, StartRefusedWhenThePlantIsNotAtTheChartsFromGrade) {
+  speed_ = 40;  // the level's way back to grade A
+  Remake({}, {{"from-b.xml", FromGradeB()}});
+  ASSERT_EQ(Body(Call("GET", "/api/v1/grades"))["current"], "A");
+  // At grade A, a chart from B is refused before anything starts.
+  auto r = Call("POST", "/api/v1/runs", R"({"chart": "from-b", "mode": "auto"})");
+  ASSERT_EQ(r.status, 409) << r.body;
+  auto j = Body(r);
+  EXPECT_EQ(j["error"], "chart 'from-b' starts from grade B, but the plant is at grade A; nothing was started");
+  EXPECT_EQ(j["field"], "chart");
+  EXPECT_EQ(j["from_grade"], "B");
+  EXPECT_EQ(j["current_grade"], "A");
+  EXPECT_TRUE(Body(Call("GET", "/api/v1/runs"))["runs"].empty());
+  // Off grade A (x1 led to 7.3 cm): between grades; A -> B is refused too.
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC1", R"({"sp": 7.3})").status, 200);
+  ASSERT_TRUE(WaitFor([&] { return Body(Call("GET", "/api/v1/grades"))["current"].is_null(); }, 20));
+  r = Call("POST", "/api/v1/runs", R"({"chart": "quadtank-a-to-b", "mode": "semi"})");
+  ASSERT_EQ(r.status, 409) << r.body;
+  EXPECT_NE(Body(r)["error"].get<std::string>().find("starts from grade A, but the plant is between grades"),
+            std::string::npos) << r.body;
+  EXPECT_TRUE(Body(r)["current_grade"].is_null());
+  EXPECT_TRUE(Body(Call("GET", "/api/v1/runs"))["runs"].empty());
+  // Created without starting it is allowed; its start command is refused the same way.
+  r = Call("POST", "/api/v1/runs", R"({"chart": "quadtank-a-to-b", "start": false})");
+  ASSERT_EQ(r.status, 201) << r.body;
+  r = Call("POST", "/api/v1/runs/r1/commands", R"({"cmd": "start"})");
+  ASSERT_EQ(r.status, 409) << r.body;
+  EXPECT_EQ(Body(r)["run_state"], "idle");
+  EXPECT_EQ(Body(r)["from_grade"], "A");
+  EXPECT_EQ(Body(Call("GET", "/api/v1/runs/r1"))["run_state"], "idle");
+  // Back at grade A the same command starts it.
+  ASSERT_EQ(Call("PUT", "/api/v1/loops/LC1", R"({"sp": 7})").status, 200);
+  ASSERT_TRUE(WaitFor([&] { return Body(Call("GET", "/api/v1/grades"))["current"] == "A"; }, 30));
+  r = Call("POST", "/api/v1/runs/r1/commands", R"({"cmd": "start"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Body(r)["run"]["run_state"], "running");
+}
+
+/// A chart that waits on three conditions at once (docs/operator-ui.md, "Waiting on").
+const char* const kPartsChart = R"xml(<?xml version="1.0" encoding="UTF-8"?>
+<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="parts test">
+  <metadata><grades from="A" to="A"/></metadata>
+  <step id="Wait" initial="true"/>
+  <transition id="go" from="Wait" to="Done" condition="Wait.t &gt;= 1 and LC1.sp &gt; 7.5 and not (LC1.alarm or x1 &gt; 15)"/>
+  <step id="Done"/>
+</chart>
+)xml";
+
+TEST_F(CustomHostTest, RunStateSaysWhichPartOfAWaitedOnConditionIsFalse) {
+  Remake({}, {{"parts.xml", kPartsChart}});
+  auto r = Call("POST", "/api/v1/runs", R"({"chart": "parts"})");
+  ASSERT_EQ(r.status, 201) << r.body;
+  ASSERT_TRUE(Body(r)["waiting_on"].is_array());
+  // After the step's second, only the setpoint part is false: the engine's own evaluation.
+  Json w;
+  ASSERT_TRUE(WaitFor([&] {
+    auto run = Body(Call("GET", "/api/v1/runs/r1"));
+    if (run["waiting_on"].size() != 1) return false;
+    w = run["waiting_on"][0];
+    return w["parts"].size() == 3 && w["parts"][0]["value"] == true;
+  })) << w.dump();
+  EXPECT_EQ(w["transition"], "go");
+  EXPECT_EQ(w["value"], false);
+  EXPECT_EQ(w["parts"][0]["source"], "Wait.t >= 1");
+  EXPECT_EQ(w["parts"][1]["source"], "LC1.sp > 7.5");
+  EXPECT_EQ(w["parts"][1]["value"], false);
+  EXPECT_EQ(w["parts"][2]["source"], "not (LC1.alarm or x1 > 15)");
+  EXPECT_EQ(w["parts"][2]["value"], true);
+  // The parts are the drawing's, which the page shows.
+  auto d = Body(Call("GET", "/api/v1/library/parts/drawing"));
+  Json drawn = Json::array();
+  for (const auto& t : d["levels"][0]["transitions"])
+    if (t["id"] == "go")
+      for (const auto& p : t["parts"]) drawn.push_back(p["source"]);
+  ASSERT_EQ(drawn.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(drawn[k], w["parts"][k]["source"]);
+  // The same in the WebSocket snapshot.
+  auto msg = Json::parse(api_->SnapshotMessage(*host_->snapshot(), std::nullopt));
+  ASSERT_EQ(msg["runs"].size(), 1u);
+  EXPECT_EQ(msg["runs"][0]["waiting_on"][0]["transition"], "go");
+  // The setpoint part becomes true: the transition fires, the chart waits on nothing.
+  ASSERT_EQ(Call("PUT", "/api/v1/tags/LC1.sp", R"({"value": 7.8})").status, 200);
+  ASSERT_TRUE(WaitFor([&] {
+    auto run = Body(Call("GET", "/api/v1/runs/r1"));
+    for (const auto& s : run["active_steps"])
+      if (s["id"] == "Done") return run["waiting_on"].empty();
+    return false;
+  }));
+}
+
 TEST_F(ApiTest, StaticFiles) {
   auto r = Call("GET", "/");
   ASSERT_EQ(r.status, 200);

@@ -411,7 +411,7 @@ function renderWaiting(run, d) {
   const box = $('waiting');
   const active = activeMap(run);
   const key = JSON.stringify([run.id, run.run_state, [...active.keys()], run.requests, d ? 1 : 0,
-    Math.floor(live.time * 4)]);
+    run.waiting_on, Math.floor(live.time * 4)]);
   if (key === box.dataset.key) return;
   box.dataset.key = key;
   box.textContent = '';
@@ -421,15 +421,21 @@ function renderWaiting(run, d) {
   const scope = scopeOf(live.tags, run.variables || {}, steps);
   const pending = new Map((run.requests || []).filter((r) => !r.acknowledged).map((r) => [r.transition, r]));
   const enabled = enabledSet(run);
+  // The engine's evaluation of each part (the server's `waiting_on`), where the server sends
+  // it; else the page's own from the pushed values.
+  const engine = new Map((run.waiting_on || []).map((w) => [w.transition, w]));
   const rows = [];
   for (const l of d.levels) {
     for (const t of l.transitions) {
       if (!enabled.has(t.id)) continue;
       const p = pending.get(t.id);
-      const partEls = (t.parts.length ? t.parts : [{ source: t.condition, text: t.text }]).map((part) => {
-        const v = evaluate(part.source, scope);
+      const w = engine.get(t.id);
+      const partEls = (t.parts.length ? t.parts : [{ source: t.condition, text: t.text }]).map((part, k) => {
+        const sv = w && w.parts[k] && w.parts[k].source === part.source ? w.parts[k].value : undefined;
+        const v = typeof sv === 'boolean' ? sv : evaluate(part.source, scope);
         const cls = v === true ? 'part true' : v === false ? 'part false' : 'part unknown';
-        return h('span', { class: cls, title: part.source, 'data-truth': String(v) },
+        return h('span', { class: cls, title: part.source, 'data-truth': String(v),
+          'data-by': typeof sv === 'boolean' ? 'engine' : 'page' },
           h('span', { class: 'mark', text: v === true ? '✓' : v === false ? '✗' : '?' }), ` ${part.text}`);
       });
       const whoWaits = t.from.join(', ');
@@ -743,6 +749,11 @@ function buildFaceplate(lp) {
     entry(lp, 'out', 'OUT', outUnit, async (input) => {
       const x = entryValue(fp, input, 'OUT');
       if (x !== null && await writeLoop(fp, { out: x }, 'OUT')) input.value = '';
+    }),
+    // The feedforward adds to the controller's output in both modes (unit of the output).
+    entry(lp, 'ff', 'FF', outUnit, async (input) => {
+      const x = entryValue(fp, input, 'FF');
+      if (x !== null && await writeLoop(fp, { ff: x }, 'FF')) input.value = '';
     }));
   return fp;
 }
@@ -770,7 +781,9 @@ function renderFaceplates(rebuild) {
     if (typeof v('sp') === 'number') fp.querySelector('.fp-sp').style.bottom = pct(v('sp'));
     fp.classList.toggle('alarm', !!v('alarm'));
     const owner = (live.tags[`${n}.sp`] || {}).owner;
-    fp.querySelector('.fp-owner').textContent = owner ? `SP held by ${owner}` : '';
+    const ffOwner = (live.tags[`${n}.ff`] || {}).owner;
+    fp.querySelector('.fp-owner').textContent = [owner ? `SP held by ${owner}` : '',
+      ffOwner ? `FF held by ${ffOwner}` : ''].filter(Boolean).join('; ');
     // The operator enters SP in automatic and OUT in manual; the other entry is locked.
     const toggle = fp.querySelector('.fp-toggle');
     toggle.textContent = auto ? 'to MAN…' : 'to AUTO…';
@@ -782,6 +795,7 @@ function renderFaceplates(rebuild) {
     for (const b of fp.querySelectorAll('.fp-entry input, .fp-entry button')) gate(b, 'loop.write', !known);
     fp.querySelector('.fp-entry-sp input').placeholder = num(v('sp'));
     fp.querySelector('.fp-entry-out input').placeholder = num(v('out'));
+    fp.querySelector('.fp-entry-ff input').placeholder = num(v('ff'));
   }
 }
 
