@@ -126,10 +126,12 @@ class WsSession : public WsBase, public std::enable_shared_from_this<WsSession<S
     net::post(ws_.get_executor(), [self = shared_from_this(), msg = std::move(msg)] {
       if (self->closed_) return;
       if (self->queue_.size() >= self->shared_->options.ws_queue_limit) {
-        // Too slow: drop it; the client resynchronizes when it reconnects.
+        // Too slow: drop it at once; the client resynchronizes when it reconnects. A close
+        // frame would queue behind the write that is stuck on the full socket, so the
+        // connection is closed under it (the pending write fails, the session ends).
+        // (The queue stays: the pending write still refers to its front.)
         self->closed_ = true;
-        self->ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too slow"),
-                              [self](beast::error_code) {});
+        beast::get_lowest_layer(self->ws_).close();
         return;
       }
       self->queue_.push_back(msg);
@@ -399,6 +401,10 @@ class Listener : public std::enable_shared_from_this<Listener> {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
+        if (shared_->options.send_buffer > 0) {
+          beast::error_code ignored;
+          socket.set_option(net::socket_base::send_buffer_size(shared_->options.send_buffer), ignored);
+        }
         if (shared_->tls) std::make_shared<HttpSession<TlsStream>>(std::move(socket), shared_)->Run();
         else std::make_shared<HttpSession<PlainStream>>(std::move(socket), shared_)->Run();
       }

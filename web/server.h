@@ -23,6 +23,9 @@ struct ServerOptions {
   int threads{1};                 ///< I/O threads
   std::size_t max_connections{1024};
   std::size_t ws_queue_limit{64}; ///< queued messages per WebSocket client before it is dropped
+  /// Socket send buffer per connection in bytes (SO_SNDBUF); 0: the system's default, which
+  /// the kernel grows to megabytes, so that a stalled client is noticed only once they are full.
+  int send_buffer{0};
   int idle_seconds{30};
   /// TLS (HTTPS and WSS on the port): certificate chain and private key, PEM files. Both
   /// empty: plain HTTP.

@@ -198,6 +198,86 @@ TEST_F(ServerTest, ManyClients) {
   }
 }
 
+TEST_F(ServerTest, SlowWebSocketClientIsDroppedOthersKeepReceiving) {
+  // Small socket buffers and a small per-client queue, so that a client that stops reading
+  // fills them within a few updates.
+  server_->Stop();
+  ServerOptions so;
+  so.port = 0;
+  so.api.static_dir = (dir_ / "static").string();
+  so.api.write_rate = 0;
+  so.api.read_rate = 0;
+  so.ws_queue_limit = 4;
+  so.send_buffer = 4096;
+  server_ = std::make_unique<Server>(host_.get(), so);
+  std::string why;
+  ASSERT_TRUE(server_->Start(&why)) << why;
+  port_ = server_->port();
+
+  WsClient fast;
+  fast.Connect(port_, "/api/v1/ws");
+  std::uint64_t seq = fast.Next()["seq"].get<std::uint64_t>();
+  // The slow client: a small receive buffer, the handshake, then it does not read.
+  WsClient slow;
+  slow.ws.next_layer().open(tcp::v4());
+  slow.ws.next_layer().set_option(net::socket_base::receive_buffer_size(2048));
+  slow.ws.next_layer().connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  slow.ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
+  ASSERT_TRUE(WaitFor([&] { return server_->websocket_clients() == 2; }));
+  // A running chart makes every update carry the run (a few KiB each).
+  ASSERT_EQ(Request(http::verb::post, "/api/v1/runs", R"({"chart": "quadtank-a-to-b", "mode": "auto"})").result_int(), 201u);
+
+  // The slow client is dropped within a few updates; the reading one receives every update,
+  // without a gap, and the control loop keeps time.
+  const double t0 = host_->snapshot()->time;
+  const auto w0 = std::chrono::steady_clock::now();
+  int received = 0;
+  bool dropped = false;
+  while (std::chrono::steady_clock::now() - w0 < std::chrono::seconds(2)) {
+    auto m = fast.Next();
+    ASSERT_EQ(m["type"], "update");
+    ASSERT_EQ(m["seq"].get<std::uint64_t>(), seq + 1) << "gap in the push sequence of the reading client";
+    seq = m["seq"].get<std::uint64_t>();
+    ++received;
+    if (server_->websocket_clients() == 1) dropped = true;
+  }
+  EXPECT_TRUE(dropped) << "the client that does not read is still served after 2 s";
+  EXPECT_EQ(server_->websocket_clients(), 1u);
+  EXPECT_GT(received, 20);
+  const double dw = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  EXPECT_GT(host_->snapshot()->time - t0, 0.5 * host_->options().speed * dw) << "the loop fell behind";
+
+  // Reading at last, the slow client gets what its socket held, then the end of the
+  // connection — not the updates published since.
+  beast::error_code ec;
+  std::uint64_t slow_last = 0;
+  int got = 0;
+  bool timed_out = false;
+  for (;;) {
+    beast::flat_buffer b;
+    bool done = false;
+    slow.ws.async_read(b, [&](beast::error_code e, std::size_t) {
+      ec = e;
+      done = true;
+    });
+    slow.ioc.restart();
+    slow.ioc.run_for(std::chrono::seconds(3));
+    if (!done) {
+      timed_out = true;
+      break;
+    }
+    if (ec) break;
+    slow_last = Json::parse(beast::buffers_to_string(b.data()))["seq"].get<std::uint64_t>();
+    ++got;
+  }
+  EXPECT_FALSE(timed_out) << "the dropped connection was not closed";
+  EXPECT_TRUE(ec) << "the connection ends";
+  EXPECT_GE(got, 1) << "the snapshot at least";
+  EXPECT_LT(slow_last + 10, seq) << "it was dropped early, not served to the end";
+  // The reading client goes on.
+  EXPECT_EQ(fast.Next()["seq"].get<std::uint64_t>(), seq + 1);
+}
+
 TEST_F(ServerTest, OpenServerBindsOnlyToLoopback) {
   ServerOptions so;
   so.bind = "0.0.0.0";
