@@ -382,6 +382,19 @@ std::string JsonText(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+/// A text cell (OWASP, "CSV Injection"): a single quote before a cell beginning with '=', '+',
+/// '-', '@', a tab or CR, so that a spreadsheet shows it as text instead of evaluating it.
+std::string CsvText(const std::string& s) {
+  const bool formula = !s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@' ||
+                                      s[0] == '\t' || s[0] == '\r');
+  return CsvField(formula ? "'" + s : s);
+}
+
+/// A JSON value's cell: its JSON text, as a text cell unless it is a number.
+std::string CsvJsonText(const Json& j) {
+  return j.is_number() ? CsvField(JsonText(j)) : CsvText(JsonText(j));
+}
+
 int AuditCommand(const RecordsArgs& a, std::ostream& out, std::ostream& err) {
   if (*a.audit_verify) {
     auto s = OpenStore(a, true, err, "audit verify");
@@ -440,12 +453,12 @@ int AuditCommand(const RecordsArgs& a, std::ostream& out, std::ostream& err) {
         char unix_time[40];
         std::snprintf(unix_time, sizeof unix_time, "%.6f", e.time);
         if (csv) {
-          *o << e.seq << ',' << IsoTime(e.time) << ',' << unix_time << ',' << CsvField(e.user)
-             << ',' << CsvField(e.role) << ',' << CsvField(e.client) << ','
-             << CsvField(e.action) << ',' << CsvField(e.target) << ','
-             << CsvField(JsonText(e.what)) << ',' << CsvField(JsonText(e.old_value)) << ','
-             << CsvField(JsonText(e.new_value)) << ',' << CsvField(e.reason) << ','
-             << CsvField(e.result) << ',' << e.status << ',' << CsvField(e.message) << ','
+          *o << e.seq << ',' << IsoTime(e.time) << ',' << unix_time << ',' << CsvText(e.user)
+             << ',' << CsvText(e.role) << ',' << CsvText(e.client) << ','
+             << CsvText(e.action) << ',' << CsvText(e.target) << ','
+             << CsvJsonText(e.what) << ',' << CsvJsonText(e.old_value) << ','
+             << CsvJsonText(e.new_value) << ',' << CsvText(e.reason) << ','
+             << CsvText(e.result) << ',' << e.status << ',' << CsvText(e.message) << ','
              << e.mac << "\r\n";
         } else {
           Json j = {{"seq", e.seq}, {"time", IsoTime(e.time)}, {"unix_time", e.time},

@@ -141,6 +141,12 @@ LibrarySource LibrarySource::Load(const std::string& dir, const std::vector<std:
     LibraryChart c;
     c.file = fs::path(path).filename().string();
     c.id = fs::path(path).stem().string();
+    if (c.id == kReservedChartId) {  // GET /api/v1/library/approvals would never reach it
+      warnings->push_back(path + ": the chart id '" + c.id +
+                          "' is reserved (GET /api/v1/library/approvals lists the approvals); "
+                          "not loaded: rename the file");
+      continue;
+    }
     if (lib.Find(c.id)) {
       warnings->push_back(path + ": a chart with id '" + c.id + "' is loaded already; skipped");
       continue;

@@ -27,11 +27,16 @@ struct LibraryChart {
   std::string drawing;
 };
 
+/// A chart id the server's routes use for something else (GET /api/v1/library/approvals): a
+/// chart file `approvals.xml` is not loaded (a warning names it).
+inline constexpr const char* kReservedChartId = "approvals";
+
 class LibrarySource {
  public:
   /// Loads every *.xml of `dir` (in name order; a missing folder is a warning) and every file
   /// of `files`, checked against `catalog`. A chart that does not load is left out with a
-  /// warning naming the file and its first errors; two charts with one id keep the first.
+  /// warning naming the file and its first errors; two charts with one id keep the first; a
+  /// chart with the reserved id kReservedChartId is left out with a warning.
   /// When `dir` has an index (library/library.h), its entries supply each chart's grades,
   /// parameterization, cost, horizon, status and when it was made; index problems are
   /// warnings.

@@ -22,6 +22,11 @@ struct Store::Impl {
   std::string last_mac;      ///< MAC of the newest audit entry ("" none)
   std::int64_t last_seq{0};
   bool key_ok{true};         ///< the key matches the database's key check value
+  /// A second connection for Store::AccessRevision only, so that the read never waits for the
+  /// main connection's writes (the Recorder's commits); guarded by read_mutex.
+  sqlite3* read_db{nullptr};
+  sqlite3_stmt* revision_stmt{nullptr};  ///< prepared on read_db
+  mutable std::mutex read_mutex;
 
   ~Impl();
 };
@@ -32,6 +37,10 @@ bool Exec(sqlite3* db, const char* sql, std::string* error);
 /// Creates the tables of users.cc (users, sessions, api_keys) if absent. Called by Store::Open
 /// inside its schema transaction.
 bool CreateUserSchema(sqlite3* db, std::string* error);
+
+/// Increases the access revision (Store::AccessRevision; meta row "access_revision"). The
+/// caller holds Impl::mutex and an open transaction.
+bool BumpAccessRevision(sqlite3* db, std::string* error);
 
 /// Lowercase hex of bytes.
 std::string Hex(std::string_view bytes);

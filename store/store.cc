@@ -467,6 +467,8 @@ void Transaction::Rollback() {
 Store::Impl& StoreAccess::impl(Store& s) { return *s.impl_; }
 
 Store::Impl::~Impl() {
+  if (revision_stmt) sqlite3_finalize(revision_stmt);
+  if (read_db) sqlite3_close_v2(read_db);
   if (db) sqlite3_close_v2(db);
   sodium_memzero(key.data(), key.size());
 }
@@ -591,6 +593,19 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
   }
   if (!tx.Commit(&e)) return Fail(error, "database " + path + ": " + e), nullptr;
   ReloadAuditHead(*impl);
+  // The access revision's own connection (Store::AccessRevision).
+  if (sqlite3_open_v2(path.c_str(), &impl->read_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX,
+                      nullptr) != SQLITE_OK) {
+    std::string m = impl->read_db ? sqlite3_errmsg(impl->read_db) : "out of memory";
+    return Fail(error, "cannot open database " + path + " (second connection): " + m), nullptr;
+  }
+  sqlite3_busy_timeout(impl->read_db, 10000);
+  if (sqlite3_prepare_v2(impl->read_db,
+                         "SELECT CAST(value AS INTEGER) FROM meta WHERE name = 'access_revision'",
+                         -1, &impl->revision_stmt, nullptr) != SQLITE_OK)
+    return Fail(error, std::string("database ") + path + ": access revision query: " +
+                           sqlite3_errmsg(impl->read_db)),
+           nullptr;
   return impl;
 }
 
@@ -880,7 +895,8 @@ std::vector<RunRecord> Store::Runs(const RunQuery& q, std::string* error) const 
   if (q.since) sql += " AND started >= ?1";
   if (q.until) sql += " AND started <= ?2";
   if (!q.chart_id.empty()) sql += " AND chart_id = ?3";
-  sql += " ORDER BY started, id LIMIT ?4";
+  sql += q.oldest_first ? " ORDER BY started, rowid LIMIT ?4"
+                        : " ORDER BY started DESC, rowid DESC LIMIT ?4";
   std::lock_guard lock(impl_->mutex);
   Stmt st(impl_->db, sql.c_str());
   if (!st.ok()) return Fail(error, st.Error("runs query")), out;

@@ -108,7 +108,8 @@ struct TrendRecord {
 struct RunQuery {
   std::optional<double> since, until;  ///< start time bounds (wall clock)
   std::string chart_id;  ///< "" any
-  std::size_t limit{1000};
+  std::size_t limit{1000};  ///< at most this many: the newest (or, oldest_first, the oldest)
+  bool oldest_first{false};  ///< order by start time ascending (default: newest first)
 };
 
 // ------------------------------------------------------------------------------------------
@@ -237,6 +238,14 @@ class Store {
   std::optional<ApiKey> CheckApiKey(const std::string& full_key, std::string* error) const;
   bool RevokeApiKey(const std::string& id, std::string* error);
   std::vector<ApiKey> ApiKeys(std::string* error) const;
+
+  /// The access revision: a counter that every change of a user's role, password or state
+  /// (SetRole, SetPassword, SetDisabled) and every API key revocation increases in its own
+  /// transaction, whichever process makes it (the server or the command line). A server that
+  /// answers known sessions and keys from memory reads it for each request and checks them
+  /// again when it has moved. Read on a connection of its own, so it never waits for the
+  /// writes of the Recorder (a few microseconds). @returns std::nullopt with *error on failure.
+  std::optional<std::int64_t> AccessRevision(std::string* error) const;
 
   struct Impl;  ///< store/internal.h
 

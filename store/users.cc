@@ -79,9 +79,10 @@ bool Locked(Store::Impl& s, std::string* error, F&& body) {
   return tx.Commit(error);
 }
 
-/// An UPDATE of one user's row. @returns false with "no user NAME" when none changed.
+/// An UPDATE of one user's row, with the access revision increased in the same transaction
+/// (and `then`, when given, run in it too). @returns false with "no user NAME" when none changed.
 bool UpdateUser(Store::Impl& s, const char* sql, const std::string& name, std::string_view value,
-                std::int64_t ivalue, bool text, std::string* error) {
+                std::int64_t ivalue, bool text, std::string* error, const char* then = nullptr) {
   return Locked(s, error, [&] {
     Stmt st(s.db, sql);
     if (!st.ok()) return Fail(error, st.Error("user update"));
@@ -90,11 +91,25 @@ bool UpdateUser(Store::Impl& s, const char* sql, const std::string& name, std::s
     else st.Bind(2, ivalue);
     if (!st.Run("user update", error)) return false;
     if (sqlite3_changes(s.db) == 0) return Fail(error, "no user " + name);
-    return true;
+    if (then) {
+      Stmt more(s.db, then);
+      if (!more.ok()) return Fail(error, more.Error("user update"));
+      more.Bind(1, name);
+      if (!more.Run("user update", error)) return false;
+    }
+    return BumpAccessRevision(s.db, error);
   });
 }
 
 }  // namespace
+
+bool BumpAccessRevision(sqlite3* db, std::string* error) {
+  Stmt st(db,
+          "INSERT INTO meta(name, value) VALUES('access_revision', '1') ON CONFLICT(name) DO "
+          "UPDATE SET value = CAST(CAST(value AS INTEGER) + 1 AS TEXT)");
+  if (!st.ok()) return Fail(error, st.Error("access revision"));
+  return st.Run("access revision", error);
+}
 
 bool CreateUserSchema(sqlite3* db, std::string* error) {
   return Exec(db, R"SQL(
@@ -160,16 +175,10 @@ bool Store::SetRole(const std::string& name, Role role, std::string* error) {
 }
 
 bool Store::SetDisabled(const std::string& name, bool disabled, std::string* error) {
-  if (!UpdateUser(*impl_, "UPDATE users SET disabled = ?2 WHERE name = ?1", name, {},
-                  disabled ? 1 : 0, false, error))
-    return false;
-  if (disabled) {  // a disabled user's sessions end
-    std::lock_guard lock(impl_->mutex);
-    Stmt st(impl_->db, "DELETE FROM sessions WHERE user = ?1");
-    st.Bind(1, name);
-    return st.Run("session delete", error);
-  }
-  return true;
+  // A disabled user's sessions end (in the same transaction).
+  return UpdateUser(*impl_, "UPDATE users SET disabled = ?2 WHERE name = ?1", name, {},
+                    disabled ? 1 : 0, false, error,
+                    disabled ? "DELETE FROM sessions WHERE user = ?1" : nullptr);
 }
 
 std::vector<User> Store::Users(std::string* error) const {
@@ -360,8 +369,20 @@ bool Store::RevokeApiKey(const std::string& id, std::string* error) {
     st.Bind(1, id);
     if (!st.Run("API key revoke", error)) return false;
     if (sqlite3_changes(impl_->db) == 0) return Fail(error, "no API key " + id);
-    return true;
+    return BumpAccessRevision(impl_->db, error);
   });
+}
+
+std::optional<std::int64_t> Store::AccessRevision(std::string* error) const {
+  std::lock_guard lock(impl_->read_mutex);
+  sqlite3_stmt* st = impl_->revision_stmt;
+  const int rc = sqlite3_step(st);
+  std::optional<std::int64_t> v;
+  if (rc == SQLITE_ROW) v = sqlite3_column_int64(st, 0);
+  else if (rc == SQLITE_DONE) v = 0;  // never changed
+  else Fail(error, std::string("access revision query: ") + sqlite3_errmsg(impl_->read_db));
+  sqlite3_reset(st);  // ends the read transaction
+  return v;
 }
 
 std::vector<ApiKey> Store::ApiKeys(std::string* error) const {

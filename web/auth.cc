@@ -201,26 +201,37 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
       r.principal.client = client;
       return r;
     };
+    const std::int64_t revision = Revision();
     std::optional<store::ApiKey> known;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = keys_.find(key);
-      if (it != keys_.end() && now - it->second.checked < options_.key_recheck &&
+      if (it != keys_.end() && revision >= 0 && it->second.revision == revision &&
+          now - it->second.checked < options_.key_recheck &&
           !revoked_keys_.count(it->second.key.id))
         known = it->second.key;
     }
     if (known) return done(ok(*known));
     auto job = [this, key, fail, ok, done]() mutable {
       std::string error;
+      const std::int64_t at = Revision();  // before the check: a change after it moves it again
       auto k = store_->CheckApiKey(key, &error);
       if (!k || k->revoked) {
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          auto it = keys_.find(key);
+          if (it != keys_.end()) {  // it was valid: revoked since (its WebSockets close)
+            revoked_keys_.insert(it->second.key.id);
+            keys_.erase(it);
+          }
+        }
         fail.error = "the API key is not valid or has been revoked";
         return done(std::move(fail));
       }
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (keys_.size() > 10000) keys_.clear();
-        keys_[key] = {*k, store::WallNow()};
+        keys_[key] = {*k, store::WallNow(), at};
         revoked_keys_.erase(k->id);
       }
       done(ok(*k));
@@ -242,7 +253,9 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
     fail.error = "the session is not valid; log in again";
     return done(std::move(fail));
   }
-  // Answered from memory when known (the callback runs after the lock is released).
+  // Answered from memory when known and read at the present access revision (the callback runs
+  // after the lock is released).
+  const std::int64_t revision = Revision();
   std::optional<AuthResult> known;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -263,7 +276,7 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
         known = std::move(fail);
       }
     }
-    if (!known && it != sessions_.end()) {
+    if (!known && it != sessions_.end() && revision >= 0 && it->second.revision == revision) {
       CachedSession& c = it->second;
       c.last_seen = now;
       AuthResult r = FromSession(c, client);
@@ -290,14 +303,21 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
   if (known) return done(std::move(*known));
   auto job = [this, token, client, fail, done]() mutable {
     std::string error;
+    const std::int64_t at = Revision();  // before the reads: a change after them moves it again
     auto s = store_->FindSession(token, &error);
     const double t = store::WallNow();
+    auto forget = [this, &token] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      sessions_.erase(token);  // its WebSockets close
+    };
     if (!s || s->expires < t) {
+      forget();
       fail.error = "the session has ended or is not valid; log in again";
       return done(std::move(fail));
     }
     auto u = store_->FindUser(s->user, &error);
     if (!u || u->disabled) {
+      forget();
       store_->DeleteSession(token, &error);
       fail.error = "the session's user '" + s->user + "' is disabled or no longer exists";
       return done(std::move(fail));
@@ -309,7 +329,9 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
     c.last_seen = t;
     c.stored_expires = s->expires;
     c.absolute = s->created + options_.lifetime;
+    c.revision = at;
     if (t > c.absolute) {
+      forget();
       store_->DeleteSession(token, &error);
       fail.error = "the session has reached its lifetime; log in again";
       return done(std::move(fail));
@@ -382,6 +404,7 @@ void Auth::Login(const std::string& user, const std::string& password, const std
   auto job = [this, user, password, client, done] {
     LoginResult r;
     std::string error;
+    const std::int64_t at = Revision();
     auto u = store_->CheckPassword(user, password, &error);
     if (!u) {
       Failed(user, client);
@@ -402,6 +425,7 @@ void Auth::Login(const std::string& user, const std::string& password, const std
     c.last_seen = store::WallNow();
     c.stored_expires = s->expires;
     c.absolute = s->created + options_.lifetime;
+    c.revision = at;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       sessions_[s->token] = c;
@@ -453,8 +477,59 @@ void Auth::CheckSignature(const std::string& user, const std::string& password,
   if (!pool_.Post(job)) done(503, kBusy, 1);
 }
 
-bool Auth::Alive(const Principal& p, const std::string& token) {
+std::int64_t Auth::Revision() const {
+  const auto r = store_->AccessRevision(nullptr);
+  return r ? *r : -2;
+}
+
+void Auth::Refresh(std::int64_t revision) {
+  std::vector<std::string> keys, tokens;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [full, k] : keys_)
+      if (k.revision != revision) keys.push_back(full);
+    for (const auto& [token, c] : sessions_)
+      if (c.revision != revision) tokens.push_back(token);
+  }
+  for (const std::string& full : keys) {
+    std::string e;
+    auto k = store_->CheckApiKey(full, &e);
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = keys_.find(full);
+    if (it == keys_.end()) continue;
+    if (!k || k->revoked) {
+      revoked_keys_.insert(it->second.key.id);
+      keys_.erase(it);
+    } else if (it->second.revision < revision) {
+      it->second.key = *k;
+      it->second.revision = revision;
+    }
+  }
+  for (const std::string& token : tokens) {
+    std::string e;
+    auto s = store_->FindSession(token, &e);  // none when the user is disabled
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = sessions_.find(token);
+    if (it == sessions_.end()) continue;
+    if (!s) {
+      sessions_.erase(it);
+    } else if (it->second.revision < revision) {
+      it->second.session.role = s->role;
+      it->second.revision = revision;
+    }
+  }
   std::lock_guard<std::mutex> lock(mutex_);
+  refreshed_revision_ = std::max(refreshed_revision_, revision);
+  refreshing_ = false;
+}
+
+bool Auth::Alive(const Principal& p, const std::string& token) {
+  const std::int64_t revision = p.via == "open" ? -1 : Revision();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (revision >= 0 && revision != refreshed_revision_ && !refreshing_) {
+    refreshing_ = true;
+    if (!pool_.Post([this, revision] { Refresh(revision); })) refreshing_ = false;
+  }
   if (p.via == "api-key") return !revoked_keys_.count(p.key_id);
   if (p.via != "session") return true;
   auto it = sessions_.find(token);

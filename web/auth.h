@@ -5,7 +5,10 @@
 /// (the role matrix), login with brute-force back-off, and electronic signatures (the password
 /// re-entered). Password checks (Argon2id, ~0.1 s) and every store call that may touch the disk
 /// run on a small worker pool of their own, never on the control loop's or an I/O thread.
-/// Sessions and API keys that were checked recently are answered from memory.
+/// Sessions and API keys that were checked recently are answered from memory, as long as the
+/// store's access revision (store::Store::AccessRevision, read for every request) has not moved
+/// since: a key revoked, a user disabled or given another role by another process (the command
+/// line) takes effect at the next request.
 
 #include <condition_variable>
 #include <cstdint>
@@ -49,7 +52,8 @@ struct AuthOptions {
   double lifetime{12 * 3600};      ///< s a session lasts at most (absolute)
   int free_failures{3};            ///< failed logins per user / per client before back-off
   double max_backoff{15 * 60};     ///< s: the longest back-off
-  double key_recheck{60};          ///< s an API key check is trusted from memory
+  double key_recheck{60};          ///< s an API key check is trusted from memory at most (it
+                                   ///< is checked again at once when the access revision moves)
   int workers{2};                  ///< password / store worker threads
   std::size_t worker_queue{256};   ///< queued jobs before new ones are refused (503)
 };
@@ -128,7 +132,9 @@ class Auth {
   bool Post(std::function<void()> job);
 
   /// Whether a WebSocket's credentials still hold: its session has neither ended nor expired,
-  /// its API key has not been revoked.
+  /// its API key has not been revoked. When the store's access revision has moved, the known
+  /// sessions and keys are checked again on a worker (so a change made by another process is
+  /// seen by the next call after that check, about a second later for the server's sockets).
   bool Alive(const Principal& p, const std::string& session_token);
 
   /// Forgets the sessions of a user (after a change of role, password or state): the next
@@ -151,10 +157,12 @@ class Auth {
     double last_seen{0};   ///< wall clock of the last request
     double stored_expires{0};  ///< the expiry last written to the store
     double absolute{0};    ///< created + lifetime
+    std::int64_t revision{-1};  ///< the access revision it was read at
   };
   struct CachedKey {
     store::ApiKey key;
     double checked{0};
+    std::int64_t revision{-1};  ///< the access revision it was checked at
   };
   struct Failures {
     int count{0};
@@ -167,6 +175,10 @@ class Auth {
   double Backoff(const std::string& user, const std::string& client);
   void Failed(const std::string& user, const std::string& client);
   void Succeeded(const std::string& user, const std::string& client);
+  /// The store's access revision (-2 when it cannot be read: nothing is answered from memory).
+  std::int64_t Revision() const;
+  /// Checks every known session and key again that was read before `revision` (on a worker).
+  void Refresh(std::int64_t revision);
 
   store::Store* store_;
   AuthOptions options_;
@@ -174,6 +186,8 @@ class Auth {
   std::unordered_map<std::string, CachedSession> sessions_;
   std::unordered_map<std::string, CachedKey> keys_;
   std::set<std::string> revoked_keys_;
+  std::int64_t refreshed_revision_{-1};  ///< Refresh() has brought the caches up to this one
+  bool refreshing_{false};               ///< a Refresh() is queued or running
   std::map<std::string, Failures> failures_;  ///< "u:NAME" and "c:ADDRESS"
   WorkerPool pool_;
 };

@@ -260,11 +260,13 @@ Json ApprovalJson(const store::Approval& a) {
   return j;
 }
 
-/// JSON values in CSV: strings as they are, null as an empty field, the rest as compact JSON.
+/// JSON values in CSV: strings as they are, null as an empty field, the rest as compact JSON;
+/// strings and JSON text through CsvText (formula-like cells quoted), numbers as they are.
 std::string CsvJson(const Json& j) {
   if (j.is_null()) return "";
-  if (j.is_string()) return CsvField(j.get<std::string>());
-  return CsvField(j.dump());
+  if (j.is_string()) return CsvText(j.get<std::string>());
+  if (j.is_number()) return CsvField(j.dump());
+  return CsvText(j.dump());
 }
 
 std::string CsvNumber(double v) { return std::isfinite(v) ? Json(v).dump() : ""; }
@@ -275,10 +277,10 @@ constexpr const char* kAuditCsvHeader =
 
 void AuditCsvRow(const store::AuditEntry& e, std::string* out) {
   *out += std::to_string(e.seq) + ',' + IsoTime(e.time) + ',' + CsvNumber(e.time) + ',' +
-          CsvField(e.user) + ',' + CsvField(e.role) + ',' + CsvField(e.client) + ',' +
-          CsvField(e.action) + ',' + CsvField(e.target) + ',' + CsvJson(e.what) + ',' +
-          CsvJson(e.old_value) + ',' + CsvJson(e.new_value) + ',' + CsvField(e.reason) + ',' +
-          CsvField(e.result) + ',' + std::to_string(e.status) + ',' + CsvField(e.message) + ',' +
+          CsvText(e.user) + ',' + CsvText(e.role) + ',' + CsvText(e.client) + ',' +
+          CsvText(e.action) + ',' + CsvText(e.target) + ',' + CsvJson(e.what) + ',' +
+          CsvJson(e.old_value) + ',' + CsvJson(e.new_value) + ',' + CsvText(e.reason) + ',' +
+          CsvText(e.result) + ',' + std::to_string(e.status) + ',' + CsvText(e.message) + ',' +
           CsvField(e.mac) + "\r\n";
 }
 
@@ -586,15 +588,10 @@ void Runs(const RecordsContext& ctx, const Query& q, const Done& done) {
       !q.Limit(kDefaultLimit, kMaxLimit, &rq.limit, &err))
     return Answer(done, err);
   rq.chart_id = q.String("chart");
-  // The store lists the oldest first: read them all (runs are few: one grade change at a
-  // time) and keep the newest.
-  const std::size_t limit = rq.limit;
-  rq.limit = 1000000;
+  // Newest first, at most `limit` (the store's order).
   std::string error;
-  auto runs = ctx.store->Runs(rq, &error);
+  const auto runs = ctx.store->Runs(rq, &error);
   if (!error.empty()) return Answer(done, StoreError("the runs", error));
-  std::reverse(runs.begin(), runs.end());
-  if (runs.size() > limit) runs.resize(limit);
   Json list = Json::array();
   for (const auto& run : runs) list.push_back(RunJson(run));
   Answer(done, JsonResponse(200, Json{{"runs", list}}));
@@ -628,7 +625,7 @@ void RunRoutes(const RouteSpec& spec, const std::string& id, const RecordsContex
         const Json& ev = e.event;
         const double t = ev.contains("t") && ev["t"].is_number() ? ev["t"].get<double>() : NAN;
         out += std::to_string(e.seq) + ',' + IsoTime(e.wall) + ',' + CsvNumber(e.wall) + ',' +
-               CsvNumber(t) + ',' + CsvJson(ev.is_object() ? ev.value("type", Json("")) : Json("")) + ',' + CsvField(ev.dump()) + "\r\n";
+               CsvNumber(t) + ',' + CsvJson(ev.is_object() ? ev.value("type", Json("")) : Json("")) + ',' + CsvText(ev.dump()) + "\r\n";
       }
       return Answer(done, CsvResponse(std::move(out), "run-" + id + "-events.csv"));
     }
@@ -654,7 +651,7 @@ void RunRoutes(const RouteSpec& spec, const std::string& id, const RecordsContex
     return Answer(done, StoreError("the trend of run '" + id + "'", error));
   if (csv) {
     std::string out = "t";
-    for (const auto& c : columns) out += ',' + CsvField(c);
+    for (const auto& c : columns) out += ',' + CsvText(c);
     out += "\r\n";
     for (const auto& s : samples) {
       out += CsvNumber(s.time);
@@ -816,6 +813,18 @@ std::string CsvField(std::string_view s) {
   }
   out += '"';
   return out;
+}
+
+bool CsvFormulaLike(std::string_view s) {
+  return !s.empty() && (s.front() == '=' || s.front() == '+' || s.front() == '-' ||
+                        s.front() == '@' || s.front() == '\t' || s.front() == '\r');
+}
+
+std::string CsvText(std::string_view s) {
+  if (!CsvFormulaLike(s)) return CsvField(s);
+  std::string safe = "'";
+  safe += s;
+  return CsvField(safe);
 }
 
 std::string IsoTime(double t) {

@@ -52,6 +52,15 @@ bool HandleRecords(const HttpRequest& r, const Principal& who, const RecordsCont
 /// quote, CR or LF, or begins or ends with a space; as it is otherwise.
 std::string CsvField(std::string_view s);
 
+/// Whether a CSV cell would be read as a formula by a spreadsheet: it begins with '=', '+',
+/// '-', '@', a tab or CR (OWASP, "CSV Injection").
+bool CsvFormulaLike(std::string_view s);
+
+/// A text cell of an export (user, reason, message, JSON text, ...): CsvField of the text, with
+/// a single quote put before it when it is CsvFormulaLike, so that a spreadsheet shows it as
+/// text instead of evaluating it. Numbers are written with CsvField and are not changed.
+std::string CsvText(std::string_view s);
+
 /// Unix seconds as ISO 8601 UTC with milliseconds, e.g. "2026-12-13T05:31:02.125Z".
 std::string IsoTime(double unix_seconds);
 

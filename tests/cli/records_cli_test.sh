@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of `gradeflow users|audit|approve` (docs/records.md): users and roles, API
 # keys printed once, approvals signed by password (refused for operators and wrong passwords),
-# the audit trail verified, exported as RFC 4180 CSV and JSON, and tampering (through Python's
-# sqlite3 module, as anyone with file access could) detected.
+# the audit trail verified, exported as RFC 4180 CSV (formula-like cells neutralized) and JSON,
+# and tampering (through Python's sqlite3 module, as anyone with file access could) detected.
 # Usage: records_cli_test.sh path/to/gradeflow SOURCE_DIR
 set -u
 GF=${1:?usage: records_cli_test.sh GRADEFLOW SOURCE_DIR}
@@ -141,6 +141,38 @@ assert all(e["client"] == "cli" for e in entries)
 assert len(list(csv.reader(open(sys.argv[3], newline="")))) == len(rows) + 1
 EOF
 refuse "bad --since" 2 "not a time" "$GF" audit export --store "$DB" --since yesterday
+
+# Cells a spreadsheet would evaluate (=, +, -, @, tab, CR first) are exported as text in CSV
+# (a single quote before them); the JSON export keeps them exactly.
+INJ=$T/inj.db
+check "inj user" "$GF" users add eng --role engineer --store "$INJ" --password-file "$T/eng.pw"
+for reason in '=HYPERLINK("http://example.com/x","y")' '+1+2' '-2+3' '@SUM(A1:A2)' \
+    "$(printf '\tTAB')" "$(printf '\rCR')" 'plain, text'; do
+  refuse "refused approval with a reason" 1 "wrong password" "$GF" approve --store "$INJ" \
+    --user eng --password-file "$T/op.pw" --reason "$reason" "$T/A-B.xml"
+done
+check "inj csv" "$GF" audit export --store "$INJ" -o "$T/inj.csv"
+check "inj json" "$GF" audit export --store "$INJ" --format json -o "$T/inj.json"
+python3 - "$T/inj.csv" "$T/inj.json" <<'EOF' || { echo "FAIL: CSV formula injection"; fail=1; }
+import csv, json, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+header, rows = rows[0], rows[1:]
+entries = json.load(open(sys.argv[2]))
+col = {name: i for i, name in enumerate(header)}
+reasons = [e["reason"] for e in entries if e["action"] == "approve"]
+assert reasons == ['=HYPERLINK("http://example.com/x","y")', "+1+2", "-2+3", "@SUM(A1:A2)",
+                   "\tTAB", "\rCR", "plain, text"], reasons
+for r, e in zip(rows, entries):
+    cell = r[col["reason"]]
+    if e["reason"][:1] in ("=", "+", "-", "@", "\t", "\r"):
+        assert cell == "'" + e["reason"], (cell, e["reason"])
+    else:
+        assert cell == e["reason"], (cell, e["reason"])
+    assert r[col["seq"]] == str(e["seq"]) and r[col["status"]] == str(e["status"]), r
+    assert float(r[col["unix_time"]]) == round(e["unix_time"], 6), r
+    for c in r:
+        assert c[:1] not in ("=", "+", "-", "@", "\t", "\r"), ("a formula-like cell", c, r)
+EOF
 
 # A second database's key is the wrong key for this one.
 check "other db" "$GF" users key add --name x --role viewer --store "$T/other.db"

@@ -57,6 +57,29 @@ struct Records {
   }
 };
 
+/// A host of `plant` in configuration `config` ("" its default) starting at `grade`, with the
+/// charts of `library` that fit it.
+std::unique_ptr<Host> MakeHostOf(Records& rec, const std::string& plant, const std::string& config,
+                                 const std::string& grade, const std::string& library,
+                                 double period = 0.01, const std::string& dcs = "") {
+  HostOptions ho;
+  ho.plant.plant = plant;
+  ho.plant.config = config;
+  ho.plant.dcs = dcs;
+  ho.plant.grade = grade;
+  ho.period = period;
+  ho.speed = 50;
+  ho.store = rec.store.get();
+  ho.recorder = rec.recorder.get();
+  std::vector<std::string> errors;
+  auto h = Host::Create(ho, &errors);
+  EXPECT_NE(h, nullptr) << (errors.empty() ? "" : errors.front());
+  if (!h) return h;
+  std::vector<std::string> warnings;
+  h->SetLibrary(LibrarySource::Load(library, {}, h->Catalog(), &warnings));
+  return h;
+}
+
 std::unique_ptr<Host> MakeHost(Records& rec, const std::string& library) {
   HostOptions ho;
   ho.plant.plant = "quadtank";
@@ -316,6 +339,106 @@ TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
     EXPECT_EQ(r.status, 201) << r.body.dump();
     EXPECT_EQ(r.body["id"], "r2");
     h->Stop();
+  }
+  fs::remove_all(dir);
+}
+
+// A journal written on the quadruple tank in configuration thesis-ch3 does not fit a server of
+// another configuration, another plant, another DCS or another base scan period: it is refused with the
+// reason, and neither the store (journal, runs, audit trail) nor the host changes; the server
+// it was saved for restores it afterwards; --discard-journal discards it with the reason.
+TEST(HostRecovery, AJournalOfAnotherPlantOrConfigurationIsRefused) {
+  const fs::path dir = TempDir("plant");
+  Records rec(dir);
+  const std::string lib = GRADEFLOW_SOURCE_DIR "/library/quadtank";
+  {
+    auto h = MakeHostOf(rec, "quadtank", "thesis-ch3", "A", lib);
+    ASSERT_NE(h, nullptr);
+    rec.Approve(h->library());
+    h->Start();
+    RunUntilTheSecondRequest(*h);
+    ASSERT_TRUE(rec.recorder->Flush());
+  }
+  std::string error;
+  const auto journal = rec.store->LoadJournal(&error);
+  ASSERT_TRUE(journal.has_value()) << error;
+  EXPECT_EQ((*journal)["plant"]["config"], "thesis-ch3");
+  const auto audit_count = [&] { return rec.store->Audit(store::AuditQuery{}, &error).size(); };
+  const std::size_t entries = audit_count();
+
+  struct Case {
+    std::string plant, config, grade;
+    double period;
+    std::string dcs;
+    std::string expected;  ///< in the refusal
+  };
+  const std::vector<Case> cases = {
+      {"quadtank", "thesis-ch4", "P0", 0.01, "",
+       "it was saved for config 'thesis-ch3', this server runs config 'thesis-ch4'"},
+      {"quadtank", "table-3.1", "A", 0.01, "",
+       "it was saved for config 'thesis-ch3', this server runs config 'table-3.1'"},
+      {"helicopter", "", "hover", 0.01, "",
+       "it was saved for plant 'quadtank', this server runs plant 'helicopter'"},
+      {"quadtank", "thesis-ch3", "A", 0.02, "",
+       "it was saved with a base scan period of 0.01 s, this server scans every 0.02 s"},
+      {"quadtank", "thesis-ch3", "A", 0.01, "quadtank-straight",
+       "it was saved for dcs 'quadtank', this server runs dcs 'quadtank-straight'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.plant + " " + c.config + " period " + std::to_string(c.period) + " " + c.dcs);
+    auto h = MakeHostOf(rec, c.plant, c.config, c.grade, lib, c.period, c.dcs);
+    ASSERT_NE(h, nullptr);
+    const RecoveryReport rep = h->Recover(false);
+    EXPECT_FALSE(rep.ok);
+    EXPECT_FALSE(rep.restored);
+    EXPECT_FALSE(rep.discarded);
+    ASSERT_EQ(rep.messages.size(), 2u);
+    EXPECT_NE(rep.messages[0].find("the recovery journal does not fit this server: " + c.expected),
+              std::string::npos) << rep.messages[0];
+    EXPECT_NE(rep.messages[1].find("nothing was changed"), std::string::npos) << rep.messages[1];
+    EXPECT_NE(rep.messages[1].find("--discard-journal"), std::string::npos) << rep.messages[1];
+    // Nothing changed: the journal, the run (unfinished), the audit trail, the host.
+    const auto kept = rec.store->LoadJournal(&error);
+    ASSERT_TRUE(kept.has_value()) << error;
+    EXPECT_EQ(*kept, *journal);
+    const auto run = rec.store->FindRun("r1", &error);
+    ASSERT_TRUE(run.has_value()) << error;
+    EXPECT_EQ(run->final_state, "");
+    EXPECT_EQ(run->ended, 0);
+    EXPECT_EQ(audit_count(), entries) << "a refusal writes nothing";
+    h->Start();
+    EXPECT_TRUE(h->snapshot()->runs.empty()) << "nothing was restored";
+    h->Stop();
+  }
+  // The server it was saved for restores it: the refusals left it whole.
+  {
+    auto h = MakeHostOf(rec, "quadtank", "thesis-ch3", "A", lib);
+    ASSERT_NE(h, nullptr);
+    const RecoveryReport rep = h->Recover(false);
+    ASSERT_TRUE(rep.ok) << (rep.messages.empty() ? "" : rep.messages.front());
+    EXPECT_TRUE(rep.restored);
+    h->Start();
+    EXPECT_EQ(RunOf(*h, "r1")["run_state"], "held");
+    h->Stop();
+    ASSERT_TRUE(rec.recorder->Flush());
+  }
+  ASSERT_TRUE(rec.store->LoadJournal(&error).has_value()) << "the held run is journaled again";
+  // Another configuration with --discard-journal: discarded, the run aborted, the reason audited.
+  {
+    auto h = MakeHostOf(rec, "quadtank", "thesis-ch4", "P0", lib);
+    ASSERT_NE(h, nullptr);
+    const RecoveryReport rep = h->Recover(true);
+    EXPECT_TRUE(rep.ok);
+    EXPECT_TRUE(rep.discarded);
+    EXPECT_FALSE(rec.store->LoadJournal(&error).has_value());
+    store::AuditQuery q;
+    q.action = "journal.discard";
+    const auto audit = rec.store->Audit(q, &error);
+    ASSERT_EQ(audit.size(), 1u) << error;
+    EXPECT_NE(audit[0].message.find("config 'thesis-ch3', this server runs config 'thesis-ch4'"),
+              std::string::npos) << audit[0].message;
+    EXPECT_EQ(audit[0].reason, "--discard-journal");
+    EXPECT_EQ(rec.store->FindRun("r1", &error)->final_state, "aborted");
   }
   fs::remove_all(dir);
 }

@@ -5,7 +5,9 @@
 # acknowledgement; the restarted server has the run held with the same active steps, pending
 # requests, mode and plant levels, the acknowledgement among its events, no event lost; resumed,
 # the change completes. A journal whose chart changed is refused (exit 6) unless
-# --discard-journal, which the audit trail records. An unapproved chart is refused (403).
+# --discard-journal, which the audit trail records; so is a journal of another plant
+# configuration. An unapproved chart is refused (403). A key revoked with `gradeflow users key
+# revoke` is refused by the running server at the next request.
 #
 #   tests/recovery/recovery_test.sh PATH/TO/gradeflow SOURCE_DIR
 #
@@ -117,8 +119,14 @@ rc=$?
 grep -q "the recovery journal does not fit this server: run r1: chart 'A-B' has changed since the run started" serve2.log ||
   fail "the refusal does not say why"
 grep -q -- "--discard-journal" serve2.log || fail "the refusal does not name --discard-journal"
+"$gf" serve --plant quadtank --config thesis-ch4 --grade P0 --library lib --store "$db" --port 0 \
+  --speed 20 >serve2b.log 2>&1
+rc=$?
+[[ $rc -eq 6 ]] || fail "a journal of another plant configuration: exit $rc, expected 6"
+grep -q "the recovery journal does not fit this server: it was saved for config 'thesis-ch3', this server runs config 'thesis-ch4'" serve2b.log ||
+  fail "the refusal does not name the configuration: $(cat serve2b.log)"
 cp A-B.orig lib/A-B.xml
-echo "ok      a journal that does not fit is refused (exit 6)"
+echo "ok      a journal that does not fit is refused (exit 6): changed chart, other configuration"
 
 # Phase 3: restart; the run is held where it was; resume; it completes.
 start_server serve3.log || fail "serve did not restart"
@@ -191,6 +199,19 @@ for _ in range(500):
     time.sleep(0.02)
 time.sleep(0.3)
 PY
+# A key revoked with the command line stops working at the running server's next request.
+key2="$("$gf" users key add --name t2 --role viewer --store "$db" 2>err | tail -n 1)"
+[[ -n "$key2" ]] || fail "users key add printed no key: $(cat err)"
+status() { python3 -c 'import sys, urllib.request, urllib.error
+req = urllib.request.Request(sys.argv[1], headers={"Authorization": "Bearer " + sys.argv[2]})
+try: print(urllib.request.urlopen(req, timeout=10).status)
+except urllib.error.HTTPError as e: print(e.code)' "http://127.0.0.1:$port/api/v1/tags" "$1"; }
+[[ "$(status "$key2")" == 200 ]] || fail "a new key is refused"
+[[ "$(status "$key2")" == 200 ]] || fail "a known key is refused"
+"$gf" users key revoke "${key2%%.*}" --store "$db" >out 2>err || fail "users key revoke: $(cat err)"
+[[ "$(status "$key2")" == 401 ]] || fail "a key revoked with the command line still works"
+[[ "$(status "$key")" == 200 ]] || fail "the other key stopped working"
+echo "ok      a key revoked with the command line is refused at the next request"
 kill -9 "$pid"
 wait "$pid" 2>/dev/null
 pid=""

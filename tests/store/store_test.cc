@@ -481,6 +481,45 @@ TEST_F(StoreTest, ApiKeysCheckAndRevoke) {
   EXPECT_TRUE(s->ApiKeys(&error)[0].revoked);
 }
 
+// The access revision moves with every change of a user's role, password or state and every
+// key revocation, made on any connection to the database; a refused change leaves it.
+TEST_F(StoreTest, AccessRevisionMovesWithEveryAccessChange) {
+  auto server = Open();
+  auto cli = Open();  // another handle on the same file, as the command line opens it
+  std::string error;
+  ASSERT_TRUE(cli->AddUser("anna", Role::kOperator, "anna-password", &error)) << error;
+  auto rev = [&](Store& s) {
+    auto r = s.AccessRevision(&error);
+    EXPECT_TRUE(r.has_value()) << error;
+    return r.value_or(-1);
+  };
+  const std::int64_t r0 = rev(*server);
+  EXPECT_EQ(rev(*cli), r0);
+  ASSERT_TRUE(cli->SetRole("anna", Role::kViewer, &error)) << error;
+  EXPECT_EQ(rev(*server), r0 + 1) << "seen by the other handle";
+  ASSERT_TRUE(cli->SetPassword("anna", "anna-password-2", &error)) << error;
+  EXPECT_EQ(rev(*server), r0 + 2);
+  auto session = server->CreateSession("anna", 600, &error);
+  ASSERT_TRUE(session.has_value()) << error;
+  ASSERT_TRUE(cli->SetDisabled("anna", true, &error)) << error;
+  EXPECT_EQ(rev(*server), r0 + 3);
+  EXPECT_FALSE(server->FindSession(session->token, &error)) << "disabling ends the sessions";
+  ASSERT_TRUE(cli->SetDisabled("anna", false, &error)) << error;
+  EXPECT_EQ(rev(*server), r0 + 4);
+  EXPECT_FALSE(server->FindSession(session->token, &error)) << "enabling does not bring them back";
+  std::string secret;
+  auto key = server->CreateApiKey("historian", Role::kOperator, &secret, &error);
+  ASSERT_TRUE(key.has_value()) << error;
+  EXPECT_EQ(rev(*server), r0 + 4) << "a new key changes nothing known";
+  ASSERT_TRUE(cli->RevokeApiKey(key->id, &error)) << error;
+  EXPECT_EQ(rev(*server), r0 + 5);
+  EXPECT_FALSE(cli->SetRole("nobody", Role::kAdmin, &error));
+  EXPECT_FALSE(cli->RevokeApiKey("k_nope", &error));
+  EXPECT_EQ(rev(*server), r0 + 5) << "refused changes leave it";
+  server.reset();
+  EXPECT_EQ(rev(*Open()), r0 + 5) << "kept in the database";
+}
+
 TEST_F(StoreTest, ApprovalsAreKeyedByContentHash) {
   auto s = Open();
   const std::string chart = "<chart name=\"A to B\"/>\n";
@@ -551,6 +590,30 @@ TEST_F(StoreTest, RunsAndQueries) {
   q.since = 150;
   ASSERT_EQ(s->Runs(q, &error).size(), 1u);
   EXPECT_EQ(s->Runs(q, &error)[0].id, "r2");
+  // Newest first under the limit (the run history's order), or oldest first when asked.
+  error.clear();
+  r.id = "r3";
+  r.started = 300;
+  ASSERT_TRUE(s->BeginRun(r, {}, &error)) << error;
+  r.id = "r4";  // started in the same second as r3: the one recorded later comes first
+  ASSERT_TRUE(s->BeginRun(r, {}, &error)) << error;
+  const auto ids = [&](const RunQuery& query) {
+    std::vector<std::string> out;
+    for (const auto& run : s->Runs(query, &error)) out.push_back(run.id);
+    return out;
+  };
+  q = {};
+  EXPECT_EQ(ids(q), (std::vector<std::string>{"r4", "r3", "r2", "r1"}));
+  q.limit = 2;
+  EXPECT_EQ(ids(q), (std::vector<std::string>{"r4", "r3"})) << "the newest two";
+  q.oldest_first = true;
+  EXPECT_EQ(ids(q), (std::vector<std::string>{"r1", "r2"})) << "the oldest two";
+  q.limit = 10;
+  q.until = 250;
+  EXPECT_EQ(ids(q), (std::vector<std::string>{"r1", "r2"}));
+  q.oldest_first = false;
+  EXPECT_EQ(ids(q), (std::vector<std::string>{"r2", "r1"}));
+  EXPECT_TRUE(error.empty()) << error;
   auto r1 = s->FindRun("r1", &error);
   ASSERT_TRUE(r1);
   EXPECT_EQ(r1->ended, 150);

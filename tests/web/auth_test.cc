@@ -4,7 +4,11 @@
 // API keys, brute-force back-off, electronic signatures, reasons, and the audit trail of all of
 // it, refusals included.
 
+#include <algorithm>
+#include <atomic>
+#include <iostream>
 #include <set>
+#include <thread>
 
 #include "store/recorder.h"
 #include "store/store.h"
@@ -460,6 +464,108 @@ TEST_F(AuthTest, ApiKeys) {
   EXPECT_EQ(entries[0].new_value["sp"], 12.5);
   EXPECT_EQ(entries[1].result, "refused");
   for (const auto& e : AuditQ("", "key.add", "")) EXPECT_EQ(e.what.dump().find(key), std::string::npos);
+}
+
+// The command line is another process with its own connection to the database: a key it
+// revokes, a user it disables or gives another role, takes effect at the server's next request
+// (the access revision), and the server's WebSockets of that key or session close.
+TEST_F(AuthTest, ChangesByAnotherConnectionTakeEffectAtTheNextRequest) {
+  std::string error;
+  auto cli = store::Store::Open(store_->options(), &error);  // as `gradeflow users` opens it
+  ASSERT_NE(cli, nullptr) << error;
+  std::string key, key2;
+  const auto made = cli->CreateApiKey("historian", store::Role::kOperator, &key, &error);
+  ASSERT_TRUE(made.has_value()) << error;
+  const auto made2 = cli->CreateApiKey("display", store::Role::kViewer, &key2, &error);
+  ASSERT_TRUE(made2.has_value()) << error;
+  Who k{"", "", key, "10.0.0.7"}, k2{"", "", key2, "10.0.0.8"};
+  EXPECT_EQ(As(k, "GET", "/api/v1/tags").status, 200);
+  EXPECT_EQ(As(k, "GET", "/api/v1/tags").status, 200) << "known: answered from memory";
+  EXPECT_EQ(As(k2, "GET", "/api/v1/tags").status, 200);
+  Who otto = Login("otto");
+  EXPECT_EQ(As(otto, "PUT", "/api/v1/tags/LC2.sp", R"({"value": 12.4})").status, 200);
+  Who vera = Login("vera");
+  EXPECT_EQ(As(vera, "GET", "/api/v1/tags").status, 200);
+
+  // Revoked by the other connection: refused at the next request, not a minute later.
+  ASSERT_TRUE(cli->RevokeApiKey(made->id, &error)) << error;
+  auto r = As(k, "GET", "/api/v1/tags");
+  EXPECT_EQ(r.status, 401) << r.body;
+  EXPECT_EQ(Body(r)["error"], "the API key is not valid or has been revoked");
+  EXPECT_EQ(As(k2, "GET", "/api/v1/tags").status, 200) << "the other key still works";
+  Principal pk{"historian", store::Role::kOperator, "api-key", made->id, "10.0.0.7"};
+  EXPECT_FALSE(secure_->Alive(pk, "")) << "its WebSockets close";
+
+  // Another role: read at the next request.
+  ASSERT_TRUE(cli->SetRole("otto", store::Role::kViewer, &error)) << error;
+  r = As(otto, "PUT", "/api/v1/tags/LC2.sp", R"({"value": 12.5})");
+  EXPECT_EQ(r.status, 403) << r.body;
+  EXPECT_EQ(Body(r)["error"], "writing a tag needs the operator role; you are viewer");
+  EXPECT_EQ(Body(As(otto, "GET", "/api/v1/session"))["role"], "viewer");
+  ASSERT_TRUE(cli->SetRole("otto", store::Role::kOperator, &error)) << error;
+  EXPECT_EQ(As(otto, "PUT", "/api/v1/tags/LC2.sp", R"({"value": 12.5})").status, 200);
+
+  // Disabled: its sessions end at the next request.
+  ASSERT_TRUE(cli->SetDisabled("otto", true, &error)) << error;
+  r = As(otto, "GET", "/api/v1/tags");
+  EXPECT_EQ(r.status, 401) << r.body;
+  EXPECT_EQ(As(vera, "GET", "/api/v1/tags").status, 200) << "other users' sessions go on";
+  ASSERT_TRUE(cli->SetDisabled("otto", false, &error)) << error;
+  EXPECT_EQ(As(otto, "GET", "/api/v1/tags").status, 401) << "enabling does not bring sessions back";
+
+  // A WebSocket only (no request): its session is found ended by the check after the change.
+  const std::string token = vera.cookie.substr(vera.cookie.find('=') + 1);
+  Principal pv{"vera", store::Role::kViewer, "session", "", "127.0.0.1"};
+  EXPECT_TRUE(secure_->Alive(pv, token));
+  ASSERT_TRUE(cli->SetDisabled("vera", true, &error)) << error;
+  bool closed = false;
+  for (int i = 0; i < 400 && !closed; ++i) {
+    closed = !secure_->Alive(pv, token);
+    if (!closed) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_TRUE(closed) << "the disabled user's WebSocket closes";
+  Principal pk2{"display", store::Role::kViewer, "api-key", made2->id, "10.0.0.8"};
+  EXPECT_TRUE(secure_->Alive(pk2, ""));
+  ASSERT_TRUE(cli->RevokeApiKey(made2->id, &error)) << error;
+  closed = false;
+  for (int i = 0; i < 400 && !closed; ++i) {
+    closed = !secure_->Alive(pk2, "");
+    if (!closed) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_TRUE(closed) << "the revoked key's WebSocket closes";
+}
+
+// The access revision is read for every request answered from memory: it stays cheap, also
+// while the Recorder commits on the main connection.
+TEST_F(AuthTest, TheAccessRevisionIsCheap) {
+  std::string error;
+  const auto before = store_->AccessRevision(&error);
+  ASSERT_TRUE(before.has_value()) << error;
+  ASSERT_TRUE(store_->RevokeApiKey(
+      store_->CreateApiKey("x", store::Role::kViewer, nullptr, &error)->id, &error)) << error;
+  EXPECT_EQ(store_->AccessRevision(&error), *before + 1);
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {  // audit entries committed meanwhile, as during a grade change
+    while (!stop) {
+      store::AuditEntry e;
+      e.action = "test";
+      e.result = "accepted";
+      recorder_->Push(std::move(e));
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  std::vector<double> us;
+  for (int i = 0; i < 2000; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(store_->AccessRevision(&error).has_value()) << error;
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  stop = true;
+  writer.join();
+  std::sort(us.begin(), us.end());
+  std::cout << "AccessRevision: median " << us[us.size() / 2] << " us, p99 " << us[us.size() * 99 / 100]
+            << " us (2000 reads, audit commits meanwhile)\n";
+  EXPECT_LT(us[us.size() / 2], 500.0) << "a read of one row on its own connection";
 }
 
 TEST_F(AuthTest, UsersAdministration) {

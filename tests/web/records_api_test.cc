@@ -339,6 +339,107 @@ TEST_F(RecordsTest, RolesAreCheckedAndRefusalsAudited) {
   EXPECT_FALSE(store_->FindApproval(ChartBytesHash(), nullptr).has_value());
 }
 
+// OWASP "CSV Injection": a text cell beginning with =, +, -, @, tab or CR gets a single quote
+// before it in the CSV exports, so that a spreadsheet shows it instead of evaluating it; numbers
+// stay numbers; the JSON route keeps every value exactly.
+TEST_F(RecordsTest, CsvCellsThatLookLikeFormulasAreExportedAsText) {
+  const std::vector<std::string> risky = {"=HYPERLINK(\"http://example.com\",\"x\")", "+1+2", "-2+3",
+                                          "@SUM(A1:A2)", "\tTAB", "\rCR"};
+  std::vector<store::AuditEntry> v;
+  for (const std::string& text : risky) {
+    store::AuditEntry e;
+    e.user = text;
+    e.role = "operator";
+    e.client = "10.0.0.7";
+    e.action = "tag.write";
+    e.target = text;
+    e.what = text;         // a JSON string
+    e.old_value = -1.5;    // a number: not changed
+    e.new_value = Json{{"v", text}};
+    e.reason = text;
+    e.result = "accepted";
+    e.message = text;
+    v.push_back(std::move(e));
+  }
+  std::string error;
+  ASSERT_TRUE(store_->AppendBatch(&v, &error)) << error;
+  auto rows = ParseCsv(Eng("GET", "/api/v1/audit.csv").body);
+  ASSERT_EQ(rows.size(), risky.size() + 1);
+  for (std::size_t i = 0; i < risky.size(); ++i) {
+    const auto& row = rows[i + 1];
+    SCOPED_TRACE(row[3]);
+    for (std::size_t c : {3u, 7u, 8u, 11u, 14u}) EXPECT_EQ(row[c], "'" + risky[i]) << "column " << c;
+    EXPECT_EQ(row[9], "-1.5") << "a number stays a number";
+    EXPECT_EQ(Json::parse(row[10]), (Json{{"v", risky[i]}}));
+    EXPECT_EQ(row[0], std::to_string(i + 1));
+  }
+  auto json = Field(Eng("GET", "/api/v1/audit"), "entries");
+  ASSERT_EQ(json.size(), risky.size());
+  for (std::size_t i = 0; i < risky.size(); ++i) {
+    EXPECT_EQ(json[i]["user"], risky[i]) << "JSON stays exact";
+    EXPECT_EQ(json[i]["reason"], risky[i]);
+    EXPECT_EQ(json[i]["what"], risky[i]);
+  }
+  // A run's events: the event type and the event's JSON text.
+  store::RunRecord run;
+  run.id = "r1";
+  run.chart_id = "A-B";
+  run.started = 1000;
+  ASSERT_TRUE(store_->BeginRun(run, {"-x"}, &error)) << error;
+  ASSERT_TRUE(store_->AddEvents({store::EventRecord{"r1", 1, 1000, Json{{"t", -1.0}, {"type", "=cmd"}}}},
+                                &error)) << error;
+  ASSERT_TRUE(store_->AddTrend({store::TrendRecord{"r1", -0.5, {-2.25}}}, &error)) << error;
+  const Principal viewer = Who("v", Role::kViewer);
+  rows = ParseCsv(Rec("GET", "/api/v1/records/runs/r1/events.csv", viewer).body);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1][3], "-1.0");
+  EXPECT_EQ(rows[1][4], "'=cmd");
+  rows = ParseCsv(Rec("GET", "/api/v1/records/runs/r1/trend.csv", viewer).body);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"t", "'-x"}));
+  EXPECT_EQ(rows[1], (std::vector<std::string>{"-0.5", "-2.25"}));
+
+  EXPECT_EQ(CsvText("plain"), "plain");
+  EXPECT_EQ(CsvText("=1+2"), "'=1+2");
+  EXPECT_EQ(CsvText("=a,b"), "\"'=a,b\"");
+  EXPECT_EQ(CsvText(""), "");
+  EXPECT_EQ(CsvText("a=b"), "a=b");
+  EXPECT_TRUE(CsvFormulaLike("\tx"));
+  EXPECT_FALSE(CsvFormulaLike("'=x"));
+}
+
+// GET /api/v1/library/approvals is the approvals' route, so a chart file approvals.xml (chart id
+// "approvals") could never be read at GET /api/v1/library/{id}: the library refuses to load it
+// and says why, naming the file; the other charts load.
+TEST_F(RecordsTest, AChartNamedApprovalsIsNotLoaded) {
+  namespace fs = std::filesystem;
+  const fs::path lib = dir_ / "reserved";
+  fs::create_directories(lib);
+  const std::string chart = GRADEFLOW_SOURCE_DIR "/examples/quadtank-a-to-b.xml";
+  fs::copy_file(chart, lib / "approvals.xml");
+  fs::copy_file(chart, lib / "a-to-b.xml");
+  std::vector<std::string> warnings;
+  const auto source = host::LibrarySource::Load(lib.string(), {}, host_->Catalog(), &warnings);
+  ASSERT_EQ(source.charts().size(), 1u);
+  EXPECT_EQ(source.charts()[0].id, "a-to-b");
+  EXPECT_EQ(source.Find("approvals"), nullptr);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], (lib / "approvals.xml").string() +
+                             ": the chart id 'approvals' is reserved (GET /api/v1/library/approvals "
+                             "lists the approvals); not loaded: rename the file");
+  // Given as a single file too.
+  warnings.clear();
+  const auto single = host::LibrarySource::Load("", {(lib / "approvals.xml").string()},
+                                                host_->Catalog(), &warnings);
+  EXPECT_TRUE(single.charts().empty());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("is reserved"), std::string::npos) << warnings[0];
+  // The route stays the approvals' list.
+  auto r = Rec("GET", "/api/v1/library/approvals", Who("v", Role::kViewer));
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(Body(r).contains("approvals")) << r.body;
+}
+
 TEST_F(RecordsTest, RunHistoryEventsAndTrend) {
   std::string error;
   store::RunRecord r1;
