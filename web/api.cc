@@ -56,88 +56,25 @@ struct Query {
   }
 };
 
-/// A request body checked field by field.
-class Body {
- public:
-  bool Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err) {
-    if (r.body.size() > limit) {
-      *err = Api::Error(413, "the body has " + std::to_string(r.body.size()) +
-                                 " bytes; at most " + std::to_string(limit) + " are accepted");
-      return false;
-    }
-    std::string ct = r.content_type.substr(0, r.content_type.find(';'));
-    while (!ct.empty() && ct.back() == ' ') ct.pop_back();
-    std::transform(ct.begin(), ct.end(), ct.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (r.body.empty()) {  // no body: no fields
-      j_ = Json::object();
-      return true;
-    }
-    if (ct != "application/json") {
-      *err = Api::Error(415, "the body must be JSON (Content-Type: application/json), not '" +
-                                 r.content_type + "'");
-      return false;
-    }
-    try {
-      j_ = Json::parse(r.body);
-    } catch (const Json::exception& e) {
-      *err = Api::Error(400, std::string("bad JSON: ") + e.what());
-      return false;
-    }
-    if (!j_.is_object()) {
-      *err = Api::Error(400, "the body must be a JSON object");
-      return false;
-    }
-    return true;
-  }
-  /// Refuses fields that are not in `allowed`.
-  bool Only(std::initializer_list<const char*> allowed, HttpResponse* err) const {
-    for (const auto& [k, v] : j_.items()) {
-      bool ok = false;
-      for (const char* a : allowed) ok = ok || k == a;
-      if (!ok) {
-        std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        *err = Api::Error(400, "unknown field '" + k + "' (accepted: " + list + ")", k);
-        return false;
-      }
-    }
-    return true;
-  }
-  bool Has(const char* k) const { return j_.contains(k); }
-  bool String(const char* k, std::string* out, HttpResponse* err) const {
-    if (!j_.contains(k)) return true;
-    if (!j_[k].is_string()) return Wrong(k, "a string", err);
-    *out = j_[k].get<std::string>();
-    if (out->size() > 1000) {
-      *err = Api::Error(400, std::string("field '") + k + "': longer than 1000 characters", k);
-      return false;
-    }
-    return true;
-  }
-  bool Number(const char* k, double* out, HttpResponse* err) const {
-    if (!j_.contains(k)) return true;
-    if (!j_[k].is_number()) return Wrong(k, "a number", err);
-    *out = j_[k].get<double>();
-    if (!std::isfinite(*out)) return Wrong(k, "a finite number", err);
-    return true;
-  }
-  bool Bool(const char* k, bool* out, HttpResponse* err) const {
-    if (!j_.contains(k)) return true;
-    if (!j_[k].is_boolean()) return Wrong(k, "true or false", err);
-    *out = j_[k].get<bool>();
-    return true;
-  }
-  const Json& json() const { return j_; }
+using Answer = std::function<void(HttpResponse)>;
 
- private:
-  bool Wrong(const char* k, const char* what, HttpResponse* err) const {
-    *err = Api::Error(400, std::string("field '") + k + "': expected " + what + ", got " +
-                               j_[k].type_name() + " " + j_[k].dump(),
-                      k);
-    return false;
+/// The answer of a users or keys route: `Cache-Control: no-store` on every answer.
+std::shared_ptr<Answer> NoStoreAnswer(Answer done) {
+  return std::make_shared<Answer>([inner = std::move(done)](HttpResponse r) mutable {
+    r.headers.push_back({"Cache-Control", "no-store"});
+    inner(std::move(r));
+  });
+}
+
+/// Runs `job` on the access control's workers and answers its result; 503 at once when their
+/// queue is full.
+void OnWorker(Auth& auth, const std::shared_ptr<Answer>& cb, std::function<HttpResponse()> job) {
+  if (!auth.Post([cb, job] { (*cb)(job()); })) {
+    HttpResponse r = Api::Error(503, "the server is busy; retry shortly");
+    r.headers.push_back({"Retry-After", "1"});
+    (*cb)(std::move(r));
   }
-  Json j_;
-};
+}
 
 Json TagJson(const host::Host& h, const host::Snapshot& s, std::size_t i) {
   const auto& info = h.tag_info()[i];
@@ -697,7 +634,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     return finish(std::move(r));
   }
   if (pat == "/api/v1/stats/reset") {
-    Body b;
+    JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) || !b.Only({}, &err)) return finish(err);
     Request r;
     r.op = Request::Op::kResetStats;
@@ -712,7 +649,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     auto i = h.FindTag(params["name"]);
     if (!i) return finish(Error(404, "no tag '" + params["name"] + "'"));
     if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, TagJson(h, *snap, *i)));
-    Body b;
+    JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) ||
         !b.Only({"value", "takeover", "user", "reason"}, &err))
       return finish(err);
@@ -758,7 +695,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
       if (h.dcs().loops[i].name == params["name"]) k = i;
     if (!k) return finish(Error(404, "no loop '" + params["name"] + "'"));
     if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, LoopJson(h, *snap, *k)));
-    Body b;
+    JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) ||
         !b.Only({"mode", "sp", "ff", "out", "takeover", "user", "reason"}, &err))
       return finish(err);
@@ -853,7 +790,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
       for (const auto& r : snap->runs) a.push_back(*r);
       return finish(JsonResponse(200, Json{{"runs", a}}));
     }
-    Body b;
+    JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) ||
         !b.Only({"chart", "mode", "start", "user", "reason"}, &err))
       return finish(err);
@@ -888,7 +825,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     if (!run) return finish(Error(404, "no run '" + params["id"] + "'"));
     if (pat == "/api/v1/runs/{id}") return finish(JsonResponse(200, *run));
     if (pat == "/api/v1/runs/{id}/commands") {
-      Body b;
+      JsonBody b;
       if (!b.Parse(req, options_.body_limit, &err)) return finish(err);
       if (b.Has("t"))
         return finish(Error(400, "field 't': script times are not accepted here; commands apply at once", "t"));
@@ -988,7 +925,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     auto rr = std::from_chars(s.data(), s.data() + s.size(), id);
     if (s.empty() || rr.ec != std::errc() || rr.ptr != s.data() + s.size())
       return finish(Error(400, "alarm id '" + s + "': expected a positive integer"));
-    Body b;
+    JsonBody b;
     Request r;
     r.op = Request::Op::kAlarm;
     r.alarm = static_cast<std::int64_t>(id);
@@ -1074,7 +1011,7 @@ void Api::Session(const HttpRequest& req, const AuthResult& a, const std::shared
   }
   if (!auth_) return finish(Error(404, kNoStore));
   if (req.method == "DELETE") {
-    Body b;
+    JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) || !b.Only({}, &err)) return finish(err);
     if (p.via != "session")
       return finish(Error(400, "there is no session to end: this request is authenticated by an API key"));
@@ -1087,7 +1024,7 @@ void Api::Session(const HttpRequest& req, const AuthResult& a, const std::shared
   ctx->record = true;
   ctx->entry.user.clear();
   ctx->entry.role.clear();
-  Body b;
+  JsonBody b;
   std::string user, password;
   if (!b.Parse(req, options_.body_limit, &err) || !b.Only({"user", "password"}, &err) ||
       !b.String("user", &user, &err) || !b.String("password", &password, &err))
@@ -1119,25 +1056,12 @@ void Api::Session(const HttpRequest& req, const AuthResult& a, const std::shared
 
 void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& name,
                 const std::shared_ptr<AuditContext>& ctx, Done done) {
-  auto finish = [&done](HttpResponse r) {
-    r.headers.push_back({"Cache-Control", "no-store"});
-    done(std::move(r));
-  };
-  if (!auth_) return finish(Error(404, kNoStore));
+  auto cb = NoStoreAnswer(std::move(done));
+  if (!auth_) return (*cb)(Error(404, kNoStore));
   const Principal& p = a.principal;
   store::Store* st = options_.store;
   Auth* auth = auth_.get();
-  auto cb = std::make_shared<Done>([inner = std::move(done)](HttpResponse r) mutable {
-    r.headers.push_back({"Cache-Control", "no-store"});
-    inner(std::move(r));
-  });
-  auto on_worker = [this, cb](std::function<HttpResponse()> job) {
-    if (!auth_->Post([cb, job] { (*cb)(job()); })) {
-      HttpResponse r = Error(503, "the server is busy; retry shortly");
-      r.headers.push_back({"Retry-After", "1"});
-      (*cb)(std::move(r));
-    }
-  };
+  auto on_worker = [auth, cb](std::function<HttpResponse()> job) { OnWorker(*auth, cb, std::move(job)); };
   if (req.method == "GET" || req.method == "HEAD") {
     return on_worker([st] {
       std::string error;
@@ -1149,7 +1073,7 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
     });
   }
   HttpResponse err;
-  Body b;
+  JsonBody b;
   const bool add = req.method == "POST";
   std::string user = name, role_s, new_password, password;
   bool disabled = false;
@@ -1225,24 +1149,11 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
 
 void Api::Keys(const HttpRequest& req, const AuthResult& /*a*/, const std::string& id,
                const std::shared_ptr<AuditContext>& ctx, Done done) {
-  auto finish = [&done](HttpResponse r) {
-    r.headers.push_back({"Cache-Control", "no-store"});
-    done(std::move(r));
-  };
-  if (!auth_) return finish(Error(404, kNoStore));
+  auto cb = NoStoreAnswer(std::move(done));
+  if (!auth_) return (*cb)(Error(404, kNoStore));
   store::Store* st = options_.store;
   Auth* auth = auth_.get();
-  auto cb = std::make_shared<Done>([inner = std::move(done)](HttpResponse r) mutable {
-    r.headers.push_back({"Cache-Control", "no-store"});
-    inner(std::move(r));
-  });
-  auto on_worker = [this, cb](std::function<HttpResponse()> job) {
-    if (!auth_->Post([cb, job] { (*cb)(job()); })) {
-      HttpResponse r = Error(503, "the server is busy; retry shortly");
-      r.headers.push_back({"Retry-After", "1"});
-      (*cb)(std::move(r));
-    }
-  };
+  auto on_worker = [auth, cb](std::function<HttpResponse()> job) { OnWorker(*auth, cb, std::move(job)); };
   if (req.method == "GET" || req.method == "HEAD") {
     return on_worker([st] {
       std::string error;
@@ -1254,7 +1165,7 @@ void Api::Keys(const HttpRequest& req, const AuthResult& /*a*/, const std::strin
     });
   }
   HttpResponse err;
-  Body b;
+  JsonBody b;
   if (!b.Parse(req, options_.body_limit, &err)) return (*cb)(err);
   if (req.method == "DELETE") {
     if (!b.Only({}, &err)) return (*cb)(err);

@@ -1,6 +1,9 @@
 #include "web/http_util.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cmath>
 #include <system_error>
 
 namespace gradeflow::web {
@@ -48,6 +51,92 @@ HttpResponse JsonResponse(int status, const Json& body) {
   r.status = status;
   r.body = body.dump();
   return r;
+}
+
+bool JsonBody::Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err) {
+  if (r.body.size() > limit) {
+    *err = Api::Error(413, "the body has " + std::to_string(r.body.size()) + " bytes; at most " +
+                               std::to_string(limit) + " are accepted");
+    return false;
+  }
+  if (r.body.empty()) {  // no body: no fields
+    j_ = Json::object();
+    return true;
+  }
+  std::string ct = r.content_type.substr(0, r.content_type.find(';'));
+  while (!ct.empty() && ct.back() == ' ') ct.pop_back();
+  std::transform(ct.begin(), ct.end(), ct.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ct != "application/json") {
+    *err = Api::Error(415, "the body must be JSON (Content-Type: application/json), not '" +
+                               r.content_type + "'");
+    return false;
+  }
+  try {
+    j_ = Json::parse(r.body);
+  } catch (const Json::exception& e) {
+    *err = Api::Error(400, std::string("bad JSON: ") + e.what());
+    return false;
+  }
+  if (!j_.is_object()) {
+    *err = Api::Error(400, "the body must be a JSON object");
+    return false;
+  }
+  return true;
+}
+
+bool JsonBody::Only(std::initializer_list<const char*> allowed, HttpResponse* err) const {
+  for (const auto& [k, v] : j_.items()) {
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k == a;
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      *err = Api::Error(400, "unknown field '" + k + "' (accepted: " + list + ")", k);
+      return false;
+    }
+  }
+  return true;
+}
+
+bool JsonBody::String(const char* k, std::string* out, HttpResponse* err) const {
+  if (!j_.contains(k)) return true;
+  if (!j_[k].is_string()) return Wrong(k, "a string", err);
+  *out = j_[k].get<std::string>();
+  if (out->size() > 1000) {
+    *err = Api::Error(400, std::string("field '") + k + "': longer than 1000 characters", k);
+    return false;
+  }
+  return true;
+}
+
+bool JsonBody::String(const char* k, bool required, std::string* out, HttpResponse* err) const {
+  if (required && (!j_.contains(k) || (j_[k].is_string() && j_[k].get<std::string>().empty()))) {
+    *err = Api::Error(400, std::string("field '") + k + "' is required", k);
+    return false;
+  }
+  return String(k, out, err);
+}
+
+bool JsonBody::Number(const char* k, double* out, HttpResponse* err) const {
+  if (!j_.contains(k)) return true;
+  if (!j_[k].is_number()) return Wrong(k, "a number", err);
+  *out = j_[k].get<double>();
+  if (!std::isfinite(*out)) return Wrong(k, "a finite number", err);
+  return true;
+}
+
+bool JsonBody::Bool(const char* k, bool* out, HttpResponse* err) const {
+  if (!j_.contains(k)) return true;
+  if (!j_[k].is_boolean()) return Wrong(k, "true or false", err);
+  *out = j_[k].get<bool>();
+  return true;
+}
+
+bool JsonBody::Wrong(const char* k, const char* what, HttpResponse* err) const {
+  *err = Api::Error(400, std::string("field '") + k + "': expected " + what + ", got " +
+                             j_[k].type_name() + " " + j_[k].dump(),
+                    k);
+  return false;
 }
 
 }  // namespace gradeflow::web

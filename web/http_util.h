@@ -2,6 +2,8 @@
 /// @file
 /// Small request helpers shared by the REST routes (web/api.cc, web/records_api.cc).
 
+#include <cstddef>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,5 +19,29 @@ std::string Decode(std::string_view s, bool* ok);
 std::vector<std::string> Split(std::string_view path);
 /// A JSON response with a status.
 HttpResponse JsonResponse(int status, const Json& body);
+
+/// A JSON request body, checked field by field. Every check answers false with the refusal
+/// in *err (a 4xx naming the field); a field that is absent is left as it was.
+class JsonBody {
+ public:
+  /// At most `limit` bytes (413), Content-Type application/json (415), a JSON object (400);
+  /// an empty body is an object without fields.
+  bool Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err);
+  /// Refuses fields that are not in `allowed`.
+  bool Only(std::initializer_list<const char*> allowed, HttpResponse* err) const;
+  bool Has(const char* k) const { return j_.contains(k); }
+  /// A string of at most 1000 characters.
+  bool String(const char* k, std::string* out, HttpResponse* err) const;
+  /// The same; `required` also refuses it absent or empty.
+  bool String(const char* k, bool required, std::string* out, HttpResponse* err) const;
+  /// A finite number.
+  bool Number(const char* k, double* out, HttpResponse* err) const;
+  bool Bool(const char* k, bool* out, HttpResponse* err) const;
+  const Json& json() const { return j_; }
+
+ private:
+  bool Wrong(const char* k, const char* what, HttpResponse* err) const;
+  Json j_;
+};
 
 }  // namespace gradeflow::web

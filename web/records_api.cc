@@ -24,7 +24,7 @@ using store::Role;
 constexpr std::size_t kDefaultLimit = 1000;
 constexpr std::size_t kMaxLimit = 10000;       ///< JSON pages
 constexpr std::size_t kMaxCsvLimit = 100000;   ///< CSV exports (also their default)
-constexpr std::size_t kFieldMax = 1000;        ///< body strings
+constexpr std::size_t kBodyLimit = 64 * 1024;  ///< request bodies
 constexpr int kMaxAside = 2;                   ///< signatures and chain checks at once
 const char* const kRecordsOff = "records are off: start the server with --store";
 const char* const kDefaultMeaning = "approved for operation";
@@ -130,82 +130,6 @@ class Query {
 
  private:
   std::map<std::string, std::string> values_;
-};
-
-/// A JSON request body, checked field by field (the same rules as the rest of the API).
-class Body {
- public:
-  bool Parse(const HttpRequest& r, HttpResponse* err) {
-    constexpr std::size_t kLimit = 64 * 1024;
-    if (r.body.size() > kLimit) {
-      *err = Api::Error(413, "the body has " + std::to_string(r.body.size()) + " bytes; at most " +
-                                 std::to_string(kLimit) + " are accepted");
-      return false;
-    }
-    if (r.body.empty()) {
-      j_ = Json::object();
-      return true;
-    }
-    std::string ct = r.content_type.substr(0, r.content_type.find(';'));
-    while (!ct.empty() && ct.back() == ' ') ct.pop_back();
-    std::transform(ct.begin(), ct.end(), ct.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ct != "application/json") {
-      *err = Api::Error(415, "the body must be JSON (Content-Type: application/json), not '" +
-                                 r.content_type + "'");
-      return false;
-    }
-    try {
-      j_ = Json::parse(r.body);
-    } catch (const Json::exception& e) {
-      *err = Api::Error(400, std::string("bad JSON: ") + e.what());
-      return false;
-    }
-    if (!j_.is_object()) {
-      *err = Api::Error(400, "the body must be a JSON object");
-      return false;
-    }
-    return true;
-  }
-  bool Only(std::initializer_list<const char*> allowed, HttpResponse* err) const {
-    for (const auto& [k, v] : j_.items()) {
-      bool ok = false;
-      std::string list;
-      for (const char* a : allowed) {
-        ok = ok || k == a;
-        list += (list.empty() ? "" : ", ") + std::string(a);
-      }
-      if (!ok) {
-        *err = Api::Error(400, "unknown field '" + k + "' (accepted: " + list + ")", k);
-        return false;
-      }
-    }
-    return true;
-  }
-  /// A string field; `required` refuses it absent or empty.
-  bool String(const char* k, bool required, std::string* out, HttpResponse* err) const {
-    if (!j_.contains(k) || (j_[k].is_string() && j_[k].get<std::string>().empty())) {
-      if (!required) return true;
-      *err = Api::Error(400, std::string("field '") + k + "' is required", k);
-      return false;
-    }
-    if (!j_[k].is_string()) {
-      *err = Api::Error(400, std::string("field '") + k + "': expected a string, got " +
-                                 j_[k].type_name(),
-                        k);
-      return false;
-    }
-    *out = j_[k].get<std::string>();
-    if (out->size() > kFieldMax) {
-      *err = Api::Error(400, std::string("field '") + k + "': longer than " +
-                                 std::to_string(kFieldMax) + " characters",
-                        k);
-      return false;
-    }
-    return true;
-  }
-
- private:
-  Json j_;
 };
 
 // ---- records as JSON and CSV --------------------------------------------------------------
@@ -700,9 +624,9 @@ void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
           bool approve, const Done& done) {
   const char* action = approve ? "approve" : "revoke";
   HttpResponse err;
-  Body b;
+  JsonBody b;
   std::string password, meaning, reason;
-  if (!b.Parse(r, &err) ||
+  if (!b.Parse(r, kBodyLimit, &err) ||
       !(approve ? b.Only({"password", "meaning", "reason"}, &err) : b.Only({"password", "reason"}, &err)) ||
       !b.String("password", true, &password, &err) || !b.String("meaning", false, &meaning, &err) ||
       !b.String("reason", !approve, &reason, &err))
