@@ -3,20 +3,7 @@
 // an electronic signature). docs/api.md, "Records", describes the routes it calls.
 
 import * as api from './js/api.js';
-
-const $ = (id) => document.getElementById(id);
-const h = (tag, attrs = {}, ...children) => {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (v === undefined || v === null || v === false) continue;
-    if (k === 'class') e.className = v;
-    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
-    else if (k === 'text') e.textContent = v;
-    else e.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children) if (c !== null && c !== undefined) e.append(c);
-  return e;
-};
+import { $, h } from './js/dom.js';
 
 /// Unix seconds → "2026-12-13 05:31:02" (UTC), '—' for none.
 export function utc(t) {

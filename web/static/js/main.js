@@ -9,20 +9,8 @@ import {
 import { ChartView, formatSeconds } from './chart.js';
 import { Trend } from './trend.js';
 import { evaluate, scopeOf } from './condition.js';
+import { $, h } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
-const h = (tag, attrs = {}, ...children) => {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (v === undefined || v === null || v === false) continue;
-    if (k === 'class') e.className = v;
-    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
-    else if (k === 'text') e.textContent = v;
-    else e.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children) if (c !== null && c !== undefined) e.append(c);
-  return e;
-};
 /// Disables a control the logged-in role may not use and says why (its tooltip); `busy` is
 /// another reason to disable it (e.g. the command is not valid now).
 function gate(el, action, busy = false) {
