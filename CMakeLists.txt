@@ -14,6 +14,12 @@ set(GRADEFLOW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
 option(GRADEFLOW_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(GRADEFLOW_BENCH "Build benchmarks (Google Benchmark)" ON)
 option(GRADEFLOW_TESTS "Build tests (GoogleTest)" ON)
+# The Debian packages' static archives of SUNDIALS, SQLite, libsodium and OpenSSL instead of their
+# shared libraries: a `gradeflow` process starts in about half the time (docs/benchmarks.md
+# "Process start-up"), which counts where a library build runs `gradeflow optimize` hundreds of
+# times. A security update of those packages then needs a rebuild; OFF links them dynamically.
+option(GRADEFLOW_STATIC_DEPS "Link SUNDIALS, SQLite, libsodium and OpenSSL statically" ON)
+set(OPENSSL_USE_STATIC_LIBS ${GRADEFLOW_STATIC_DEPS})  # FindOpenSSL, in every directory
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -25,8 +25,14 @@ add_custom_command(
   COMMENT "Embedding the DCS configurations plants/config/*.json")
 target_sources(gradeflow_plants PRIVATE
   integrator.cc dcs.cc simulator.cc ${CMAKE_CURRENT_BINARY_DIR}/dcs_builtin.cc)
+if(GRADEFLOW_STATIC_DEPS)
+  set(_sundials_kind _static)
+else()
+  set(_sundials_kind _shared)
+endif()
 target_link_libraries(gradeflow_plants
   PUBLIC gradeflow_tags
-         SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+         SUNDIALS::cvodes${_sundials_kind} SUNDIALS::nvecserial${_sundials_kind}
+         SUNDIALS::sunlinsoldense${_sundials_kind} SUNDIALS::sunmatrixdense${_sundials_kind}
   PRIVATE nlohmann_json::nlohmann_json)
 # ---- end of DCS simulation block ----

@@ -5,8 +5,7 @@ gradeflow_test(web_api_test SOURCES api_test.cc LIBS gradeflow_web)
 find_package(OpenSSL REQUIRED)
 gradeflow_test(web_server_test SOURCES server_test.cc LIBS gradeflow_web Boost::boost OpenSSL::SSL OpenSSL::Crypto)
 gradeflow_test(web_auth_test SOURCES auth_test.cc LIBS gradeflow_web)
-find_package(SQLite3 REQUIRED)
-gradeflow_test(web_records_api_test SOURCES records_api_test.cc LIBS gradeflow_web SQLite::SQLite3)
+gradeflow_test(web_records_api_test SOURCES records_api_test.cc LIBS gradeflow_web gradeflow_sqlite3)
 add_test(NAME web_serve_process
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
 # GCC 12 with the sanitizers reports a false maybe-uninitialized inside Beast's response parser
