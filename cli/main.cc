@@ -1,6 +1,7 @@
 // gradeflow: the command-line program (docs/cli.md).
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "charts/xml.h"
@@ -287,79 +289,106 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "gradeflow 0.1.0");
 
+  // Only the command named first on the command line is registered: registering all of them
+  // is 0.7 ms of every process (docs/benchmarks.md "Process start-up"), and `library build`
+  // runs `gradeflow optimize` once per grade pair. Without a command name first (--help,
+  // --version, a typo) every command is registered, for the help and the error message.
+  const std::string first = argc > 1 ? argv[1] : "";
+  static constexpr const char* kCommands[] = {"validate", "run",    "plant",  "simulate", "optimize", "serve",
+                                              "library",  "import", "export", "users",    "audit",    "approve"};
+  const bool named = std::find(std::begin(kCommands), std::end(kCommands), first) != std::end(kCommands);
+  auto wanted = [&](std::initializer_list<std::string_view> names) {
+    return !named || std::find(names.begin(), names.end(), first) != names.end();
+  };
+
   std::vector<std::string> validate_files;
   std::string validate_tags;
-  auto* validate = app.add_subcommand("validate", "Check charts; list every problem");
-  validate->add_option("files", validate_files, "Chart XML files")->required();
-  validate->add_option("--tags", validate_tags, "Tag table (JSON); unknown tags become errors");
   cli::PlantArgs va;
-  cli::AddPlantOptions(validate, &va, false)->excludes(validate->get_option("--tags"));
+  CLI::App* validate = nullptr;
+  if (wanted({"validate"})) {
+    validate = app.add_subcommand("validate", "Check charts; list every problem");
+    validate->add_option("files", validate_files, "Chart XML files")->required();
+    validate->add_option("--tags", validate_tags, "Tag table (JSON); unknown tags become errors");
+    cli::AddPlantOptions(validate, &va, false)->excludes(validate->get_option("--tags"));
+  }
 
   RunArgs ra;
-  auto* run = app.add_subcommand("run", "Run a chart headless in simulated time");
-  run->add_option("chart", ra.chart, "Chart XML file")->required();
-  run->add_option("--tags", ra.tags, "Tag table (JSON)");
-  run->add_option("--until", ra.until, "Run until this simulated time (s)")->check(CLI::NonNegativeNumber);
-  run->add_option("--limit", ra.limit, "Without --until: stop after this time (s)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  run->add_option("--period", ra.period, "Base scan period (s)")->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  run->add_option("--mode", ra.mode, "Execution mode")
-      ->check(CLI::IsMember({"auto", "semi", "manual"}))->capture_default_str();
-  run->add_option("--set", ra.sets, "TAG=VALUE applied before the first scan");
-  run->add_option("--script", ra.script, "Timed commands, one JSON object per line");
-  run->add_option("--events", ra.events, "Write the event log (JSON lines)");
-  auto* trend = run->add_option("--trend", ra.trend, "Write a trend (CSV)");
-  run->add_option("--every", ra.every, "Trend sampling period (s)")->check(CLI::PositiveNumber)
-      ->needs(trend);
-  run->add_flag("--json", ra.json, "Print a JSON summary instead of the trace");
-  run->add_flag("--quiet", ra.quiet, "Print no trace");
-  run->add_flag("--no-start", ra.no_start, "Do not start the chart at t = 0 (the script does)");
-  run->add_option("--save-state", ra.save_state, "Write the final instance state (JSON)");
-  run->add_option("--speedup", ra.speedup,
-                  "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
-      ->check(CLI::NonNegativeNumber);
-  auto* run_plant = cli::AddPlantOptions(run, &ra.plant, true);
-  run_plant->excludes(run->get_option("--tags"));
+  CLI::App* run = nullptr;
+  if (wanted({"run"})) {
+    run = app.add_subcommand("run", "Run a chart headless in simulated time");
+    run->add_option("chart", ra.chart, "Chart XML file")->required();
+    run->add_option("--tags", ra.tags, "Tag table (JSON)");
+    run->add_option("--until", ra.until, "Run until this simulated time (s)")->check(CLI::NonNegativeNumber);
+    run->add_option("--limit", ra.limit, "Without --until: stop after this time (s)")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    run->add_option("--period", ra.period, "Base scan period (s)")->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    run->add_option("--mode", ra.mode, "Execution mode")
+        ->check(CLI::IsMember({"auto", "semi", "manual"}))->capture_default_str();
+    run->add_option("--set", ra.sets, "TAG=VALUE applied before the first scan");
+    run->add_option("--script", ra.script, "Timed commands, one JSON object per line");
+    run->add_option("--events", ra.events, "Write the event log (JSON lines)");
+    auto* trend = run->add_option("--trend", ra.trend, "Write a trend (CSV)");
+    run->add_option("--every", ra.every, "Trend sampling period (s)")->check(CLI::PositiveNumber)
+        ->needs(trend);
+    run->add_flag("--json", ra.json, "Print a JSON summary instead of the trace");
+    run->add_flag("--quiet", ra.quiet, "Print no trace");
+    run->add_flag("--no-start", ra.no_start, "Do not start the chart at t = 0 (the script does)");
+    run->add_option("--save-state", ra.save_state, "Write the final instance state (JSON)");
+    run->add_option("--speedup", ra.speedup,
+                    "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
+        ->check(CLI::NonNegativeNumber);
+    auto* run_plant = cli::AddPlantOptions(run, &ra.plant, true);
+    run_plant->excludes(run->get_option("--tags"));
+  }
 
   cli::PlantArgs pa;
   bool plant_grades = false, plant_json = false;
-  auto* plant_cmd = app.add_subcommand("plant", "Describe a plant: tags, bounds, DCS loops, grades");
-  plant_cmd->add_option("name", pa.plant, "Plant (without: list the plants)");
-  cli::AddPlantOptions(plant_cmd, &pa, false)->excludes(plant_cmd->get_option("name"));
-  plant_cmd->add_flag("--grades", plant_grades, "Also print every grade's full stationary point");
-  plant_cmd->add_flag("--json", plant_json, "Print JSON");
+  CLI::App* plant_cmd = nullptr;
+  if (wanted({"plant"})) {
+    plant_cmd = app.add_subcommand("plant", "Describe a plant: tags, bounds, DCS loops, grades");
+    plant_cmd->add_option("name", pa.plant, "Plant (without: list the plants)");
+    cli::AddPlantOptions(plant_cmd, &pa, false)->excludes(plant_cmd->get_option("name"));
+    plant_cmd->add_flag("--grades", plant_grades, "Also print every grade's full stationary point");
+    plant_cmd->add_flag("--json", plant_json, "Print JSON");
+  }
 
   cli::PlantArgs sa;
   cli::SimulateArgs ss;
-  auto* simulate = app.add_subcommand("simulate", "Run a plant and its DCS loops without a chart");
-  cli::AddPlantOptions(simulate, &sa, true)->required();
-  simulate->add_option("--until", ss.until, "Simulated time to run (s)")
-      ->required()->check(CLI::NonNegativeNumber);
-  simulate->add_option("--period", ss.period, "Base scan period (s)")->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  simulate->add_option("--speedup", ss.speedup,
-                       "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
-      ->check(CLI::NonNegativeNumber);
-  simulate->add_option("--set", ss.sets, "TAG=VALUE applied at t = 0 (e.g. LC1.sp=7.5)");
-  simulate->add_option("--script", ss.script, "Timed \"set\" commands, one JSON object per line");
-  auto* sim_trend = simulate->add_option("--trend", ss.trend, "Write a trend of every tag (CSV)");
-  simulate->add_option("--every", ss.every, "Trend sampling period (s, default 1)")
-      ->check(CLI::PositiveNumber)->needs(sim_trend);
-  simulate->add_flag("--json", ss.json, "Print a JSON summary");
+  CLI::App* simulate = nullptr;
+  if (wanted({"simulate"})) {
+    simulate = app.add_subcommand("simulate", "Run a plant and its DCS loops without a chart");
+    cli::AddPlantOptions(simulate, &sa, true)->required();
+    simulate->add_option("--until", ss.until, "Simulated time to run (s)")
+        ->required()->check(CLI::NonNegativeNumber);
+    simulate->add_option("--period", ss.period, "Base scan period (s)")->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    simulate->add_option("--speedup", ss.speedup,
+                         "Pace by the wall clock, this many simulated seconds per second (0: as fast as possible)")
+        ->check(CLI::NonNegativeNumber);
+    simulate->add_option("--set", ss.sets, "TAG=VALUE applied at t = 0 (e.g. LC1.sp=7.5)");
+    simulate->add_option("--script", ss.script, "Timed \"set\" commands, one JSON object per line");
+    auto* sim_trend = simulate->add_option("--trend", ss.trend, "Write a trend of every tag (CSV)");
+    simulate->add_option("--every", ss.every, "Trend sampling period (s, default 1)")
+        ->check(CLI::PositiveNumber)->needs(sim_trend);
+    simulate->add_flag("--json", ss.json, "Print a JSON summary");
+  }
 
   cli::OptimizeArgs oa;
-  auto* optimize = app.add_subcommand("optimize", "Compute a grade change (docs/optimizer.md)");
-  cli::AddOptimizeOptions(optimize, &oa);
+  CLI::App* optimize = nullptr;
+  if (wanted({"optimize"})) {
+    optimize = app.add_subcommand("optimize", "Compute a grade change (docs/optimizer.md)");
+    cli::AddOptimizeOptions(optimize, &oa);
+  }
 
   cli::ServeArgs serve_args;
-  auto* serve = cli::AddServeCommand(&app, &serve_args);
+  CLI::App* serve = wanted({"serve"}) ? cli::AddServeCommand(&app, &serve_args) : nullptr;
   cli::LibraryArgs library_args;
-  auto* library = cli::AddLibraryCommand(&app, &library_args);
+  CLI::App* library = wanted({"library"}) ? cli::AddLibraryCommand(&app, &library_args) : nullptr;
   cli::InteropArgs interop_args;
-  cli::AddInteropCommands(&app, &interop_args);
+  if (wanted({"import", "export"})) cli::AddInteropCommands(&app, &interop_args);
   cli::RecordsArgs records_args;
-  cli::AddRecordsCommands(&app, &records_args);
+  if (wanted({"users", "audit", "approve"})) cli::AddRecordsCommands(&app, &records_args);
 
   try {
     app.parse(argc, argv);
@@ -368,13 +397,13 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : gradeflow::cli::kExitUsage;
   }
   if (!ra.trend.empty() && !ra.every) ra.every = 1.0;
-  if (*validate) return Validate(validate_files, validate_tags, va);
-  if (*run) return Run(ra);
-  if (*plant_cmd) return gradeflow::cli::PlantCommand(pa, plant_grades, plant_json, std::cout, std::cerr);
-  if (*simulate) return gradeflow::cli::SimulateCommand(sa, ss, std::cout, std::cerr);
-  if (*serve) return gradeflow::cli::ServeCommand(serve_args);
-  if (*optimize) return gradeflow::cli::OptimizeCommand(oa, std::cout, std::cerr);
-  if (*library) return gradeflow::cli::LibraryCommand(*library, library_args, std::cout, std::cerr);
+  if (validate && *validate) return Validate(validate_files, validate_tags, va);
+  if (run && *run) return Run(ra);
+  if (plant_cmd && *plant_cmd) return gradeflow::cli::PlantCommand(pa, plant_grades, plant_json, std::cout, std::cerr);
+  if (simulate && *simulate) return gradeflow::cli::SimulateCommand(sa, ss, std::cout, std::cerr);
+  if (serve && *serve) return gradeflow::cli::ServeCommand(serve_args);
+  if (optimize && *optimize) return gradeflow::cli::OptimizeCommand(oa, std::cout, std::cerr);
+  if (library && *library) return gradeflow::cli::LibraryCommand(*library, library_args, std::cout, std::cerr);
   if (cli::InteropChosen(interop_args)) return cli::InteropCommand(interop_args, std::cout, std::cerr);
   if (int rc = gradeflow::cli::RecordsCommand(records_args, std::cout, std::cerr); rc >= 0) return rc;
   return gradeflow::cli::kExitUsage;
