@@ -754,7 +754,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     stage_integration_time = s1.timings.integration;
     stage_sens_time = s1.timings.sensitivities;
   }
-  {
+  if (!sim->CostWithoutIntegration(p0, &s.initial_cost)) {
     const Evaluation e0 = sim->Evaluate(p0, false);
     if (e0.ok) s.initial_cost = e0.cost;
   }
@@ -872,10 +872,20 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
   }
   s.timings.nlp = Seconds(t_nlp);
 
-  // The result at the best start's point.
+  // The result at the best start's point: from the run that samples the trajectories (one
+  // integration for both), or a run of its own.
   Eigen::MatrixXd jac;
   const Eigen::VectorXd p = nlp.ToPhysical(best_y.data(), &jac);
-  const Evaluation e = sim->Evaluate(p, false);
+  internal::Samples smp;
+  std::string sample_error;
+  Evaluation e;
+  bool sampled = false;
+  if (options.trajectories) {
+    const auto t_sample = std::chrono::steady_clock::now();
+    sampled = sim->Sample(p, options.sample_period, &smp, &sample_error, &e);
+    s.timings.sampling = Seconds(t_sample);
+  }
+  if (!sampled) e = sim->Evaluate(p, false);
   if (!e.ok) {
     s.status = Status::kNotConverged;
     s.message = "the final simulation failed: " + e.message;
@@ -930,23 +940,17 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     }
     s.controls.push_back(std::move(cs));
   }
-  if (options.trajectories) {
-    const auto t_sample = std::chrono::steady_clock::now();
-    internal::Samples smp;
-    std::string err;
-    if (sim->Sample(p, options.sample_period, &smp, &err)) {
-      auto& tr = s.trajectories;
-      for (const auto& q : plant.states()) tr.state_names.push_back(q.name);
-      for (const auto& q : plant.outputs()) tr.output_names.push_back(q.name);
-      for (const auto& q : plant.inputs()) tr.input_names.push_back(q.name);
-      tr.t = smp.t;
-      for (std::size_t i = 0; i < smp.t.size(); ++i) {
-        tr.x.push_back(ToStd(smp.x[i]));
-        tr.y.push_back(ToStd(smp.y[i]));
-        tr.u.push_back(ToStd(smp.u[i]));
-      }
+  if (sampled) {
+    auto& tr = s.trajectories;
+    for (const auto& q : plant.states()) tr.state_names.push_back(q.name);
+    for (const auto& q : plant.outputs()) tr.output_names.push_back(q.name);
+    for (const auto& q : plant.inputs()) tr.input_names.push_back(q.name);
+    tr.t = smp.t;
+    for (std::size_t i = 0; i < smp.t.size(); ++i) {
+      tr.x.push_back(ToStd(smp.x[i]));
+      tr.y.push_back(ToStd(smp.y[i]));
+      tr.u.push_back(ToStd(smp.u[i]));
     }
-    s.timings.sampling = Seconds(t_sample);
   }
   const auto& st = sim->stats();
   s.iterations = nlp.evaluations() + stage_evaluations;

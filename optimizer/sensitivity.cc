@@ -204,6 +204,7 @@ struct Simulator::Impl {
     r = pr.r.empty() ? Eigen::VectorXd::Ones(m) : Eigen::Map<const Eigen::VectorXd>(pr.r.data(), m).eval();
     q = pr.q.empty() ? Eigen::VectorXd::Zero(n) : Eigen::Map<const Eigen::VectorXd>(pr.q.data(), n).eval();
     has_q = q.cwiseAbs().maxCoeff() > 0;
+    exact_cost = !has_q;
     x.resize(n);
     u.resize(m);
     dx.resize(n);
@@ -248,59 +249,83 @@ struct Simulator::Impl {
       // kSensitivityAtol (the gradient test checks them against central differences).
       Check(CVodeSetSensErrCon(mem->get(), SUNTRUE), "CVodeSetSensErrCon");
     }
-    if (np > 0 && pr.sensitivity == SensitivityMethod::kAugmented) {
-      // The same equations as one ODE of size (n+1)(1+np): the state, then each sensitivity
-      // column. One contiguous vector instead of 1+np small ones: far less per-step overhead.
-      augmented = true;
-      const int na = (n + 1) * (1 + np);
-      ya = plants::sundials::Vector(na, ctx);
-      for (int i = 0; i < na; ++i) ya.data()[i] = 0;
-      amem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
-      Check(CVodeInit(amem->get(), &Impl::AugRhs, 0.0, ya.get()), "CVodeInit");
-      Check(CVodeSetUserData(amem->get(), this), "CVodeSetUserData");
-      // The same tolerances as the cvodes form: the states' on the state and the cost, the
-      // sensitivities' on every sensitivity column.
-      atol_a = plants::sundials::Vector(na, ctx);
-      for (int i = 0; i < na; ++i) atol_a.data()[i] = i <= n ? atol : std::max(atol, kSensitivityAtol);
-      Check(CVodeSVtolerances(amem->get(), rtol, atol_a.get()), "CVodeSVtolerances");
-      Check(CVodeSetMaxNumSteps(amem->get(), 200000), "CVodeSetMaxNumSteps");
-      if (bdf) {
-        ajac = plants::sundials::DenseMatrix(na, na, ctx);
-        als = plants::sundials::DenseLinearSolver(ya, ajac, ctx);
-        Check(CVodeSetLinearSolver(amem->get(), als.get(), ajac.get()), "CVodeSetLinearSolver");
-      } else {
-        anls = std::make_unique<NonlinearSolver>(SUNNonlinSol_FixedPoint(ya.get(), 0, ctx.get()));
-        Check(CVodeSetNonlinearSolver(amem->get(), anls->get()), "CVodeSetNonlinearSolver");
-      }
+    augmented = np > 0 && pr.sensitivity == SensitivityMethod::kAugmented;
+    bdf_ = bdf;
+    rows = exact_cost ? n : n + 1;
+    work.assign(static_cast<std::size_t>(rows * (1 + np)), 0.0);
+    col_slot.assign(static_cast<std::size_t>(np), -1);
+    augs.resize(static_cast<std::size_t>(np + 1));
+  }
+
+  /// The augmented system with k sensitivity columns: one ODE holding the state (and the cost,
+  /// unless it is exact) and k sensitivity columns, in one contiguous vector — far less
+  /// per-step overhead than 1+k small ones. Its CVODES memory is made when first needed (the
+  /// vector length is fixed per memory).
+  struct AugSystem {
+    plants::sundials::Vector y, atol;
+    plants::sundials::DenseMatrix jac;
+    plants::sundials::DenseLinearSolver ls;
+    std::unique_ptr<CvodesMemory> mem;
+    std::unique_ptr<NonlinearSolver> nls;
+  };
+  AugSystem& Aug(int k) {
+    auto& slot = augs[static_cast<std::size_t>(k)];
+    if (slot) return *slot;
+    auto a = std::make_unique<AugSystem>();
+    const int na = rows * (1 + k);
+    a->y = plants::sundials::Vector(na, ctx);
+    for (int i = 0; i < na; ++i) a->y.data()[i] = 0;
+    N_VEnableFusedOps_Serial(a->y.get(), SUNTRUE);  // one pass for the Nordsieck updates
+    a->mem = std::make_unique<CvodesMemory>(bdf_ ? CV_BDF : CV_ADAMS, ctx.get());
+    Check(CVodeInit(a->mem->get(), &Impl::AugRhs, 0.0, a->y.get()), "CVodeInit");
+    Check(CVodeSetUserData(a->mem->get(), this), "CVodeSetUserData");
+    // The same tolerances as the cvodes form: the states' on the state and the cost, the
+    // sensitivities' on every sensitivity column.
+    a->atol = plants::sundials::Vector(na, ctx);
+    for (int i = 0; i < na; ++i) a->atol.data()[i] = i < rows ? atol : std::max(atol, kSensitivityAtol);
+    Check(CVodeSVtolerances(a->mem->get(), rtol, a->atol.get()), "CVodeSVtolerances");
+    Check(CVodeSetMaxNumSteps(a->mem->get(), 200000), "CVodeSetMaxNumSteps");
+    if (bdf_) {
+      a->jac = plants::sundials::DenseMatrix(na, na, ctx);
+      a->ls = plants::sundials::DenseLinearSolver(a->y, a->jac, ctx);
+      Check(CVodeSetLinearSolver(a->mem->get(), a->ls.get(), a->jac.get()), "CVodeSetLinearSolver");
+    } else {
+      a->nls = std::make_unique<NonlinearSolver>(SUNNonlinSol_FixedPoint(a->y.get(), 0, ctx.get()));
+      Check(CVodeSetNonlinearSolver(a->mem->get(), a->nls->get()), "CVodeSetNonlinearSolver");
     }
+    slot = std::move(a);
+    return *slot;
   }
 
   static int AugRhs(double t, N_Vector yv, N_Vector ydot, void* ud) {
     auto* s = static_cast<Impl*>(ud);
     const double* yd = N_VGetArrayPointer_Serial(yv);
     double* dd = N_VGetArrayPointer_Serial(ydot);
-    const int n = s->n, n1 = n + 1;
+    const int n = s->n, nr = s->rows;
     s->Load(t, yd);
     s->plant.CalcDerivatives(s->x, s->u, &s->dx);
     for (int i = 0; i < n; ++i) dd[i] = s->dx(i);
-    dd[n] = s->Running();
+    if (nr > n) dd[n] = s->Running();
     ++s->rhs_evals;
+    if (s->active == 0) return 0;
     s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
     s->InputSensitivity(t);
-    for (int i = 0; i < s->np; ++i) s->SensitivityRhs(i, yd + n1 * (1 + i), dd + n1 * (1 + i));
+    for (int c = 0; c < s->active; ++c)
+      s->SensitivityRhs(s->col_order[static_cast<std::size_t>(c)], yd + nr * (1 + c), dd + nr * (1 + c), nr > n);
     return 0;
   }
 
   /// d/dt of column i of the sensitivities, (∂x/∂p_i, ∂c/∂p_i), at the point loaded last (x, u,
   /// fx, fu, du current): the variational equation and the running cost's derivative. Shared
   /// by the augmented ODE and CVODES's sensitivity right-hand side.
-  void SensitivityRhs(int i, const double* S, double* dS) const {
+  void SensitivityRhs(int i, const double* S, double* dS, bool cost_row) const {
     for (int rr = 0; rr < n; ++rr) {
       double v = 0;
       for (int c = 0; c < n; ++c) v += fx(rr, c) * S[c];
       for (int j = 0; j < m; ++j) v += fu(rr, j) * du(j, i);
       dS[rr] = v;
     }
+    if (!cost_row) return;
     double dc = 0;
     for (int j = 0; j < m; ++j) dc += 2 * scale * r(j) * (u(j) - u0(j)) * du(j, i);
     if (has_q)
@@ -308,10 +333,15 @@ struct Simulator::Impl {
     dS[n] = dc;
   }
 
-  /// Column i of the sensitivities (∂(x, c)/∂p_i) of the current run.
-  double* SensColumn(int i) { return aug_run ? ya.data() + (n + 1) * (1 + i) : yS->data(i); }
+  /// Column i of the sensitivities (∂(x, c)/∂p_i) of the current run; nullptr for a column of
+  /// the augmented system that never became active (identically zero).
+  double* SensColumn(int i) {
+    if (!aug_run) return yS->data(i);
+    const int slot = col_slot[static_cast<std::size_t>(i)];
+    return slot < 0 ? nullptr : work.data() + rows * (1 + slot);
+  }
   /// The state (x, c) of the current run.
-  double* StateData() { return aug_run ? ya.data() : y.data(); }
+  double* StateData() { return aug_run ? work.data() : y.data(); }
 
   static void Check(int flag, const char* call) {
     if (flag < 0)
@@ -396,7 +426,7 @@ struct Simulator::Impl {
     s->plant.CalcJacobians(s->x, s->u, &s->fx, &s->fu);
     s->InputSensitivity(t);
     for (int i = 0; i < ns; ++i)
-      s->SensitivityRhs(i, N_VGetArrayPointer_Serial(yS_[i]), N_VGetArrayPointer_Serial(ySdot[i]));
+      s->SensitivityRhs(i, N_VGetArrayPointer_Serial(yS_[i]), N_VGetArrayPointer_Serial(ySdot[i]), true);
     return 0;
   }
 
@@ -462,9 +492,10 @@ struct Simulator::Impl {
   bool Run(const Eigen::VectorXd& pv, bool sens, double period, Samples* samples, std::string* error) {
     const double* p = pv.data();
     sens = sens && np > 0;
-    aug_run = sens && augmented && !samples;
-    void* cm = aug_run ? amem->get() : mem->get();
-    N_Vector yv = aug_run ? ya.get() : y.get();
+    if (sens && augmented && !samples) return RunAugmented(p, error);
+    aug_run = false;
+    void* cm = mem->get();
+    N_Vector yv = y.get();
     BuildGrid(p);
     double* yd = StateData();
     for (int i = 0; i < n; ++i) yd[i] = x0(i);
@@ -508,7 +539,7 @@ struct Simulator::Impl {
         next_sample = period;
       }
       Check(CVodeReInit(cm, a, yv), "CVodeReInit");
-      if (np > 0 && !aug_run) {
+      if (np > 0) {
         if (sens) Check(CVodeSensReInit(cm, ism, yS->get()), "CVodeSensReInit");
         else Check(CVodeSensToggleOff(cm), "CVodeSensToggleOff");
       }
@@ -528,7 +559,7 @@ struct Simulator::Impl {
       long nst = 0;
       CVodeGetNumSteps(cm, &nst);
       steps += nst;
-      if (sens && !aug_run) Check(CVodeGetSens(cm, &tret, yS->get()), "CVodeGetSens");
+      if (sens) Check(CVodeGetSens(cm, &tret, yS->get()), "CVodeGetSens");
       // Left limits of the inputs at b (for the jumps there).
       for (int j = 0; j < m; ++j) {
         const Piece& c = pieces[j];
@@ -549,6 +580,122 @@ struct Simulator::Impl {
     return true;
   }
 
+  /// The order in which the sensitivity columns become nonzero along the grid of p (col_order,
+  /// col_slot) and how many are nonzero on each grid interval (active_count). A column is zero
+  /// until its parameter first moves an input (∂u/∂p ≠ 0 on an interval) or its switching time
+  /// jumps (thesis 3.6): a step's later values and switching times, a ramp's later nodes. Those
+  /// columns are left out of the ODE until then.
+  void BuildActivation(const double* p) {
+    col_order.clear();
+    std::fill(col_slot.begin(), col_slot.end(), -1);
+    active_count.assign(grid.size() > 0 ? grid.size() - 1 : 0, 0);
+    auto add = [&](int i) {
+      if (i < 0 || col_slot[static_cast<std::size_t>(i)] >= 0) return;
+      col_slot[static_cast<std::size_t>(i)] = static_cast<int>(col_order.size());
+      col_order.push_back(i);
+    };
+    for (std::size_t gi = 0; gi + 1 < grid.size(); ++gi) {
+      for (const Jump& jp : jumps[gi]) add(jp.param);
+      SetPieces(p, grid[gi], grid[gi + 1]);
+      for (int j = 0; j < m; ++j) {
+        const Piece& c = pieces[j];
+        add(c.ia);
+        if (par.control(j).order == 1) {
+          add(c.ib);
+          add(c.itk);
+          add(c.itk1);
+        }
+      }
+      active_count[gi] = static_cast<int>(col_order.size());
+    }
+  }
+
+  /// The augmented integration (SensitivityMethod::kAugmented): on each grid interval an ODE
+  /// of the state and the columns active there (BuildActivation); the full state lives in
+  /// `work` (columns in activation order) between intervals.
+  bool RunAugmented(const double* p, std::string* error) {
+    aug_run = true;
+    BuildGrid(p);
+    BuildActivation(p);
+    std::fill(work.begin(), work.end(), 0.0);
+    for (int i = 0; i < n; ++i) work[static_cast<std::size_t>(i)] = x0(i);
+    Eigen::VectorXd Fl(n + 1), Fr(n + 1), uright(m), uleft(m);
+    for (std::size_t gi = 0; gi + 1 < grid.size(); ++gi) {
+      const double a = grid[gi], b = grid[gi + 1];
+      SetPieces(p, a, b);
+      if (!jumps[gi].empty()) {
+        // Jump conditions (thesis 3.6), as in Run.
+        for (int i = 0; i < n; ++i) x(i) = work[static_cast<std::size_t>(i)];
+        InputAt(a);
+        uright = u;
+        Augmented(&Fr);
+        for (const Jump& jp : jumps[gi]) {
+          u = uright;
+          for (int j : jp.controls) u(j) = uleft(j);
+          Augmented(&Fl);
+          double* S = SensColumn(jp.param);
+          for (int i = 0; i < rows; ++i) S[i] += Fl(i) - Fr(i);
+        }
+        u = uright;
+      }
+      active = active_count[gi];
+      AugSystem& sys = Aug(active);
+      const std::size_t len = static_cast<std::size_t>(rows * (1 + active));
+      double* yd = sys.y.data();
+      std::copy(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(len), yd);
+      void* cm = sys.mem->get();
+      Check(CVodeReInit(cm, a, sys.y.get()), "CVodeReInit");
+      Check(CVodeSetStopTime(cm, b), "CVodeSetStopTime");
+      double tret = a;
+      const int flag = CVode(cm, b, sys.y.get(), &tret, CV_NORMAL);
+      if (flag < 0) return Fail(flag, tret, error);
+      long nst = 0;
+      CVodeGetNumSteps(cm, &nst);
+      steps += nst;
+      std::copy(yd, yd + len, work.begin());
+      for (int j = 0; j < m; ++j) {
+        const Piece& c = pieces[j];
+        uleft(j) = par.control(j).order == 0 ? c.a : c.a + (c.b - c.a) * (b - c.t0) / c.len;
+      }
+    }
+    return true;
+  }
+
+  /// The running cost when it weighs the inputs only (Q = 0): on every segment a polynomial in
+  /// t, so its integral and gradient are exact — scale·R_j·L·(α²+αβ+β²)/3 for a ramp from u0+α
+  /// to u0+β over a length L (L·α² for a step) — and the cost is no part of the ODE.
+  void ExactCost(const double* p, double* cost, Eigen::VectorXd* grad) {
+    *cost = 0;
+    if (grad) grad->setZero(np);
+    std::vector<double>& bp = exact_bp;
+    for (int j = 0; j < m; ++j) {
+      const auto& c = par.control(j);
+      par.Breakpoints(p, j, &bp);
+      const double w = scale * r(j);
+      double prev_I = 0;
+      for (int k = 0; k < c.segments; ++k) {
+        int ia = 0, ib = 0;
+        par.SegmentValueIndex(j, k, &ia, &ib);
+        const double al = p[ia] - u0(j), be = p[ib] - u0(j);
+        const double L = bp[k + 1] - bp[k];
+        const double I = c.order == 0 ? al * al : (al * al + al * be + be * be) / 3;
+        *cost += w * L * I;
+        if (grad) {
+          if (c.order == 0) {
+            (*grad)(ia) += w * L * 2 * al;
+          } else {
+            (*grad)(ia) += w * L * (2 * al + be) / 3;
+            (*grad)(ib) += w * L * (al + 2 * be) / 3;
+          }
+          // Breakpoint k ends segment k−1 and starts segment k.
+          const int ik = par.BreakpointIndex(j, k);
+          if (ik >= 0) (*grad)(ik) += w * (prev_I - I);
+        }
+        prev_I = I;
+      }
+    }
+  }
+
   bool Fail(int flag, double t, std::string* error) {
     *error = "the integration failed at t = " + std::to_string(t) + " s: " + plants::CvodeMessage(flag);
     return false;
@@ -561,6 +708,7 @@ struct Simulator::Impl {
   const double scale, rtol, atol;
   Eigen::VectorXd r, q;
   bool has_q{false};
+  bool exact_cost{false};  // Q = 0: the cost is integrated exactly (ExactCost), not by CVODES
 
   plants::sundials::Context ctx;
   plants::sundials::Vector y;
@@ -568,14 +716,18 @@ struct Simulator::Impl {
   plants::sundials::DenseLinearSolver ls;
   std::unique_ptr<CvodesMemory> mem;
   std::unique_ptr<NonlinearSolver> nls, nls_sens;
-  // The augmented system (SensitivityMethod::kAugmented).
+  // The augmented systems (SensitivityMethod::kAugmented), by number of active columns.
   bool augmented{false};
   bool aug_run{false};  // the current run integrates the augmented system
-  plants::sundials::Vector ya, atol_a;
-  plants::sundials::DenseMatrix ajac;
-  plants::sundials::DenseLinearSolver als;
-  std::unique_ptr<CvodesMemory> amem;
-  std::unique_ptr<NonlinearSolver> anls;
+  bool bdf_{false};
+  int rows{0};          // rows of the state and of each column: n, or n + 1 with the cost
+  std::vector<std::unique_ptr<AugSystem>> augs;
+  std::vector<double> work;        // the state and every active column, in activation order
+  std::vector<int> col_order;      // activation order: slot -> parameter
+  std::vector<int> col_slot;       // parameter -> slot, -1 while inactive
+  std::vector<int> active_count;   // active columns per grid interval
+  int active{0};                   // active columns of the interval being integrated
+  std::vector<double> exact_bp;
   std::unique_ptr<VectorArray> yS;
   std::vector<double> abstol_s;
   int ism{CV_SIMULTANEOUS};
@@ -613,16 +765,21 @@ Evaluation Simulator::Evaluate(const Eigen::VectorXd& p, bool sensitivities) {
   if (e.ok) {
     const double* yd = s.StateData();
     e.x_final = Eigen::Map<const Eigen::VectorXd>(yd, s.n);
-    e.cost = yd[s.n];
-    if (sensitivities) {
+    const bool grads = sensitivities && s.np > 0;
+    if (grads) {
       e.dcost.resize(s.np);
       e.dx_final.resize(s.n, s.np);
       for (int i = 0; i < s.np; ++i) {
         const double* S = s.SensColumn(i);
-        for (int r = 0; r < s.n; ++r) e.dx_final(r, i) = S[r];
-        e.dcost(i) = S[s.n];
+        for (int r = 0; r < s.n; ++r) e.dx_final(r, i) = S ? S[r] : 0.0;
+        e.dcost(i) = S && !s.exact_cost ? S[s.n] : 0.0;
       }
+    } else if (sensitivities) {
+      e.dcost.resize(0);
+      e.dx_final.resize(s.n, 0);
     }
+    if (s.exact_cost) s.ExactCost(p.data(), &e.cost, grads ? &e.dcost : nullptr);
+    else e.cost = yd[s.n];
   }
   const double sec = Seconds(start);
   stats_.seconds += sec;
@@ -633,18 +790,40 @@ Evaluation Simulator::Evaluate(const Eigen::VectorXd& p, bool sensitivities) {
   return e;
 }
 
-bool Simulator::Sample(const Eigen::VectorXd& p, double period, Samples* out, std::string* error) {
+bool Simulator::Sample(const Eigen::VectorXd& p, double period, Samples* out, std::string* error,
+                       Evaluation* result) {
   const auto start = std::chrono::steady_clock::now();
   *out = Samples();
   bool ok = false;
+  Impl& s = *impl_;
+  const long steps0 = s.steps, rhs0 = s.rhs_evals;
   try {
-    ok = impl_->Run(p, false, period, out, error);
+    ok = s.Run(p, false, period, out, error);
   } catch (const std::exception& ex) {
     *error = ex.what();
   }
   ++stats_.simulations;
+  stats_.steps += s.steps - steps0;
+  stats_.rhs_evals += s.rhs_evals - rhs0;
+  if (result) {
+    *result = Evaluation();
+    result->ok = ok;
+    if (!ok) result->message = *error;
+    if (ok) {
+      const double* yd = s.StateData();
+      result->x_final = Eigen::Map<const Eigen::VectorXd>(yd, s.n);
+      if (s.exact_cost) s.ExactCost(p.data(), &result->cost, nullptr);
+      else result->cost = yd[s.n];
+    }
+  }
   stats_.seconds += Seconds(start);
   return ok;
+}
+
+bool Simulator::CostWithoutIntegration(const Eigen::VectorXd& p, double* cost) {
+  if (!impl_->exact_cost) return false;
+  impl_->ExactCost(p.data(), cost, nullptr);
+  return true;
 }
 
 Eigen::VectorXd Simulator::Input(const Eigen::VectorXd& p, double t) const {

@@ -116,8 +116,13 @@ class Simulator {
   /// Never throws: a failed integration gives ok = false with the CVODES message.
   Evaluation Evaluate(const Eigen::VectorXd& p, bool sensitivities);
   /// Integrates without sensitivities and samples every `period` seconds and at every
-  /// breakpoint (inputs: the value just after each time, at tf the value just before).
-  bool Sample(const Eigen::VectorXd& p, double period, Samples* out, std::string* error);
+  /// breakpoint (inputs: the value just after each time, at tf the value just before). With
+  /// `result`, also the evaluation of the same run (x(tf), the cost).
+  bool Sample(const Eigen::VectorXd& p, double period, Samples* out, std::string* error,
+              Evaluation* result = nullptr);
+  /// The cost at p without integrating, when it weighs the inputs only (Q = 0: exact on every
+  /// segment); false when it needs the states.
+  bool CostWithoutIntegration(const Eigen::VectorXd& p, double* cost);
   /// u(t) (right-continuous; at tf the left limit).
   Eigen::VectorXd Input(const Eigen::VectorXd& p, double t) const;
 
