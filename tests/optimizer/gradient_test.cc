@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "optimizer/problem.h"
 #include "optimizer/sensitivity.h"
@@ -29,10 +31,12 @@ struct Case {
   bool common;
 };
 
-void CheckGradient(const Change& gc, const Case& cs, SensitivityMethod method = SensitivityMethod::kAugmented) {
-  SCOPED_TRACE(std::string(gc.from) + "->" + gc.to + " " + cs.name +
-               (method == SensitivityMethod::kCvodes ? " (CVODES sensitivities)" : " (augmented)"));
-  auto plant = plants::MakePlant("quadtank");
+/// State weights that exercise the state term of the running cost (integrated with the state).
+const std::vector<double> kStateWeights = {0.01, 0.02, 0, 0.01};
+
+/// The problem of a gradient case (q: the state weights; empty: the inputs only, whose cost
+/// is integrated exactly).
+Problem CaseProblem(const Change& gc, const Case& cs, SensitivityMethod method, const std::vector<double>& q) {
   Problem pr;
   pr.from = gc.from;
   pr.to = gc.to;
@@ -42,20 +46,17 @@ void CheckGradient(const Change& gc, const Case& cs, SensitivityMethod method = 
   pr.default_control.times = cs.times;
   pr.default_control.continuous = cs.continuous;
   pr.common_times = cs.common;
-  pr.q = {0.01, 0.02, 0, 0.01};  // exercise the state term too
+  pr.q = q;
   pr.sensitivity = method;
   pr.rtol = 1e-11;
   pr.atol = 1e-11;
-  std::string err;
-  ASSERT_TRUE(ResolveControls(*plant, &pr, &err)) << err;
-  ASSERT_TRUE(CheckProblem(*plant, pr, &err)) << err;
-  const auto from = plant->SolveGrade(plant->grade_spec(gc.from));
-  const auto to = plant->SolveGrade(plant->grade_spec(gc.to));
-  internal::Parameterization par(*plant, pr);
-  internal::Simulator sim(*plant, pr, par, from.x, to.x, to.u);
-  // A generic point: values spread around the new grade's u, breakpoints moved off the
-  // equal grid (different per control, so the switches do not coincide).
-  Eigen::VectorXd p = par.NaiveStart(to.u);
+  return pr;
+}
+
+/// A generic point: values spread around the new grade's u, breakpoints moved off the equal
+/// grid (different per control, so the switches do not coincide).
+Eigen::VectorXd GenericPoint(const internal::Parameterization& par, const Eigen::VectorXd& u, double tf) {
+  Eigen::VectorXd p = par.NaiveStart(u);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(-1, 1);
   for (int j = 0; j < par.num_controls(); ++j) {
@@ -63,7 +64,25 @@ void CheckGradient(const Change& gc, const Case& cs, SensitivityMethod method = 
     for (int i = 0; i < c.num_values; ++i) p(c.value_offset + i) += 1.5 * U(rng);
   }
   for (const auto& g : par.groups())
-    for (int k = 1; k < g.segments; ++k) p(g.offset + k - 1) += 0.15 * gc.tf / g.segments * U(rng);
+    for (int k = 1; k < g.segments; ++k) p(g.offset + k - 1) += 0.15 * tf / g.segments * U(rng);
+  return p;
+}
+
+void CheckGradient(const Change& gc, const Case& cs, SensitivityMethod method = SensitivityMethod::kAugmented,
+                   const std::vector<double>& q = kStateWeights) {
+  SCOPED_TRACE(std::string(gc.from) + "->" + gc.to + " " + cs.name +
+               (method == SensitivityMethod::kCvodes ? " (CVODES sensitivities)" : " (augmented)") +
+               (q.empty() ? ", inputs-only cost" : ", with state weights"));
+  auto plant = plants::MakePlant("quadtank");
+  Problem pr = CaseProblem(gc, cs, method, q);
+  std::string err;
+  ASSERT_TRUE(ResolveControls(*plant, &pr, &err)) << err;
+  ASSERT_TRUE(CheckProblem(*plant, pr, &err)) << err;
+  const auto from = plant->SolveGrade(plant->grade_spec(gc.from));
+  const auto to = plant->SolveGrade(plant->grade_spec(gc.to));
+  internal::Parameterization par(*plant, pr);
+  internal::Simulator sim(*plant, pr, par, from.x, to.x, to.u);
+  const Eigen::VectorXd p = GenericPoint(par, to.u, gc.tf);
   const auto e = sim.Evaluate(p, true);
   ASSERT_TRUE(e.ok) << e.message;
   const int n = plant->num_states();
@@ -107,6 +126,46 @@ TEST(OptimizerGradient, CvodesSensitivityModuleMatchesToo) {
 TEST(OptimizerGradient, MatchesCentralDifferencesWithJumpsAndCommonTimes) {
   CheckGradient(kChanges[0], kCases[3]);
   CheckGradient(kChanges[1], kCases[4]);
+}
+
+// Without state weights the cost is integrated exactly, outside the ODE, and its gradient is in
+// closed form: values, switching times of steps and ramps, ramps with jumps, common times.
+TEST(OptimizerGradient, MatchesCentralDifferencesWithTheExactInputCost) {
+  for (const auto& gc : kChanges)
+    for (const auto& cs : kCases) CheckGradient(gc, cs, SensitivityMethod::kAugmented, {});
+  CheckGradient(kChanges[1], kCases[0], SensitivityMethod::kCvodes, {});
+}
+
+// The exact cost against CVODES integrating the same cost: state weights of 1e-300 put the
+// cost into the ODE while changing it by nothing measurable.
+TEST(OptimizerGradient, TheExactInputCostAgreesWithTheIntegratedOne) {
+  auto plant = plants::MakePlant("quadtank");
+  for (const auto& gc : kChanges)
+    for (const auto& cs : kCases) {
+      SCOPED_TRACE(std::string(gc.from) + "->" + gc.to + " " + cs.name);
+      Problem exact = CaseProblem(gc, cs, SensitivityMethod::kAugmented, {});
+      Problem integrated = CaseProblem(gc, cs, SensitivityMethod::kAugmented, {1e-300, 1e-300, 1e-300, 1e-300});
+      std::string err;
+      ASSERT_TRUE(ResolveControls(*plant, &exact, &err) && CheckProblem(*plant, exact, &err)) << err;
+      ASSERT_TRUE(ResolveControls(*plant, &integrated, &err) && CheckProblem(*plant, integrated, &err)) << err;
+      const auto from = plant->SolveGrade(plant->grade_spec(gc.from));
+      const auto to = plant->SolveGrade(plant->grade_spec(gc.to));
+      internal::Parameterization par(*plant, exact);
+      internal::Simulator se(*plant, exact, par, from.x, to.x, to.u);
+      internal::Simulator si(*plant, integrated, par, from.x, to.x, to.u);
+      const Eigen::VectorXd p = GenericPoint(par, to.u, gc.tf);
+      const auto a = se.Evaluate(p, true), b = si.Evaluate(p, true);
+      ASSERT_TRUE(a.ok && b.ok);
+      EXPECT_GT(a.cost, 0.01);
+      EXPECT_NEAR(a.cost, b.cost, 1e-9 * a.cost);
+      for (int i = 0; i < par.size(); ++i) EXPECT_NEAR(a.dcost(i), b.dcost(i), 1e-7 * std::max(1.0, std::abs(b.dcost(i)))) << i;
+      EXPECT_LT((a.x_final - b.x_final).cwiseAbs().maxCoeff(), 1e-8);
+      // Without integrating at all, the same number.
+      double c = 0;
+      ASSERT_TRUE(se.CostWithoutIntegration(p, &c));
+      EXPECT_EQ(c, a.cost);
+      EXPECT_FALSE(si.CostWithoutIntegration(p, &c));
+    }
 }
 
 }  // namespace
