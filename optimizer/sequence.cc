@@ -109,6 +109,23 @@ bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& 
     q.abort.hold.push_back(l.name + ".ff");
     q.abort.set.push_back({l.name + ".mode", 1, ""});
   }
+  // Every state no loop measures (the quadruple tank's upper tanks) is checked at the start
+  // too: the inputs' trajectories were computed from the whole old stationary state. Such a
+  // state is often small beside the controlled ones (x3 = 3.2 cm at grade A) while the noise
+  // on it is not: its tolerance is the fraction of the largest loop-measured value of the same
+  // unit when that is larger (3 % of 12 cm, not of 3.2 cm).
+  const std::size_t loop_checks = q.start_check.values.size();
+  for (int i = 0; i < plant.num_states(); ++i) {
+    const auto& st = plant.states()[i];
+    const auto begin = q.start_check.values.begin(), end = begin + static_cast<std::ptrdiff_t>(loop_checks);
+    if (std::any_of(begin, end, [&](const auto& v) { return v.tag == st.name; })) continue;
+    if (static_cast<std::size_t>(i) >= s.x0.size()) continue;
+    const double v = s.x0[static_cast<std::size_t>(i)];
+    double scale = std::abs(v);
+    for (auto it = begin; it != end; ++it)
+      if (it->unit == st.unit) scale = std::max(scale, std::abs(it->value));
+    q.start_check.values.push_back({st.name, v, std::max(start_tolerance * scale, 0.01), st.unit});
+  }
   for (const auto& c : q.controls)
     if (c.tag == c.name) q.abort.hold.push_back(c.tag);
   q.properties = {{"generator", OptimizerVersion()},

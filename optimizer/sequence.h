@@ -19,8 +19,10 @@
 namespace gradeflow::optimizer {
 
 /// Builds the sequence of a solution. `dcs` maps inputs to loops (LoopConfig::output) and
-/// loops to their measured quantity (LoopConfig::pv). `start_tolerance` is the start check's
-/// tolerance on each measured value, as a fraction of the value (at least 0.01 units).
+/// loops to their measured quantity (LoopConfig::pv). The start check covers each loop's
+/// measured value and every state no loop measures; `start_tolerance` is its tolerance as a
+/// fraction of the value (at least 0.01 units; for a state no loop measures, at least that
+/// fraction of the largest loop-measured value of the same unit).
 /// @returns false with the reason in *error (a solution without segments or trajectories, a
 ///   loop measuring something the plant does not have).
 bool ToSequence(const Problem& problem, const Solution& solution, const plants::Plant& plant,

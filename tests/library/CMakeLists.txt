@@ -5,5 +5,5 @@ gradeflow_test(library_test
   LIBS gradeflow_library gradeflow_charts)
 
 add_test(NAME library_cli_test
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/library_cli_test.sh $<TARGET_FILE:gradeflow>)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/library_cli_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
 set_tests_properties(library_cli_test PROPERTIES TIMEOUT 300 LABELS cli)

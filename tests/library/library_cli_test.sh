@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # End-to-end test of `gradeflow library`: a job array run with a local stand-in for Slurm (a
 # shell loop setting SLURM_ARRAY_TASK_ID, as `sbatch --array` does), merged into a library; the
-# same library built in threads; idempotence; list; bad input.
-# Usage: library_cli_test.sh path/to/gradeflow
+# same library built in threads; idempotence; list; bad input; the repository's quadruple-tank
+# library run on a mismatched, noisy plant.
+# Usage: library_cli_test.sh path/to/gradeflow [SOURCE_DIR]
 set -u
-GF=${1:?usage: library_cli_test.sh GRADEFLOW}
+GF=${1:?usage: library_cli_test.sh GRADEFLOW [SOURCE_DIR]}
+SRC=${2:-}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail=0
@@ -94,6 +96,30 @@ refuse "broken index" "entries[0]: \"to\" is missing" "$GF" library list --dir "
 refuse "build keeps a broken index" "entries[0]: \"to\" is missing" \
   "$GF" library build "${OPTS[@]}" --dir "$T/threads"
 grep -q '"from": "A"}' "$T/threads/index.json" || { echo "FAIL: the broken index was overwritten"; fail=1; }
+
+# 4. The repository's library: every chart starts from its old grade on a plant with pump gains
+#    off by 5 % and 0.05 cm of noise on every level, after 600 s in auto there (the start check
+#    covers all four levels, the upper tanks' too), and ends at the new grade within 3 % at tf.
+if [ -n "$SRC" ]; then
+  echo '{"t": 600, "cmd": "start"}' > "$T/start.jsonl"
+  "$GF" plant quadtank --grades --json > "$T/grades.json" || fail=1
+  for pair in A-B:50 B-C:100 C-A:70 B-A:50 C-B:100 A-C:70; do
+    p=${pair%%:*} tf=${pair##*:} from=${p%%-*} to=${p##*-}
+    until=$(python3 -c "print(600 + $tf + 0.2)")
+    check "library $p, mismatched and noisy" "$GF" run "$SRC/library/quadtank/$p.xml" --plant quadtank \
+      --grade "$from" --mismatch k1=1.05 --mismatch k2=0.95 --noise 0.05 --seed 4 --no-start \
+      --script "$T/start.jsonl" --until "$until" --json
+    python3 - "$T/out" "$T/grades.json" "$to" <<'EOF' || { echo "FAIL: library $p"; fail=1; }
+import json, sys
+j, g, to = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), sys.argv[3]
+assert j["active_steps"] == ["Grade_" + to], j["active_steps"]
+want = next(e["x"] for e in g["grades"] if e["name"] == to)
+x = j["plant"]["state"]
+worst = max(abs(x[k] - v) / v for k, v in want.items())
+assert worst < 0.03, (x, want, worst)
+EOF
+  done
+fi
 
 [ $fail = 0 ] && echo "library_cli_test: ok"
 exit $fail

@@ -206,6 +206,22 @@ TEST(Sequence, FeedforwardsOfTheCrossedLoopsAndPredictedSetpoints) {
   EXPECT_NEAR(q.references[0].points.front().value, 7.0, 1e-9);   // x1 at grade A
   EXPECT_NEAR(q.references[0].points.back().value, 9.0, 1e-6);    // x1 at grade B
   EXPECT_NEAR(q.references[0].points.back().t, 50, 1e-12);
+  // The start check: the loops' levels within 1 % and the upper tanks' (no loop measures them)
+  // within 1 % of the largest loop-measured level (x2 = 12 cm), all at grade A; both loops in
+  // auto.
+  ASSERT_EQ(q.start_check.values.size(), 4u);
+  std::vector<std::string> checked;
+  for (const auto& v : q.start_check.values) {
+    checked.push_back(v.tag);
+    const int i = plant->FindState(v.tag);
+    ASSERT_GE(i, 0) << v.tag;
+    EXPECT_DOUBLE_EQ(v.value, s.x0[static_cast<std::size_t>(i)]) << v.tag;
+    const double scale = v.tag == "x3" || v.tag == "x4" ? 12.0 : v.value;
+    EXPECT_NEAR(v.tolerance, 0.01 * scale, 1e-12) << v.tag;
+    EXPECT_EQ(v.unit, "cm");
+  }
+  EXPECT_EQ(checked, (std::vector<std::string>{"x1", "x2", "x3", "x4"}));
+  EXPECT_EQ(q.start_check.modes.size(), 2u);
   std::vector<charts::Problem> problems;
   auto chart = charts::BuildSequenceChart(q, {}, &problems);
   EXPECT_TRUE(chart != nullptr) << (problems.empty() ? "" : problems[0].ToString());
