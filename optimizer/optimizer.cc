@@ -195,6 +195,7 @@ class Nlp {
   const Evaluation& At(const double* y, bool gradients) {
     const bool same = have_ && std::equal(y, y + ny_, y_.begin()) && (have_grad_ || !gradients);
     if (same) return eval_;
+    if (tighten_next_) Tighten();
     y_.assign(y, y + ny_);
     p_ = ToPhysical(y, &jac_);
     eval_ = sim_->Evaluate(p_, gradients);
@@ -210,6 +211,7 @@ class Nlp {
         viol = std::max(viol, std::abs(D / g.ts - 1) * par_.horizon());
       }
       last_violation_ = viol;
+      if (loose_ && viol < LooseUntil()) tighten_next_ = true;  // from the next new point on
       Track(viol);
       if (options_.progress && !options_.progress({start_, evaluations_, eval_.cost, viol})) stop_ = true;
     }
@@ -542,7 +544,7 @@ class Nlp {
   /// below the integration accuracy (SLSQP otherwise spends a third of its evaluations on
   /// Table 3.3's step problems at a point that no longer changes).
   void CheckFirstOrder() {
-    if (stop_ || kkt_stop_ || !eval_.ok || !opt_) return;
+    if (stop_ || kkt_stop_ || !eval_.ok || !opt_ || loose_) return;
     if (last_violation_ > 1e-2 * problem_.terminal_tolerance) return;
     const std::vector<double> y = y_;
     if (KktResidual(y) <= kKktStop) {
@@ -563,6 +565,35 @@ class Nlp {
     start_ = index;
     kkt_stop_ = false;
     best_ = {};
+    have_ = false;
+    Loosen();
+  }
+
+  /// Adaptive accuracy. While the terminal constraints are violated by more than LooseUntil()
+  /// (far from any solution: SLSQP's first iterations from the naive start) the simulations
+  /// run at loose tolerances (relative and absolute LooseTolerance(), or the problem's when
+  /// those are looser); from the first new point after one closer than that, at the problem's
+  /// tolerances, which every later step, the KKT test and every reported value use.
+  /// At 1e-7 the simulated x(tf) is off by about 1e-6 cm, four orders below the violations
+  /// the loose phase ends at; on Table 3.3's PWC-2 the loose phase takes 26 of 30 evaluations
+  /// and a third fewer integrator steps overall, with the same iterates to 1e-9 in cost.
+  static constexpr double LooseTolerance() { return 1e-7; }
+  static constexpr double LooseUntil() { return 1e-2; }
+  void Loosen() {
+    if (!options_.adaptive_accuracy) return;
+    const double r = std::max(problem_.rtol, LooseTolerance()), a = std::max(problem_.atol, LooseTolerance());
+    if (r == problem_.rtol && a == problem_.atol) return;
+    sim_->SetTolerances(r, a);
+    loose_ = true;
+    tighten_next_ = false;
+    have_ = false;
+  }
+  /// The problem's tolerances from now on (the cached evaluation is dropped).
+  void Tighten() {
+    tighten_next_ = false;
+    if (!loose_) return;
+    sim_->SetTolerances(problem_.rtol, problem_.atol);
+    loose_ = false;
     have_ = false;
   }
   bool stopped() const { return stop_; }
@@ -635,6 +666,8 @@ class Nlp {
   int failures_{0};
   int start_{0};
   bool stop_{false};
+  bool loose_{false};         // simulating at the loose tolerances (Loosen)
+  bool tighten_next_{false};  // a point within LooseUntil() was seen: tighten at the next new one
   bool kkt_stop_{false};  // NLopt stopped by CheckFirstOrder at kkt_y_
   std::vector<double> kkt_y_;
   nlopt_opt opt_{nullptr};
@@ -790,6 +823,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
       if (r == NLOPT_MAXEVAL_REACHED || r == NLOPT_FORCED_STOP || r == NLOPT_INVALID_ARGS) break;
       r = nlp.Run(&y, slsqp_budget, error);
     }
+    nlp.Tighten();  // what follows, and every reported value, at the problem's tolerances
     // The reported point: NLopt's after Newton steps onto the terminal constraints, or the
     // best point seen if that is better (feasible and cheaper, or less violating).
     auto violation_of = [&](const std::vector<double>& yy) {

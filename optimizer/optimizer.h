@@ -124,6 +124,9 @@ struct SolveOptions {
   std::function<void(const StartResult&)> start_done;
   bool trajectories{true};
   double sample_period{1.0};  ///< [s]; also every breakpoint is sampled
+  /// Simulate at loose tolerances while the terminal constraints are far from met (see
+  /// docs/optimizer.md "Adaptive accuracy"); every reported value is at the problem's.
+  bool adaptive_accuracy{true};
 };
 
 /// Solves a problem. @returns false when it could not start (the problem is refused: *error

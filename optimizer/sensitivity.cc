@@ -282,8 +282,7 @@ struct Simulator::Impl {
     // The same tolerances as the cvodes form: the states' on the state and the cost, the
     // sensitivities' on every sensitivity column.
     a->atol = plants::sundials::Vector(na, ctx);
-    for (int i = 0; i < na; ++i) a->atol.data()[i] = i < rows ? atol : std::max(atol, kSensitivityAtol);
-    Check(CVodeSVtolerances(a->mem->get(), rtol, a->atol.get()), "CVodeSVtolerances");
+    SetAugTolerances(*a, na);
     Check(CVodeSetMaxNumSteps(a->mem->get(), 200000), "CVodeSetMaxNumSteps");
     if (bdf_) {
       a->jac = plants::sundials::DenseMatrix(na, na, ctx);
@@ -295,6 +294,25 @@ struct Simulator::Impl {
     }
     slot = std::move(a);
     return *slot;
+  }
+
+  void SetAugTolerances(AugSystem& a, int na) {
+    for (int i = 0; i < na; ++i) a.atol.data()[i] = i < rows ? atol : std::max(atol, kSensitivityAtol);
+    Check(CVodeSVtolerances(a.mem->get(), rtol, a.atol.get()), "CVodeSVtolerances");
+  }
+
+  /// New tolerances for every later run (every CVODES memory made so far, and those to come).
+  void SetTolerances(double new_rtol, double new_atol) {
+    if (new_rtol == rtol && new_atol == atol) return;
+    rtol = new_rtol;
+    atol = new_atol;
+    Check(CVodeSStolerances(mem->get(), rtol, atol), "CVodeSStolerances");
+    if (np > 0) {
+      abstol_s.assign(static_cast<std::size_t>(np), std::max(atol, kSensitivityAtol));
+      Check(CVodeSensSStolerances(mem->get(), rtol, abstol_s.data()), "CVodeSensSStolerances");
+    }
+    for (std::size_t k = 0; k < augs.size(); ++k)
+      if (augs[k]) SetAugTolerances(*augs[k], rows * (1 + static_cast<int>(k)));
   }
 
   static int AugRhs(double t, N_Vector yv, N_Vector ydot, void* ud) {
@@ -705,7 +723,8 @@ struct Simulator::Impl {
   const Parameterization& par;
   const int n, m, np;
   const Eigen::VectorXd x0, xf, u0;
-  const double scale, rtol, atol;
+  const double scale;
+  double rtol, atol;  // the tolerances in use (SetTolerances)
   Eigen::VectorXd r, q;
   bool has_q{false};
   bool exact_cost{false};  // Q = 0: the cost is integrated exactly (ExactCost), not by CVODES
@@ -819,6 +838,8 @@ bool Simulator::Sample(const Eigen::VectorXd& p, double period, Samples* out, st
   stats_.seconds += Seconds(start);
   return ok;
 }
+
+void Simulator::SetTolerances(double rtol, double atol) { impl_->SetTolerances(rtol, atol); }
 
 bool Simulator::CostWithoutIntegration(const Eigen::VectorXd& p, double* cost) {
   if (!impl_->exact_cost) return false;

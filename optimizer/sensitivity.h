@@ -123,6 +123,9 @@ class Simulator {
   /// The cost at p without integrating, when it weighs the inputs only (Q = 0: exact on every
   /// segment); false when it needs the states.
   bool CostWithoutIntegration(const Eigen::VectorXd& p, double* cost);
+  /// The integration tolerances of the later runs (the problem's at construction).
+  /// @throws std::runtime_error if CVODES refuses them.
+  void SetTolerances(double rtol, double atol);
   /// u(t) (right-continuous; at tf the left limit).
   Eigen::VectorXd Input(const Eigen::VectorXd& p, double t) const;
 

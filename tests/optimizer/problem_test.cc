@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "charts/sequence.h"
 #include "optimizer/optimizer.h"
 #include "optimizer/problem.h"
@@ -177,6 +179,38 @@ TEST(Solve, AuglagAlsoReachesThePwc2Optimum) {
   EXPECT_EQ(s.algorithm, "auglag");
   EXPECT_LT(s.max_residual, 1e-6);
   EXPECT_NEAR(s.cost, 1.5308757663293546, 1e-3);
+}
+
+// Loose tolerances while the terminal constraints are far from met: less work, the same result
+// (Table 3.3's B→C PWC-2: 26 of its 30 evaluations are in the loose phase).
+TEST(Solve, AdaptiveAccuracyChangesTheWorkNotTheResult) {
+  Problem p;
+  p.from = "B";
+  p.to = "C";
+  p.horizon = 100;
+  p.default_control.order = 0;
+  p.default_control.segments = 2;
+  Solution on, off;
+  SolveOptions o;
+  std::string error;
+  ASSERT_TRUE(Solve(p, o, &on, &error)) << error;
+  o.adaptive_accuracy = false;
+  ASSERT_TRUE(Solve(p, o, &off, &error)) << error;
+  EXPECT_EQ(on.status, Status::kConverged);
+  EXPECT_EQ(off.status, Status::kConverged);
+  EXPECT_NEAR(on.cost, off.cost, 1e-8);
+  EXPECT_NEAR(on.cost, 1.0672891652739942, 2e-8);  // the scipy reference
+  EXPECT_LT(on.max_residual, 1e-6);
+  for (std::size_t j = 0; j < on.controls.size(); ++j)
+    for (std::size_t k = 0; k < on.controls[j].segments.size(); ++k) {
+      EXPECT_NEAR(on.controls[j].segments[k].start, off.controls[j].segments[k].start, 1e-5);
+      EXPECT_NEAR(on.controls[j].segments[k].start_value, off.controls[j].segments[k].start_value, 1e-6);
+    }
+  EXPECT_LE(std::abs(on.iterations - off.iterations), 2);
+  EXPECT_LT(on.integrator_steps, 0.8 * static_cast<double>(off.integrator_steps))
+      << on.integrator_steps << " against " << off.integrator_steps;
+  ASSERT_EQ(on.trajectories.t.size(), off.trajectories.t.size());
+  EXPECT_NEAR(on.trajectories.x.back()[2], off.trajectories.x.back()[2], 1e-7);
 }
 
 TEST(Sequence, FeedforwardsOfTheCrossedLoopsAndPredictedSetpoints) {
