@@ -67,8 +67,10 @@ const char* NloptName(nlopt_result r) {
 /// First-order optimality accepted as convergence when the solver stopped for another reason
 /// (e.g. its evaluation limit while crawling along a flat valley): ‖∇L‖∞ in scaled variables.
 constexpr double kKktTolerance = 1e-6;
-/// The KKT residual at which a running NLopt solve is stopped as finished (Nlp::CheckFirstOrder).
-constexpr double kKktStop = 0.1 * kKktTolerance;
+/// The KKT residual at which a running NLopt solve is stopped as finished (Nlp::CheckFirstOrder):
+/// the same. What SLSQP still gains from there is of order ‖∇L‖² — on Table 3.3's PWL-4, 1e-12
+/// in cost against its own end one evaluation later (at 0.1·kKktTolerance it took that step).
+constexpr double kKktStop = kKktTolerance;
 
 /// The code of a name from NloptName (NLOPT_FAILURE for anything else).
 nlopt_result NloptFromName(const std::string& name);
@@ -936,7 +938,7 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     switch (s.status) {
       case Status::kConverged:
         s.message = best_start.first_order_stop
-                        ? "converged: first-order optimality verified (KKT residual within 1e-7); the solver was "
+                        ? "converged: first-order optimality verified (KKT residual within 1e-6); the solver was "
                           "stopped there"
                     : NormalStop(NloptFromName(best_start.nlopt_result))
                         ? "converged (" + best_start.nlopt_result + ")"
