@@ -4,6 +4,7 @@ find_package(NLopt REQUIRED)
 add_library(gradeflow_optimizer
   problem.cc
   sensitivity.cc
+  fast_nvector.cc
   optimizer.cc
   sequence.cc)
 target_include_directories(gradeflow_optimizer PUBLIC ${PROJECT_SOURCE_DIR})

@@ -12,6 +12,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "optimizer/fast_nvector.h"
 #include "plants/integrator.h"
 
 namespace gradeflow::optimizer::internal {
@@ -220,6 +221,7 @@ struct Simulator::Impl {
     // and need no linear solves (measured: docs/optimizer.md "Integration").
     const bool bdf = pr.integrator_bdf;
     N_VEnableFusedOps_Serial(y.get(), SUNTRUE);  // fused operations on the sensitivity arrays
+    InstallFastVectorOps(y.get());
     mem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
     yS = std::make_unique<VectorArray>(np, y.get());
     for (int i = 0; i <= n; ++i) y.data()[i] = 0;
@@ -276,6 +278,7 @@ struct Simulator::Impl {
     a->y = plants::sundials::Vector(na, ctx);
     for (int i = 0; i < na; ++i) a->y.data()[i] = 0;
     N_VEnableFusedOps_Serial(a->y.get(), SUNTRUE);  // one pass for the Nordsieck updates
+    InstallFastVectorOps(a->y.get());
     a->mem = std::make_unique<CvodesMemory>(bdf_ ? CV_BDF : CV_ADAMS, ctx.get());
     Check(CVodeInit(a->mem->get(), &Impl::AugRhs, 0.0, a->y.get()), "CVodeInit");
     Check(CVodeSetUserData(a->mem->get(), this), "CVodeSetUserData");
