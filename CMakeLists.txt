@@ -15,7 +15,7 @@ option(GRADEFLOW_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(GRADEFLOW_BENCH "Build benchmarks (Google Benchmark)" ON)
 option(GRADEFLOW_TESTS "Build tests (GoogleTest)" ON)
 # The Debian packages' static archives of SUNDIALS, SQLite, libsodium and OpenSSL instead of their
-# shared libraries: a `gradeflow` process starts in about half the time (docs/benchmarks.md
+# shared libraries: a `gradeflow` process starts about 1 ms sooner, in 3 ms (docs/benchmarks.md
 # "Process start-up"), which counts where a library build runs `gradeflow optimize` hundreds of
 # times. A security update of those packages then needs a rebuild; OFF links them dynamically.
 option(GRADEFLOW_STATIC_DEPS "Link SUNDIALS, SQLite, libsodium and OpenSSL statically" ON)

@@ -4,7 +4,7 @@
 /// in several partial sums): the optimizer's augmented systems have 10–60 entries per vector
 /// and CVODES spends a third of a solve in these loops, which the library compiles as scalar
 /// code for any x86-64 CPU. Measured on Table 3.3's PWL-4: the whole `gradeflow optimize`
-/// process takes 40 % less CPU time (docs/optimizer.md "Integration").
+/// process takes about 40 % less CPU time (docs/optimizer.md "Sensitivities").
 
 #include <nvector/nvector_serial.h>
 

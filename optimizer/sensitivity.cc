@@ -218,7 +218,7 @@ struct Simulator::Impl {
     ls = plants::sundials::DenseLinearSolver(y, jac, ctx);
     // The quadruple tank and the like are not stiff, and the tolerances are tight: Adams
     // methods (orders up to 12) with fixed-point iteration take about half the steps of BDF
-    // and need no linear solves (measured: docs/optimizer.md "Integration").
+    // and need no linear solves (measured: docs/optimizer.md "Sensitivities").
     const bool bdf = pr.integrator_bdf;
     N_VEnableFusedOps_Serial(y.get(), SUNTRUE);  // fused operations on the sensitivity arrays
     InstallFastVectorOps(y.get());
