@@ -12,6 +12,7 @@
 #include "optimizer/optimizer.h"
 #include "optimizer/problem.h"
 #include "optimizer/sequence.h"
+#include "optimizer/study.h"
 #include "plants/dcs.h"
 #include "plants/registry.h"
 
@@ -43,7 +44,15 @@ void AddOptimizeOptions(CLI::App* app, OptimizeArgs* a) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app->add_flag("--json", a->json, "Print the summary and the solution as JSON");
   app->add_flag("--quiet", a->quiet, "No progress on standard error");
-  app->add_flag("--print-problem", a->write_problem, "Print the canonical problem (JSON) and its hash, do not solve");
+  auto* print = app->add_flag("--print-problem", a->write_problem, "Print the canonical problem (JSON) and its hash, do not solve");
+  auto* study = app->add_flag("--study", a->study,
+                              "Compare parameterizations against a fine discretization (thesis 3.9, docs/optimizer.md \"Study\")");
+  study->excludes(app->get_option("--output"))->excludes(print);
+  app->add_option("--study-cases", a->study_cases,
+                  "With --study: parameterizations, comma separated (default pwc-2-free,pwl-2-free,pwl-4-fixed,pwl-4-free)")
+      ->delimiter(',')->needs(study);
+  app->add_option("--study-segments", a->study_segments, "With --study: ramps of the fine discretization (default 40)")
+      ->needs(study);
 }
 
 namespace {
@@ -155,6 +164,53 @@ bool WriteChart(const OptimizeArgs& a, const optimizer::Problem& p, const optimi
   return true;
 }
 
+/// --study: the parameterizations against the fine discretization, a table or JSON.
+int StudyCommand(const OptimizeArgs& a, const optimizer::Problem& p, std::ostream& out, std::ostream& err) {
+  optimizer::StudyOptions so;
+  if (!a.study_cases.empty()) so.cases = a.study_cases;
+  if (a.study_segments) so.fine_segments = *a.study_segments;
+  if (!a.quiet && isatty(STDERR_FILENO) == 1)
+    so.row_done = [&err](const optimizer::StudyRow& r) {
+      err << "study: " << r.parameterization << (r.fine ? " (fine)" : "") << " " << optimizer::StatusName(r.solution.status)
+          << ", cost " << Fixed(r.solution.cost, 8) << ", " << Fixed(r.solution.timings.total, 2) << " s\n";
+    };
+  optimizer::Study study;
+  std::string error;
+  if (!optimizer::RunStudy(p, so, &study, &error)) {
+    err << "gradeflow optimize: " << (a.problem.empty() ? "" : a.problem + ": ") << error << "\n";
+    return kOptimizeInvalid;
+  }
+  if (a.json) {
+    out << optimizer::StudyToJson(p, study).dump(2) << "\n";
+  } else {
+    const auto& fine = study.rows.front();
+    out << "study " << p.from << " -> " << p.to << " over " << p.horizon << " s, against the fine discretization "
+        << fine.parameterization << " (the continuous optimum's approximation)\n";
+    char b[240];
+    std::snprintf(b, sizeof b, "  %-16s %-14s %12s %24s %10s %6s %8s\n", "parameterization", "status", "cost",
+                  "above the fine", "residual", "evals", "time");
+    out << b;
+    for (const auto& r : study.rows) {
+      std::string above = "(reference)";
+      if (!r.fine) {
+        char c[64];
+        std::snprintf(c, sizeof c, "%+.8f (%.3f %%)", r.suboptimality, 100 * r.relative);
+        above = c;
+      }
+      std::snprintf(b, sizeof b, "  %-16s %-14s %12.8f %24s %10.1e %6d %7.3fs\n", r.parameterization.c_str(),
+                    optimizer::StatusName(r.solution.status), r.solution.cost, above.c_str(), r.solution.max_residual,
+                    r.solution.iterations, r.solution.timings.total);
+      out << b;
+    }
+  }
+  bool infeasible = false, unconverged = false;
+  for (const auto& r : study.rows) {
+    infeasible = infeasible || r.solution.status == optimizer::Status::kInfeasible;
+    unconverged = unconverged || r.solution.status != optimizer::Status::kConverged;
+  }
+  return infeasible ? kOptimizeInfeasible : unconverged ? kOptimizeNotConverged : kOptimizeConverged;
+}
+
 }  // namespace
 
 int OptimizeCommand(const OptimizeArgs& a, std::ostream& out, std::ostream& err) {
@@ -171,6 +227,7 @@ int OptimizeCommand(const OptimizeArgs& a, std::ostream& out, std::ostream& err)
     out << j.dump(2) << "\n";
     return kOptimizeConverged;
   }
+  if (a.study) return StudyCommand(a, p, out, err);
   optimizer::SolveOptions so;
   so.sample_period = a.sample_period;
   const bool tty = !a.quiet && isatty(STDERR_FILENO) == 1;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace gradeflow::cli {
 
@@ -42,6 +43,9 @@ struct OptimizeArgs {
   bool quiet{false};
   bool write_problem{false};  ///< --print-problem: print the canonical problem and exit
   double sample_period{1.0};
+  bool study{false};                     ///< --study: compare parameterizations (thesis 3.9)
+  std::vector<std::string> study_cases;  ///< --study-cases (empty: the default set)
+  std::optional<int> study_segments;     ///< --study-segments: the fine discretization's ramps
 };
 
 /// Adds the options of `gradeflow optimize` to a subcommand.

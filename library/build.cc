@@ -123,18 +123,6 @@ bool LoadHorizons(const std::string& path, BuildSpec* spec, std::string* error) 
   return true;
 }
 
-std::string ParameterizationName(const optimizer::Problem& p) {
-  auto name = [](const optimizer::ControlSpec& c) {
-    return std::string(c.order == 0 ? "pwc" : "pwl") + "-" + std::to_string(c.segments) + "-" +
-           (c.times == optimizer::Times::kFree ? "free" : "fixed");
-  };
-  if (p.controls.empty()) return name(p.default_control);
-  const std::string first = name(p.controls.front());
-  for (const auto& c : p.controls)
-    if (name(c) != first) return first + "-mixed";
-  return first;
-}
-
 bool PlanJobs(const BuildSpec& spec, std::vector<Job>* jobs, std::string* error) {
   std::unique_ptr<plants::Plant> plant;
   try {

@@ -53,9 +53,8 @@ struct Job {
 ///   optimizer refuses).
 bool PlanJobs(const BuildSpec& spec, std::vector<Job>* jobs, std::string* error);
 
-/// "pwl-4-free", "pwc-2-fixed", ...: order (pwc/pwl), segments, switching times of the first
-/// control (and "-mixed" when the controls differ).
-std::string ParameterizationName(const optimizer::Problem& problem);
+/// "pwl-4-free", "pwc-2-fixed", ... (optimizer/problem.h).
+using optimizer::ParameterizationName;
 
 /// A computed job: the index entry and the chart's XML.
 struct JobResult {

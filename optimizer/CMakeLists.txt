@@ -5,6 +5,7 @@ add_library(gradeflow_optimizer
   problem.cc
   sensitivity.cc
   fast_nvector.cc
+  study.cc
   optimizer.cc
   sequence.cc)
 target_include_directories(gradeflow_optimizer PUBLIC ${PROJECT_SOURCE_DIR})

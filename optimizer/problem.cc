@@ -30,6 +30,36 @@ bool ParseAlgorithm(const std::string& s, Algorithm* out) {
   return false;
 }
 
+std::string ParameterizationName(const Problem& p) {
+  auto name = [](const ControlSpec& c) {
+    return std::string(c.order == 0 ? "pwc" : "pwl") + "-" + std::to_string(c.segments) + "-" +
+           (c.times == Times::kFree ? "free" : "fixed");
+  };
+  if (p.controls.empty()) return name(p.default_control);
+  const std::string first = name(p.controls.front());
+  for (const auto& c : p.controls)
+    if (name(c) != first) return first + "-mixed";
+  return first;
+}
+
+bool ParseParameterization(const std::string& name, ControlSpec* spec, std::string* error) {
+  const auto fail = [&] {
+    *error = "\"" + name + "\" is not a parameterization: pwc-N-free, pwc-N-fixed, pwl-N-free or pwl-N-fixed (N segments, 1 to 1000)";
+    return false;
+  };
+  const auto a = name.find('-'), b = name.rfind('-');
+  if (a == std::string::npos || b == a) return fail();
+  const std::string kind = name.substr(0, a), count = name.substr(a + 1, b - a - 1), times = name.substr(b + 1);
+  if ((kind != "pwc" && kind != "pwl") || (times != "free" && times != "fixed")) return fail();
+  if (count.empty() || count.size() > 4 || count.find_first_not_of("0123456789") != std::string::npos) return fail();
+  const int n = std::stoi(count);
+  if (n < 1 || n > 1000) return fail();
+  spec->order = kind == "pwc" ? 0 : 1;
+  spec->segments = n;
+  spec->times = times == "free" ? Times::kFree : Times::kFixed;
+  return true;
+}
+
 namespace {
 
 using json = nlohmann::json;

@@ -122,6 +122,13 @@ bool ProblemFromJson(const nlohmann::json& j, Problem* out, std::string* error);
 bool LoadProblemFile(const std::string& path, Problem* out, std::string* error);
 /// The canonical JSON form: every field, in a fixed order (ProblemFromJson reads it back).
 nlohmann::ordered_json ProblemToJson(const Problem& p);
+
+/// "pwl-4-free", "pwc-2-fixed", ...: order (pwc steps, pwl ramps), segments, switching times
+/// of the first control (and "-mixed" when the controls differ).
+std::string ParameterizationName(const Problem& problem);
+/// The parameterization of such a name ("pwc-2-free") into *spec (order, segments, times; the
+/// rest untouched). @returns false with the reason for anything else.
+bool ParseParameterization(const std::string& name, ControlSpec* spec, std::string* error);
 /// A stable content hash of the canonical JSON (FNV-1a 64-bit, 16 hex digits): the key of a
 /// grade-change library job. Equal problems hash equally; any change of a field changes it.
 std::string ProblemHash(const Problem& p);

@@ -56,4 +56,33 @@ grep -q "u1 (ramps)" "$T/nc.txt" || fail "no best point reported"
 # Progress goes to a terminal only: none in a pipe.
 "$G" optimize --from A --to B --horizon 50 2> "$T/progress.txt" > /dev/null
 [ ! -s "$T/progress.txt" ] || fail "progress written to a non-terminal"
+
+# The study (thesis 3.9): parameterizations against a fine discretization, JSON and table.
+"$G" optimize --from B --to C --horizon 100 --study --study-cases pwc-2-free,pwl-4-fixed --study-segments 20 --json \
+  > "$T/study.json" || fail "study: exit $?"
+python3 - "$T/study.json" <<'PY' || fail "study JSON"
+import json, sys
+d = json.load(open(sys.argv[1]))["study"]
+assert (d["from"], d["to"], d["horizon"]) == ("B", "C", 100), d
+fine = d["fine"]
+assert fine["parameterization"] == "pwl-20-fixed" and fine["status"] == "converged", fine
+assert len(fine["controls"][0]["segments"]) == 20
+names = [c["parameterization"] for c in d["cases"]]
+assert names == ["pwc-2-free", "pwl-4-fixed"], names
+for c in d["cases"]:
+    assert c["status"] == "converged", c
+    assert abs(c["suboptimality"] - (c["cost"] - fine["cost"])) < 1e-12, c
+    assert abs(c["relative"] - c["suboptimality"] / fine["cost"]) < 1e-12, c
+    assert c["suboptimality"] > 0, c
+assert abs(d["cases"][0]["cost"] - 1.0672891653) < 2e-4 and abs(d["cases"][1]["cost"] - 0.8667296212) < 2e-4
+PY
+"$G" optimize --from A --to B --horizon 50 --study --study-cases pwl-4-fixed --study-segments 10 > "$T/study.txt" \
+  || fail "study table: exit $?"
+grep -q "pwl-10-fixed .*(reference)" "$T/study.txt" || fail "study table: $(cat "$T/study.txt")"
+grep -q "pwl-4-fixed .*converged .*1.2147972" "$T/study.txt" || fail "study table: $(cat "$T/study.txt")"
+"$G" optimize --from A --to B --horizon 50 --study --study-cases pwc-2-free,pwq-3-free > /dev/null 2> "$T/err.txt"
+[ $? -eq 1 ] || fail "study with a bad case: exit code"
+grep -q '"pwq-3-free" is not a parameterization' "$T/err.txt" || fail "study bad case message: $(cat "$T/err.txt")"
+"$G" optimize --from A --to B --horizon 50 --study --output "$T/x.xml" > /dev/null 2>&1
+[ $? -eq 2 ] || fail "--study with --output must be a usage error"
 echo "ok"

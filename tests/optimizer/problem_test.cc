@@ -9,6 +9,7 @@
 #include "optimizer/optimizer.h"
 #include "optimizer/problem.h"
 #include "optimizer/sequence.h"
+#include "optimizer/study.h"
 #include "plants/dcs.h"
 #include "plants/registry.h"
 
@@ -211,6 +212,79 @@ TEST(Solve, AdaptiveAccuracyChangesTheWorkNotTheResult) {
       << on.integrator_steps << " against " << off.integrator_steps;
   ASSERT_EQ(on.trajectories.t.size(), off.trajectories.t.size());
   EXPECT_NEAR(on.trajectories.x.back()[2], off.trajectories.x.back()[2], 1e-7);
+}
+
+// Thesis 3.9's comparison: each parameterization against a fine discretization; the case
+// replaces the problem's own parameterization and start, the bounds stay.
+TEST(Study, EveryCaseAgainstTheFineDiscretization) {
+  Problem p;
+  p.from = "C";
+  p.to = "A";
+  p.horizon = 70;
+  p.default_control.order = 0;  // replaced by every case
+  p.default_control.segments = 7;
+  StudyOptions o;
+  o.cases = {"pwl-4-fixed", "pwc-2-free", "pwl-2-free"};
+  o.fine_segments = 16;
+  std::vector<std::string> seen;
+  o.row_done = [&](const StudyRow& r) { seen.push_back(r.parameterization); };
+  Study st;
+  std::string error;
+  ASSERT_TRUE(RunStudy(p, o, &st, &error)) << error;
+  EXPECT_EQ(seen, (std::vector<std::string>{"pwl-16-fixed", "pwl-4-fixed", "pwc-2-free", "pwl-2-free"}));
+  ASSERT_EQ(st.rows.size(), 4u);
+  EXPECT_TRUE(st.rows[0].fine);
+  const double fine = st.rows[0].solution.cost;
+  const double expected[] = {0.7863621521443114, 0.9675558321468545, 0.788843};  // the reference
+  for (std::size_t i = 1; i < st.rows.size(); ++i) {
+    const auto& r = st.rows[i];
+    EXPECT_FALSE(r.fine);
+    EXPECT_EQ(r.solution.status, Status::kConverged) << r.parameterization;
+    EXPECT_NEAR(r.solution.cost, expected[i - 1], 2e-6) << r.parameterization;
+    EXPECT_DOUBLE_EQ(r.suboptimality, r.solution.cost - fine);
+    EXPECT_GT(r.suboptimality, 0) << r.parameterization;
+    EXPECT_DOUBLE_EQ(r.relative, r.suboptimality / fine);
+    EXPECT_TRUE(r.solution.trajectories.t.empty());
+  }
+  // The finer discretization is cheaper still: 40 ramps reach the thesis's RIOTS value.
+  EXPECT_LT(fine, 0.7863);
+  const auto j = StudyToJson(p, st);
+  EXPECT_EQ(j["study"]["cases"].size(), 3u);
+  EXPECT_EQ(j["study"]["fine"]["parameterization"], "pwl-16-fixed");
+  EXPECT_FALSE(j["study"]["fine"].contains("suboptimality"));
+}
+
+TEST(Study, BadCasesAreRefusedBeforeAnySolve) {
+  Problem p;
+  p.from = "A";
+  p.to = "B";
+  p.horizon = 50;
+  StudyOptions o;
+  int solved = 0;
+  o.row_done = [&](const StudyRow&) { ++solved; };
+  Study st;
+  std::string error;
+  o.cases = {"pwc-2-free", "pwl-0-fixed"};
+  EXPECT_FALSE(RunStudy(p, o, &st, &error));
+  EXPECT_NE(error.find("\"pwl-0-fixed\" is not a parameterization"), std::string::npos) << error;
+  o.cases = {"pwl-4-sometimes"};
+  EXPECT_FALSE(RunStudy(p, o, &st, &error));
+  o.cases = {"pwc-2-free"};
+  o.fine_segments = 1;
+  EXPECT_FALSE(RunStudy(p, o, &st, &error));
+  EXPECT_NE(error.find("2 to 1000 segments"), std::string::npos) << error;
+  o.fine_segments = 10;
+  p.to = "Q";
+  EXPECT_FALSE(RunStudy(p, o, &st, &error));
+  EXPECT_NE(error.find("unknown grade"), std::string::npos) << error;
+  EXPECT_EQ(solved, 0);
+  EXPECT_TRUE(st.rows.empty());
+  // The names round-trip.
+  ControlSpec c;
+  ASSERT_TRUE(ParseParameterization("pwl-12-free", &c, &error)) << error;
+  Problem q;
+  q.default_control = c;
+  EXPECT_EQ(ParameterizationName(q), "pwl-12-free");
 }
 
 TEST(Sequence, FeedforwardsOfTheCrossedLoopsAndPredictedSetpoints) {
