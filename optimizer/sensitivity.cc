@@ -524,7 +524,7 @@ struct Simulator::Impl {
     if (sens)
       for (int i = 0; i < np; ++i)
         for (int k = 0; k <= n; ++k) SensColumn(i)[k] = 0;
-    Eigen::VectorXd Fl(n + 1), Fr(n + 1), uright(m), uleft(m);
+    Eigen::VectorXd uleft(m);
     const double tf = par.horizon();
     double next_sample = 0;
     auto record = [&](double t) {
@@ -538,22 +538,7 @@ struct Simulator::Impl {
     for (std::size_t gi = 0; gi + 1 < grid.size(); ++gi) {
       const double a = grid[gi], b = grid[gi + 1];
       SetPieces(p, a, b);
-      if (sens && !jumps[gi].empty()) {
-        // Jump conditions (thesis 3.6): ΔS_τ = F(x, u(τ⁻)) − F(x, u(τ⁺)) for the controls
-        // switching at τ (the others keep their right values).
-        for (int i = 0; i < n; ++i) x(i) = yd[i];
-        InputAt(a);
-        uright = u;
-        Augmented(&Fr);
-        for (const Jump& jp : jumps[gi]) {
-          u = uright;
-          for (int j : jp.controls) u(j) = uleft(j);
-          Augmented(&Fl);
-          double* S = SensColumn(jp.param);
-          for (int i = 0; i <= n; ++i) S[i] += Fl(i) - Fr(i);
-        }
-        u = uright;
-      }
+      if (sens) ApplyJumps(gi, yd, uleft, n + 1);
       if (samples && gi == 0) {
         Load(a, yd);
         record(a);
@@ -581,11 +566,7 @@ struct Simulator::Impl {
       CVodeGetNumSteps(cm, &nst);
       steps += nst;
       if (sens) Check(CVodeGetSens(cm, &tret, yS->get()), "CVodeGetSens");
-      // Left limits of the inputs at b (for the jumps there).
-      for (int j = 0; j < m; ++j) {
-        const Piece& c = pieces[j];
-        uleft(j) = par.control(j).order == 0 ? c.a : c.a + (c.b - c.a) * (b - c.t0) / c.len;
-      }
+      LeftLimits(b, &uleft);
       if (samples) {
         for (int i = 0; i < n; ++i) x(i) = yd[i];
         if (gi + 2 < grid.size()) {
@@ -599,6 +580,35 @@ struct Simulator::Impl {
       }
     }
     return true;
+  }
+
+  /// Jump conditions (thesis 3.6) at grid point gi, before its interval is integrated, on the
+  /// state `state` and the first `nrows` rows of each column: ΔS_τ = F(x, u(τ⁻)) − F(x, u(τ⁺))
+  /// for the controls switching at τ (the others keep their right values). The pieces of the
+  /// interval starting there must be set (SetPieces); `uleft` holds the inputs' left limits.
+  void ApplyJumps(std::size_t gi, const double* state, const Eigen::VectorXd& uleft, int nrows) {
+    if (jumps[gi].empty()) return;
+    Eigen::VectorXd Fl(n + 1), Fr(n + 1);
+    for (int i = 0; i < n; ++i) x(i) = state[i];
+    InputAt(grid[gi]);
+    const Eigen::VectorXd uright = u;
+    Augmented(&Fr);
+    for (const Jump& jp : jumps[gi]) {
+      u = uright;
+      for (int j : jp.controls) u(j) = uleft(j);
+      Augmented(&Fl);
+      double* S = SensColumn(jp.param);
+      for (int i = 0; i < nrows; ++i) S[i] += Fl(i) - Fr(i);
+    }
+    u = uright;
+  }
+
+  /// The inputs' left limits at the end b of the current pieces (for the jumps there).
+  void LeftLimits(double b, Eigen::VectorXd* uleft) const {
+    for (int j = 0; j < m; ++j) {
+      const Piece& c = pieces[j];
+      (*uleft)(j) = par.control(j).order == 0 ? c.a : c.a + (c.b - c.a) * (b - c.t0) / c.len;
+    }
   }
 
   /// The order in which the sensitivity columns become nonzero along the grid of p (col_order,
@@ -640,25 +650,11 @@ struct Simulator::Impl {
     BuildActivation(p);
     std::fill(work.begin(), work.end(), 0.0);
     for (int i = 0; i < n; ++i) work[static_cast<std::size_t>(i)] = x0(i);
-    Eigen::VectorXd Fl(n + 1), Fr(n + 1), uright(m), uleft(m);
+    Eigen::VectorXd uleft(m);
     for (std::size_t gi = 0; gi + 1 < grid.size(); ++gi) {
       const double a = grid[gi], b = grid[gi + 1];
       SetPieces(p, a, b);
-      if (!jumps[gi].empty()) {
-        // Jump conditions (thesis 3.6), as in Run.
-        for (int i = 0; i < n; ++i) x(i) = work[static_cast<std::size_t>(i)];
-        InputAt(a);
-        uright = u;
-        Augmented(&Fr);
-        for (const Jump& jp : jumps[gi]) {
-          u = uright;
-          for (int j : jp.controls) u(j) = uleft(j);
-          Augmented(&Fl);
-          double* S = SensColumn(jp.param);
-          for (int i = 0; i < rows; ++i) S[i] += Fl(i) - Fr(i);
-        }
-        u = uright;
-      }
+      ApplyJumps(gi, work.data(), uleft, rows);
       active = active_count[gi];
       AugSystem& sys = Aug(active);
       const std::size_t len = static_cast<std::size_t>(rows * (1 + active));
@@ -674,10 +670,7 @@ struct Simulator::Impl {
       CVodeGetNumSteps(cm, &nst);
       steps += nst;
       std::copy(yd, yd + len, work.begin());
-      for (int j = 0; j < m; ++j) {
-        const Piece& c = pieces[j];
-        uleft(j) = par.control(j).order == 0 ? c.a : c.a + (c.b - c.a) * (b - c.t0) / c.len;
-      }
+      LeftLimits(b, &uleft);
     }
     return true;
   }
