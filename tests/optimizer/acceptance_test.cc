@@ -34,18 +34,6 @@ constexpr Row kRows[] = {
      0.7861187554040374},
 };
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-
 Problem MakeProblem(const Row& r, int order, int segments, Times times) {
   Problem p;
   p.from = r.from;
@@ -114,7 +102,6 @@ TEST(Table33, Pwl4EqualSegmentsMatchesReference) {
 // first-order optimum (docs/optimizer.md "Status"), below the equal-segment optimum and the
 // thesis's PWL-4 values, from the naive start.
 TEST(Table33, Pwl4FreeSegmentsConvergesBelowEqualSegmentsAndThesis) {
-  if (kSanitized) GTEST_SKIP() << "slow under sanitizers (1000 evaluations per change); runs in the release build";
   // The points reached (free-length PWL-4, KKT residual below 1e-7 in scaled variables).
   constexpr double kFreePwl4[] = {1.2146391434, 0.8658259610, 0.7862796338};
   for (std::size_t i = 0; i < std::size(kRows); ++i) {
@@ -133,8 +120,7 @@ TEST(Table33, Pwl4FreeSegmentsConvergesBelowEqualSegmentsAndThesis) {
   }
 }
 
-// The fine discretization approximates the continuous optimum (RIOTS column). One case runs
-// everywhere; the other two only without sanitizers (docs/optimizer.md "Tests").
+// The fine discretization approximates the continuous optimum (RIOTS column).
 void CheckFine(const Row& r) {
   SCOPED_TRACE(Name(r));
   const auto s = SolveOk(MakeProblem(r, 1, 40, Times::kFixed));
@@ -146,7 +132,6 @@ void CheckFine(const Row& r) {
 TEST(Table33, Fine40RampsMatchRiotsAToB) { CheckFine(kRows[0]); }
 
 TEST(Table33, Fine40RampsMatchRiotsBToCAndCToA) {
-  if (kSanitized) GTEST_SKIP() << "slow under sanitizers; runs in the release build";
   CheckFine(kRows[1]);
   CheckFine(kRows[2]);
 }
