@@ -16,6 +16,20 @@
 namespace gradeflow::optimizer {
 namespace {
 
+/// A grade change of the quadruple tank with the default parameterization but its order (and,
+/// when given, its segments and times).
+Problem Change(const char* from, const char* to, double horizon, int order, int segments = 2,
+               Times times = Times::kFree) {
+  Problem p;
+  p.from = from;
+  p.to = to;
+  p.horizon = horizon;
+  p.default_control.order = order;
+  p.default_control.segments = segments;
+  p.default_control.times = times;
+  return p;
+}
+
 using nlohmann::json;
 
 bool Parse(const std::string& text, Problem* p, std::string* error) {
@@ -108,11 +122,7 @@ TEST(Problem, EveryBadFieldIsRefusedBeforeSolvingNamingIt) {
 }
 
 TEST(Solve, TooShortAHorizonIsReportedAsNotConvergedOrInfeasibleWithItsBestPoint) {
-  Problem p;
-  p.from = "A";
-  p.to = "B";
-  p.horizon = 3;  // the pumps saturate long before the tanks can move 2 cm
-  p.default_control.order = 0;
+  Problem p = Change("A", "B", 3, 0);  // the pumps saturate long before the tanks can move 2 cm
   p.max_evaluations = 200;
   Solution s;
   std::string error;
@@ -124,11 +134,7 @@ TEST(Solve, TooShortAHorizonIsReportedAsNotConvergedOrInfeasibleWithItsBestPoint
 }
 
 TEST(Solve, MultistartReportsEveryStartAndKeepsTheBest) {
-  Problem p;
-  p.from = "B";
-  p.to = "C";
-  p.horizon = 100;
-  p.default_control.order = 0;
+  Problem p = Change("B", "C", 100, 0);
   p.multistart = 2;
   p.seed = 3;
   std::vector<StartResult> seen;
@@ -150,10 +156,7 @@ TEST(Solve, MultistartReportsEveryStartAndKeepsTheBest) {
 }
 
 TEST(Solve, ProgressCanStopTheSolve) {
-  Problem p;
-  p.from = "A";
-  p.to = "B";
-  p.horizon = 50;
+  Problem p = Change("A", "B", 50, 1);
   SolveOptions o;
   int calls = 0;
   o.progress = [&](const Progress&) { return ++calls < 3; };
@@ -165,11 +168,7 @@ TEST(Solve, ProgressCanStopTheSolve) {
 }
 
 TEST(Solve, AuglagAlsoReachesThePwc2Optimum) {
-  Problem p;
-  p.from = "A";
-  p.to = "B";
-  p.horizon = 50;
-  p.default_control.order = 0;
+  Problem p = Change("A", "B", 50, 0);
   p.algorithm = Algorithm::kAuglag;
   p.max_evaluations = 3000;
   SolveOptions o;
@@ -185,12 +184,7 @@ TEST(Solve, AuglagAlsoReachesThePwc2Optimum) {
 // Loose tolerances while the terminal constraints are far from met: less work, the same result
 // (Table 3.3's B→C PWC-2: 26 of its 30 evaluations are in the loose phase).
 TEST(Solve, AdaptiveAccuracyChangesTheWorkNotTheResult) {
-  Problem p;
-  p.from = "B";
-  p.to = "C";
-  p.horizon = 100;
-  p.default_control.order = 0;
-  p.default_control.segments = 2;
+  Problem p = Change("B", "C", 100, 0);
   Solution on, off;
   SolveOptions o;
   std::string error;
@@ -217,12 +211,7 @@ TEST(Solve, AdaptiveAccuracyChangesTheWorkNotTheResult) {
 // Thesis 3.9's comparison: each parameterization against a fine discretization; the case
 // replaces the problem's own parameterization and start, the bounds stay.
 TEST(Study, EveryCaseAgainstTheFineDiscretization) {
-  Problem p;
-  p.from = "C";
-  p.to = "A";
-  p.horizon = 70;
-  p.default_control.order = 0;  // replaced by every case
-  p.default_control.segments = 7;
+  Problem p = Change("C", "A", 70, 0, 7);  // replaced by every case
   StudyOptions o;
   o.cases = {"pwl-4-fixed", "pwc-2-free", "pwl-2-free"};
   o.fine_segments = 16;
@@ -255,10 +244,7 @@ TEST(Study, EveryCaseAgainstTheFineDiscretization) {
 }
 
 TEST(Study, BadCasesAreRefusedBeforeAnySolve) {
-  Problem p;
-  p.from = "A";
-  p.to = "B";
-  p.horizon = 50;
+  Problem p = Change("A", "B", 50, 1);
   StudyOptions o;
   int solved = 0;
   o.row_done = [&](const StudyRow&) { ++solved; };
@@ -288,13 +274,7 @@ TEST(Study, BadCasesAreRefusedBeforeAnySolve) {
 }
 
 TEST(Sequence, FeedforwardsOfTheCrossedLoopsAndPredictedSetpoints) {
-  Problem p;
-  p.from = "A";
-  p.to = "B";
-  p.horizon = 50;
-  p.default_control.order = 1;
-  p.default_control.segments = 4;
-  p.default_control.times = Times::kFixed;
+  Problem p = Change("A", "B", 50, 1, 4, Times::kFixed);
   Solution s;
   std::string error;
   ASSERT_TRUE(Solve(p, {}, &s, &error)) << error;
