@@ -96,6 +96,21 @@ std::unique_ptr<Host> MakeHost(Records& rec, const std::string& library) {
   return h;
 }
 
+/// Recovery with --discard-journal: it succeeds, the journal is gone and the discard is audited
+/// once. @returns that audit entry (empty when there is not exactly one).
+store::AuditEntry RecoverDiscarding(Host& h, Records& rec) {
+  const RecoveryReport rep = h.Recover(true);
+  EXPECT_TRUE(rep.ok);
+  EXPECT_TRUE(rep.discarded);
+  std::string error;
+  EXPECT_FALSE(rec.store->LoadJournal(&error).has_value());
+  store::AuditQuery q;
+  q.action = "journal.discard";
+  const auto audit = rec.store->Audit(q, &error);
+  EXPECT_EQ(audit.size(), 1u) << error;
+  return audit.size() == 1 ? audit[0] : store::AuditEntry();
+}
+
 Reply Call(Host& h, Request r) {
   auto p = std::make_shared<std::promise<Reply>>();
   auto f = p->get_future();
@@ -322,15 +337,8 @@ TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
   }
   {
     auto h = MakeHost(rec, lib.string());
-    const RecoveryReport rep = h->Recover(true);
-    EXPECT_TRUE(rep.ok);
-    EXPECT_TRUE(rep.discarded);
-    EXPECT_FALSE(rec.store->LoadJournal(&error).has_value());
-    store::AuditQuery q;
-    q.action = "journal.discard";
-    const auto audit = rec.store->Audit(q, &error);
-    ASSERT_EQ(audit.size(), 1u) << error;
-    EXPECT_NE(audit[0].message.find("has changed"), std::string::npos) << audit[0].message;
+    const store::AuditEntry discard = RecoverDiscarding(*h, rec);
+    EXPECT_NE(discard.message.find("has changed"), std::string::npos) << discard.message;
     EXPECT_EQ(rec.store->FindRun("r1", &error)->final_state, "aborted");
     // Run ids go on after the recorded ones.
     rec.Approve(h->library());
@@ -427,17 +435,10 @@ TEST(HostRecovery, AJournalOfAnotherPlantOrConfigurationIsRefused) {
   {
     auto h = MakeHostOf(rec, "quadtank", "thesis-ch4", "P0", lib);
     ASSERT_NE(h, nullptr);
-    const RecoveryReport rep = h->Recover(true);
-    EXPECT_TRUE(rep.ok);
-    EXPECT_TRUE(rep.discarded);
-    EXPECT_FALSE(rec.store->LoadJournal(&error).has_value());
-    store::AuditQuery q;
-    q.action = "journal.discard";
-    const auto audit = rec.store->Audit(q, &error);
-    ASSERT_EQ(audit.size(), 1u) << error;
-    EXPECT_NE(audit[0].message.find("config 'thesis-ch3', this server runs config 'thesis-ch4'"),
-              std::string::npos) << audit[0].message;
-    EXPECT_EQ(audit[0].reason, "--discard-journal");
+    const store::AuditEntry discard = RecoverDiscarding(*h, rec);
+    EXPECT_NE(discard.message.find("config 'thesis-ch3', this server runs config 'thesis-ch4'"), std::string::npos)
+        << discard.message;
+    EXPECT_EQ(discard.reason, "--discard-journal");
     EXPECT_EQ(rec.store->FindRun("r1", &error)->final_state, "aborted");
   }
   fs::remove_all(dir);
