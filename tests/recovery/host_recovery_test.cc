@@ -80,19 +80,12 @@ std::unique_ptr<Host> MakeHostOf(Records& rec, const std::string& plant, const s
   return h;
 }
 
+/// The quadruple tank in its default configuration at grade A, with the six charts of `library`.
 std::unique_ptr<Host> MakeHost(Records& rec, const std::string& library) {
-  HostOptions ho;
-  ho.plant.plant = "quadtank";
-  ho.plant.grade = "A";
-  ho.speed = 50;
-  ho.store = rec.store.get();
-  ho.recorder = rec.recorder.get();
-  std::vector<std::string> errors;
-  auto h = Host::Create(ho, &errors);
-  EXPECT_NE(h, nullptr) << (errors.empty() ? "" : errors.front());
-  std::vector<std::string> warnings;
-  h->SetLibrary(LibrarySource::Load(library, {}, h->Catalog(), &warnings));
-  EXPECT_EQ(h->library().charts().size(), 6u);
+  auto h = MakeHostOf(rec, "quadtank", "", "A", library);
+  if (h) {
+    EXPECT_EQ(h->library().charts().size(), 6u);
+  }
   return h;
 }
 
