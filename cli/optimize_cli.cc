@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -164,6 +165,15 @@ bool WriteChart(const OptimizeArgs& a, const optimizer::Problem& p, const optimi
   return true;
 }
 
+/// The exit code of a solve's status.
+int ExitCodeOf(optimizer::Status status) {
+  switch (status) {
+    case optimizer::Status::kConverged: return kOptimizeConverged;
+    case optimizer::Status::kInfeasible: return kOptimizeInfeasible;
+    default: return kOptimizeNotConverged;
+  }
+}
+
 /// --study: the parameterizations against the fine discretization, a table or JSON.
 int StudyCommand(const OptimizeArgs& a, const optimizer::Problem& p, std::ostream& out, std::ostream& err) {
   optimizer::StudyOptions so;
@@ -203,12 +213,10 @@ int StudyCommand(const OptimizeArgs& a, const optimizer::Problem& p, std::ostrea
       out << b;
     }
   }
-  bool infeasible = false, unconverged = false;
-  for (const auto& r : study.rows) {
-    infeasible = infeasible || r.solution.status == optimizer::Status::kInfeasible;
-    unconverged = unconverged || r.solution.status != optimizer::Status::kConverged;
-  }
-  return infeasible ? kOptimizeInfeasible : unconverged ? kOptimizeNotConverged : kOptimizeConverged;
+  // The worst row decides: infeasible (5) over not converged (4) over converged (0).
+  int code = kOptimizeConverged;
+  for (const auto& r : study.rows) code = std::max(code, ExitCodeOf(r.solution.status));
+  return code;
 }
 
 }  // namespace
@@ -258,11 +266,7 @@ int OptimizeCommand(const OptimizeArgs& a, std::ostream& out, std::ostream& err)
   if (a.json) out << optimizer::SolutionToJson(p, s).dump(2) << "\n";
   else PrintSummary(p, s, out);
   if (!a.output.empty() && !WriteChart(a, p, s, err)) return kOptimizeOutputError;
-  switch (s.status) {
-    case optimizer::Status::kConverged: return kOptimizeConverged;
-    case optimizer::Status::kInfeasible: return kOptimizeInfeasible;
-    default: return kOptimizeNotConverged;
-  }
+  return ExitCodeOf(s.status);
 }
 
 }  // namespace gradeflow::cli
