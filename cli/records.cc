@@ -129,7 +129,7 @@ bool ReadPassword(const std::string& file, const std::string& prompt, bool confi
 }
 
 std::unique_ptr<store::Store> OpenStore(const RecordsArgs& a, bool must_exist,
-                                        std::ostream& err, const char* cmd) {
+                                        std::ostream& err, const char* cmd, bool inspect = false) {
   if (a.store.empty()) {
     err << "gradeflow " << cmd << ": --store DB is required\n";
     return nullptr;
@@ -142,6 +142,8 @@ std::unique_ptr<store::Store> OpenStore(const RecordsArgs& a, bool must_exist,
   store::StoreOptions o;
   o.path = a.store;
   o.key_file = a.key;
+  o.init = a.init;
+  o.inspect = inspect;
   std::string error;
   auto s = store::Store::Open(o, &error);
   if (!s) {
@@ -397,7 +399,7 @@ std::string CsvJsonText(const Json& j) {
 
 int AuditCommand(const RecordsArgs& a, std::ostream& out, std::ostream& err) {
   if (*a.audit_verify) {
-    auto s = OpenStore(a, true, err, "audit verify");
+    auto s = OpenStore(a, true, err, "audit verify", true);
     if (!s) return kStoreError;
     const store::VerifyReport r = s->Verify();
     (r.ok ? out : err) << a.store << ": " << r.message << "\n";
@@ -422,7 +424,7 @@ int AuditCommand(const RecordsArgs& a, std::ostream& out, std::ostream& err) {
       }
       q.until = t;
     }
-    auto s = OpenStore(a, true, err, "audit export");
+    auto s = OpenStore(a, true, err, "audit export", true);
     if (!s) return kStoreError;
     std::ofstream file;
     std::ostream* o = &out;
@@ -644,6 +646,8 @@ void AddRecordsCommands(CLI::App* app, RecordsArgs* a) {
   a->users_add->add_option("--role", a->role, "viewer, operator, engineer or admin")->required();
   a->users_add->add_option("--password-file", a->password_file, "Read the password from the file's first line");
   store_options(a->users_add);
+  a->users_add->add_flag("--init", a->init,
+                         "Create a new, empty store although its key file exists (docs/records.md)");
   a->users_list = a->users->add_subcommand("list", "List the users");
   a->users_list->add_flag("--json", a->json, "Print JSON");
   store_options(a->users_list);

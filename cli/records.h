@@ -13,6 +13,7 @@ namespace gradeflow::cli {
 struct RecordsArgs {
   std::string store;          ///< --store DB
   std::string key;            ///< --key FILE (default DB + ".key")
+  bool init{false};           ///< --init: a new store although its key file exists
   // users
   std::string name;           ///< user name (positional)
   std::string role;           ///< --role

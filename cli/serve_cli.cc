@@ -44,6 +44,9 @@ CLI::App* AddServeCommand(CLI::App* app, ServeArgs* a) {
   s->add_option("--tls-cert", a->tls_cert, "TLS certificate chain (PEM): serve HTTPS and WSS")
       ->check(CLI::ExistingFile);
   s->add_option("--tls-key", a->tls_key, "TLS private key (PEM), with --tls-cert")->check(CLI::ExistingFile);
+  s->add_flag("--init", a->init_store,
+              "With --store: create a new, empty store although its audit key file exists "
+              "(a missing or empty database beside its key is refused otherwise)");
   s->add_flag("--discard-journal", a->discard_journal,
               "Discard a recovery journal that does not fit (recorded in the audit trail)");
   return s;
@@ -64,6 +67,7 @@ int ServeCommand(const ServeArgs& a) {
     store::StoreOptions sto;
     sto.path = a.store;
     sto.key_file = a.audit_key.empty() ? a.store + ".key" : a.audit_key;
+    sto.init = a.init_store;
     std::string why;
     records = store::Store::Open(sto, &why);
     if (!records) {

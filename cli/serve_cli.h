@@ -27,6 +27,7 @@ struct ServeArgs {
   std::string store;               ///< --store FILE: durable records (docs/recovery.md)
   std::string audit_key;           ///< --audit-key FILE (default: FILE.key beside the store)
   bool discard_journal{false};     ///< --discard-journal: discard a journal that does not fit
+  bool init_store{false};       ///< --init: a new store although its key file exists
   std::string tls_cert, tls_key;   ///< --tls-cert/--tls-key: HTTPS and WSS (docs/security.md)
 };
 

@@ -22,6 +22,9 @@ struct Store::Impl {
   std::string last_mac;      ///< MAC of the newest audit entry ("" none)
   std::int64_t last_seq{0};
   bool key_ok{true};         ///< the key matches the database's key check value
+  std::string id;            ///< the store's random id (meta "store_id")
+  /// What an inspecting open found wrong (StoreOptions::inspect; "" nothing): Verify() says it.
+  std::string damage;
   /// A second connection for Store::AccessRevision only, so that the read never waits for the
   /// main connection's writes (the Recorder's commits); guarded by read_mutex.
   sqlite3* read_db{nullptr};

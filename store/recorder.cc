@@ -119,6 +119,10 @@ std::int64_t Recorder::failed() const {
   std::lock_guard lock(mutex_);
   return failed_;
 }
+bool Recorder::healthy() const {
+  std::lock_guard lock(mutex_);
+  return healthy_;
+}
 std::string Recorder::last_error() const {
   std::lock_guard lock(mutex_);
   return last_error_;
@@ -158,14 +162,21 @@ void Recorder::Run() {
     }
     std::int64_t good = 0;
     for (char c : ok) good += c;
-    for (std::size_t i = 0; i < batch.size(); ++i)
-      if (batch[i].done) batch[i].done(ok[i] != 0);
+    const bool all = good == static_cast<std::int64_t>(batch.size());
     {
       std::lock_guard lock(mutex_);
       written_ += good;
       failed_ += static_cast<std::int64_t>(batch.size()) - good;
-      if (good != static_cast<std::int64_t>(batch.size())) last_error_ = error;
+      if (!all) last_error_ = error;
+      healthy_ = all;
       committed_seq_ += static_cast<std::int64_t>(batch.size());
+    }
+    // A record counts as committed only when everything of its batch before it was committed
+    // too: the answer to a command waits for its events and journal, not only its audit entry.
+    bool prefix = true;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      prefix = prefix && ok[i] != 0;
+      if (batch[i].done) batch[i].done(prefix);
     }
     flushed_.notify_all();
     batch.clear();

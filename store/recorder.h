@@ -8,6 +8,8 @@
 /// A record pushed with a callback gets it, on the recorder's thread, once the transaction that
 /// holds it has committed (true) or failed (false): the web server answers a command only after
 /// its audit entry — and so everything pushed before it, e.g. the run's journal — is on disk.
+/// A failed batch is written again record by record; a record then reports true only when
+/// every record of the batch before it was written too.
 
 #include <condition_variable>
 #include <cstdint>
@@ -65,6 +67,10 @@ class Recorder {
   std::int64_t dropped() const;   ///< records dropped because the queue was full
   std::int64_t failed() const;    ///< records whose transaction failed
   std::string last_error() const; ///< the last write failure ("" none)
+  /// Whether the last transaction wrote every record of its batch (true before the first).
+  /// While it is false the web server refuses commands ("records unavailable"); the next batch
+  /// that commits whole makes it true again.
+  bool healthy() const;
   Store* store() const { return store_; }
 
  private:
@@ -82,6 +88,7 @@ class Recorder {
   std::int64_t pushed_{0}, committed_seq_{0};
   std::int64_t written_{0}, dropped_{0}, failed_{0};
   std::string last_error_;
+  bool healthy_{true};
   bool stop_{false};
   std::thread thread_;
 };

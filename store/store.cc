@@ -31,6 +31,7 @@ namespace {
 constexpr int kSchemaVersion = 1;
 constexpr std::size_t kKeyBytes = 32;
 constexpr const char* kKeyCheckLabel = "gradeflow audit key check v1";
+constexpr const char* kKeyCheckLabel2 = "gradeflow audit key check v2";
 
 std::string DumpJson(const Json& j) {
   // Never throws: invalid UTF-8 in strings is replaced rather than refused.
@@ -149,6 +150,11 @@ CREATE TABLE IF NOT EXISTS events (
   wall REAL NOT NULL,
   event TEXT NOT NULL,
   PRIMARY KEY (run, seq)) WITHOUT ROWID;
+CREATE INDEX IF NOT EXISTS events_seq ON events(seq);
+CREATE TABLE IF NOT EXISTS server_events (
+  seq INTEGER PRIMARY KEY,
+  wall REAL NOT NULL,
+  event TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS trend (
   run TEXT NOT NULL REFERENCES runs(id),
   time REAL NOT NULL,
@@ -519,6 +525,7 @@ std::string ContentHash(std::string_view bytes) {
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::~Store() = default;
 const StoreOptions& Store::options() const { return impl_->options; }
+const std::string& Store::id() const { return impl_->id; }
 
 namespace {
 
@@ -531,6 +538,28 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
   impl->options = options;
   if (impl->options.key_file.empty()) impl->options.key_file = options.path + ".key";
   const std::string& path = impl->options.path;
+  const std::string& key_path = impl->options.key_file;
+  const bool inspect = options.inspect;
+
+  // A database file that is absent or empty holds no records. Beside an existing key file that
+  // means they were deleted, emptied or moved: never start afresh without being told to.
+  struct stat db_stat {};
+  const bool db_present = ::stat(path.c_str(), &db_stat) == 0;
+  if (db_present && !S_ISREG(db_stat.st_mode))
+    return Fail(error, "database " + path + " is not a regular file"), nullptr;
+  const bool db_empty = !db_present || db_stat.st_size == 0;
+  struct stat key_stat {};
+  const bool key_present = ::stat(key_path.c_str(), &key_stat) == 0;
+  if (db_empty && key_present && !options.init) {
+    return Fail(error, "database " + path + (db_present ? " is empty" : " does not exist") +
+                           ", but its audit key file " + key_path +
+                           " does: the records were deleted, emptied or moved. Restore the "
+                           "database from a backup, or give --init to start a new, empty store "
+                           "(bound to that key)"),
+           nullptr;
+  }
+  if (db_empty && inspect)
+    return Fail(error, "database " + path + (db_present ? " is empty" : " does not exist")), nullptr;
 
   if (sqlite3_open_v2(path.c_str(), &impl->db,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
@@ -542,10 +571,18 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
   sqlite3_busy_timeout(db, 10000);
   sqlite3_extended_result_codes(db, 1);
   std::string e;
+  auto damaged = [&](const std::string& what) {
+    return "database " + path + " is damaged (" + what +
+           "): restore it from a backup (docs/records.md, \"Opening a store\")";
+  };
   {
     Stmt wal(db, "PRAGMA journal_mode=WAL");
-    if (!wal.ok() || wal.Step() != SQLITE_ROW)
+    if (!wal.ok() || wal.Step() != SQLITE_ROW) {
+      const int code = sqlite3_errcode(db);
+      if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB)
+        return Fail(error, damaged(sqlite3_errmsg(db))), nullptr;
       return Fail(error, wal.Error("journal_mode=WAL")), nullptr;
+    }
     if (wal.Text(0) != "wal")
       return Fail(error, "database " + path + ": cannot switch to WAL journal mode (got " +
                              wal.Text(0) + ")"),
@@ -555,12 +592,46 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
             &e) ||
       !Exec(db, "PRAGMA foreign_keys=ON", &e))
     return Fail(error, e), nullptr;
+  if (options.max_bytes > 0) {
+    Stmt ps(db, "PRAGMA page_size");
+    const std::int64_t page = ps.ok() && ps.Step() == SQLITE_ROW ? ps.Int(0) : 4096;
+    const std::string sql =
+        "PRAGMA max_page_count=" + std::to_string(std::max<std::int64_t>(1, options.max_bytes / page));
+    if (!Exec(db, sql.c_str(), &e)) return Fail(error, e), nullptr;
+  }
+  if (!db_empty) {
+    // SQLite's structural check (pages, free lists, rows against their indexes; no full
+    // index cross-check): a truncated or overwritten file is found here, before it is used.
+    Stmt qc(db, "PRAGMA quick_check(5)");
+    std::string problems;
+    int rc = qc.ok() ? qc.Step() : SQLITE_ERROR;
+    for (; rc == SQLITE_ROW; rc = qc.Step())
+      if (qc.Text(0) != "ok") problems += (problems.empty() ? "" : "; ") + qc.Text(0);
+    if (rc != SQLITE_DONE) problems += (problems.empty() ? "" : "; ") + std::string(sqlite3_errmsg(db));
+    if (!problems.empty()) {
+      if (!inspect) return Fail(error, damaged("SQLite quick_check: " + problems)), nullptr;
+      impl->damage = "SQLite quick_check: " + problems;
+    }
+  }
 
   Transaction tx(db);
   if (!tx.Begin(&e)) return Fail(error, "database " + path + ": " + e), nullptr;
+  bool fresh = false;
   {
-    Stmt st(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'");
-    const bool has_version = st.ok() && st.Step() == SQLITE_ROW && st.Int(0) > 0;
+    Stmt st(db, "SELECT count(*), sum(name = 'schema_version') FROM sqlite_master WHERE type = 'table'");
+    if (!st.ok() || st.Step() != SQLITE_ROW) return Fail(error, damaged(sqlite3_errmsg(db))), nullptr;
+    const std::int64_t tables = st.Int(0);
+    const bool has_version = st.Int(1) > 0;
+    if (!has_version && tables > 0)
+      return Fail(error, "database " + path + " is an SQLite database but not a gradeflow records store"),
+             nullptr;
+    fresh = tables == 0;
+    if (fresh && inspect) return Fail(error, "database " + path + " holds no records"), nullptr;
+    if (fresh && key_present && !options.init)
+      return Fail(error, "database " + path + " holds no records, but its audit key file " + key_path +
+                             " exists: the records were deleted or moved. Restore the database from "
+                             "a backup, or give --init to start a new, empty store (bound to that key)"),
+             nullptr;
     if (has_version) {
       Stmt v(db, "SELECT max(version) FROM schema_version");
       const std::int64_t version = v.ok() && v.Step() == SQLITE_ROW ? v.Int(0) : 0;
@@ -571,9 +642,9 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
                nullptr;
     }
   }
-  if (!Exec(db, kSchema, &e) || !CreateUserSchema(db, &e))
-    return Fail(error, "creating the schema of " + path + ": " + e), nullptr;
-  {
+  if (!inspect) {
+    if (!Exec(db, kSchema, &e) || !CreateUserSchema(db, &e))
+      return Fail(error, "creating the schema of " + path + ": " + e), nullptr;
     Stmt v(db, "SELECT count(*) FROM schema_version");
     if (v.ok() && v.Step() == SQLITE_ROW && v.Int(0) == 0) {
       Stmt ins(db, "INSERT INTO schema_version(version) VALUES(?1)");
@@ -581,18 +652,79 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
       if (!ins.Run("schema_version", &e)) return Fail(error, e), nullptr;
     }
   }
+  // The key and its binding to this store: meta "store_id" (random, made at creation) and
+  // "audit_key_check" = "v2:" HMAC(key, label, store id). Stores made before the binding hold
+  // a check without the id ("v1") and are given an id at their first open.
   const std::optional<std::string> check = GetMeta(db, "audit_key_check");
-  if (!LoadKey(impl->options.key_file, !check.has_value(), &impl->key, &e))
-    return Fail(error, e), nullptr;
-  const std::string mine = Hmac(impl->key, {kKeyCheckLabel});
-  if (!check) {
-    if (!SetMeta(db, "audit_key_check", mine, &e)) return Fail(error, e), nullptr;
+  if (!fresh && !check) {
+    const std::string m = "the database has no audit key binding (its meta rows are missing)";
+    if (!inspect) return Fail(error, damaged(m)), nullptr;
+    impl->damage += (impl->damage.empty() ? "" : "; ") + m;
+  }
+  if (!LoadKey(key_path, fresh, &impl->key, &e)) return Fail(error, e), nullptr;
+  impl->id = GetMeta(db, "store_id").value_or("");
+  const bool v2 = check && check->rfind("v2:", 0) == 0;
+  const auto bound = [&](const std::string& id) {
+    return "v2:" + Hmac(impl->key, {kKeyCheckLabel2, ":", id});
+  };
+  auto same = [](const std::string& a, const std::string& b) {
+    return a.size() == b.size() && sodium_memcmp(a.data(), b.data(), a.size()) == 0;
+  };
+  bool migrate = false;
+  if (fresh) {
+    impl->id = RandomHex(16);
+    migrate = true;
+  } else if (check) {
+    impl->key_ok = v2 ? !impl->id.empty() && same(*check, bound(impl->id))
+                      : same(*check, Hmac(impl->key, {kKeyCheckLabel}));
+    migrate = impl->key_ok && !v2;
+    if (migrate) impl->id = RandomHex(16);
   } else {
-    impl->key_ok = sodium_memcmp(check->data(), mine.data(), mine.size()) == 0 &&
-                   check->size() == mine.size();
+    impl->key_ok = false;
+  }
+  if (!impl->key_ok && !inspect) {
+    return Fail(error, "wrong key: the audit key file " + key_path + " is not the key of database " +
+                           path + (impl->id.empty() ? "" : " (store " + impl->id + ")") +
+                           ": give the key file this store was created with (--audit-key / --key)"),
+           nullptr;
+  }
+  if (migrate && !inspect) {
+    if (!SetMeta(db, "store_id", impl->id, &e) || !SetMeta(db, "audit_key_check", bound(impl->id), &e))
+      return Fail(error, e), nullptr;
+  }
+  // The audit head: the keyed tag of the newest entry. A store always has one from its
+  // creation on (seq 0), so removing entries at the end, or the whole trail, is seen here.
+  ReloadAuditHead(*impl);
+  if (impl->key_ok) {
+    const std::optional<std::string> head = GetMeta(db, "audit_head");
+    const std::string expected = HeadTag(impl->key, impl->last_seq, impl->last_mac);
+    std::string problem;
+    if (!head) {
+      if (impl->last_seq == 0 && (fresh || migrate)) {
+        if (!inspect && !SetMeta(db, "audit_head", expected, &e)) return Fail(error, e), nullptr;
+      } else {
+        problem = "the audit trail's head record is missing (newest entry " +
+                  std::to_string(impl->last_seq) + ")";
+      }
+    } else if (!same(*head, expected)) {
+      const std::int64_t head_seq = std::atoll(head->c_str());
+      problem = head_seq > impl->last_seq
+                    ? "the audit trail ends at entry " + std::to_string(impl->last_seq) +
+                          " but its head names entry " + std::to_string(head_seq) +
+                          ": entries were removed or the database was rolled back"
+                    : "the audit trail's newest entry (" + std::to_string(impl->last_seq) +
+                          ") does not match its recorded head";
+    }
+    if (!problem.empty()) {
+      if (!inspect)
+        return Fail(error, "database " + path + ": " + problem +
+                               "; restore it from a backup (`gradeflow audit verify --store " +
+                               path + "` shows more)"),
+               nullptr;
+      impl->damage += (impl->damage.empty() ? "" : "; ") + problem;
+    }
   }
   if (!tx.Commit(&e)) return Fail(error, "database " + path + ": " + e), nullptr;
-  ReloadAuditHead(*impl);
   // The access revision's own connection (Store::AccessRevision).
   if (sqlite3_open_v2(path.c_str(), &impl->read_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX,
                       nullptr) != SQLITE_OK) {
@@ -629,6 +761,8 @@ std::unique_ptr<Store> Store::Open(const StoreOptions& options, std::string* err
 // Audit
 
 bool AppendLocked(Store::Impl& s, AuditEntry* entries, std::size_t n, std::string* error) {
+  if (s.options.inspect)
+    return Fail(error, "database " + s.options.path + " is open for examination only: refusing to append");
   if (!s.key_ok)
     return Fail(error, "audit key file " + s.options.key_file +
                            " does not match the database's audit key: refusing to append");
@@ -728,7 +862,7 @@ VerifyReport Store::Verify() const {
   std::int64_t expected = 1, bad_macs = 0, missing = 0;
   std::string prev_mac, first_problem;
   auto problem = [&](std::int64_t seq, std::string what) {
-    if (r.first_bad == 0) {
+    if (first_problem.empty()) {
       r.first_bad = seq;
       first_problem = std::move(what);
     }
@@ -781,15 +915,18 @@ VerifyReport Store::Verify() const {
         problem(expected - 1, "the newest entry (" + std::to_string(expected - 1) +
                                   ") does not match the recorded head of the trail");
     }
-  } else if (r.entries > 0) {
-    problem(1, "the recorded head of the trail is missing");
+  } else if (r.entries > 0 || !s.id.empty()) {
+    // Every store has a head from its creation on: without one, it was removed.
+    problem(r.entries > 0 ? 1 : 0, "the recorded head of the trail is missing");
   }
-  r.ok = r.first_bad == 0;
+  r.ok = r.first_bad == 0 && first_problem.empty() && s.damage.empty();
   if (r.ok) {
     r.message = std::to_string(r.entries) + " entries, chain intact";
   } else {
-    r.message = std::to_string(r.entries) + " entries checked, chain BROKEN: first problem at seq " +
-                std::to_string(r.first_bad) + ": " + first_problem;
+    r.message = std::to_string(r.entries) + " entries checked, chain BROKEN";
+    if (!first_problem.empty())
+      r.message += ": first problem at seq " + std::to_string(r.first_bad) + ": " + first_problem;
+    if (!s.damage.empty()) r.message += "; " + s.damage;
     if (bad_macs) r.message += "; " + std::to_string(bad_macs) + " entries with a wrong MAC";
     if (missing) r.message += "; " + std::to_string(missing) + " entries missing";
   }
@@ -834,10 +971,19 @@ bool AddEventsLocked(Store::Impl& s, const EventRecord* events, std::size_t n,
   if (n == 0) return true;
   Stmt st(s.db, "INSERT OR REPLACE INTO events(run, seq, wall, event) VALUES(?1, ?2, ?3, ?4)");
   if (!st.ok()) return Fail(error, st.Error("events"));
+  Stmt server(s.db, "INSERT OR REPLACE INTO server_events(seq, wall, event) VALUES(?1, ?2, ?3)");
+  if (!server.ok()) return Fail(error, server.Error("server events"));
   for (std::size_t i = 0; i < n; ++i) {
     const EventRecord& e = events[i];
+    const double wall = e.wall ? e.wall : WallNow();
+    if (e.run.empty()) {  // a server-wide event (DCS loop alarms, plant errors)
+      server.Reset();
+      server.Bind(1, e.seq).Bind(2, wall).Bind(3, DumpJson(e.event));
+      if (!server.Run("server events", error)) return false;
+      continue;
+    }
     st.Reset();
-    st.Bind(1, e.run).Bind(2, e.seq).Bind(3, e.wall ? e.wall : WallNow()).Bind(4, DumpJson(e.event));
+    st.Bind(1, e.run).Bind(2, e.seq).Bind(3, wall).Bind(4, DumpJson(e.event));
     if (st.Step() != SQLITE_DONE) {
       if (sqlite3_extended_errcode(s.db) == SQLITE_CONSTRAINT_FOREIGNKEY)
         return Fail(error, "event " + std::to_string(e.seq) + ": no run " + e.run + " is recorded");
@@ -943,6 +1089,39 @@ std::vector<EventRecord> Store::Events(const std::string& run, std::int64_t afte
   }
   if (rc != SQLITE_DONE) Fail(error, st.Error("events query"));
   return out;
+}
+
+std::vector<EventRecord> Store::EventsAfter(std::int64_t after_seq, std::size_t limit,
+                                            std::string* error) const {
+  std::vector<EventRecord> out;
+  std::lock_guard lock(impl_->mutex);
+  Stmt st(impl_->db,
+          "SELECT run, seq, wall, event FROM events WHERE seq > ?1 "
+          "UNION ALL SELECT '', seq, wall, event FROM server_events WHERE seq > ?1 "
+          "ORDER BY 2 LIMIT ?2");
+  if (!st.ok()) return Fail(error, st.Error("events query")), out;
+  st.Bind(1, after_seq);
+  st.Bind(2, static_cast<std::int64_t>(std::min<std::size_t>(limit, INT64_MAX)));
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    EventRecord e;
+    e.run = st.Text(0);
+    e.seq = st.Int(1);
+    e.wall = st.Real(2);
+    e.event = ParseJson(st.Text(3));
+    out.push_back(std::move(e));
+  }
+  if (rc != SQLITE_DONE) Fail(error, st.Error("events query"));
+  return out;
+}
+
+std::optional<std::int64_t> Store::LastEventSeq(std::string* error) const {
+  std::lock_guard lock(impl_->mutex);
+  Stmt st(impl_->db,
+          "SELECT max(coalesce((SELECT max(seq) FROM events), 0), "
+          "coalesce((SELECT max(seq) FROM server_events), 0))");
+  if (!st.ok() || st.Step() != SQLITE_ROW) return Fail(error, st.Error("last event")), std::nullopt;
+  return st.Int(0);
 }
 
 bool Store::Trend(const std::string& run, double since, double until,

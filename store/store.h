@@ -154,17 +154,36 @@ struct StoreOptions {
   std::string path;              ///< database file (created with its schema when absent)
   std::string key_file;          ///< audit HMAC key (32+ random bytes); created 0600 when absent
   bool synchronous_full{true};   ///< PRAGMA synchronous=FULL (else NORMAL)
+  /// Creates a new, empty store at `path` although its key file exists (the key is then bound
+  /// to the new store). Without it, a missing or empty database beside an existing key file is
+  /// refused: its records were deleted, emptied or moved, and the way forward is to restore
+  /// them from a backup (docs/records.md, "Opening a store").
+  bool init{false};
+  /// Opens the store for examination only (`gradeflow audit verify`, `audit export`): a
+  /// damaged database, a wrong key or an audit head that does not match its newest entry are
+  /// reported by Verify() instead of refusing the open; nothing can be appended.
+  bool inspect{false};
+  /// The largest the database file may grow, in bytes (0: no limit); past it, writes fail as
+  /// they do on a full disk (SQLITE_FULL). A quota for the records.
+  std::int64_t max_bytes{0};
 };
 
 class Store {
  public:
-  /// Opens (creating when absent) the database and the key. @returns nullptr with *error.
+  /// Opens the database and its key, or creates both when neither exists. Refuses (nullptr
+  /// with *error naming the file and what is wrong) a key that is not the store's own (the key
+  /// is bound to the store's random id by an HMAC), a database that fails SQLite's
+  /// quick_check, an audit trail whose newest entry does not match its keyed head, a store
+  /// whose key binding is missing, and a missing or empty database beside an existing key file
+  /// (unless StoreOptions::init). StoreOptions::inspect relaxes the checks for examination.
   static std::unique_ptr<Store> Open(const StoreOptions& options, std::string* error);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
   const StoreOptions& options() const;
+  /// The store's random id (hex), made when it was created; the audit key is bound to it.
+  const std::string& id() const;
 
   // --- audit (store/store.cc) ---
   /// Appends one entry (assigns seq, mac, and time when 0). Entries are never changed or removed
@@ -186,6 +205,12 @@ class Store {
   std::optional<RunRecord> FindRun(const std::string& id, std::string* error) const;
   std::vector<EventRecord> Events(const std::string& run, std::int64_t after_seq,
                                   std::size_t limit, std::string* error) const;
+  /// Every stored event with seq > after_seq, of every run and the server-wide ones (an
+  /// EventRecord with an empty run is stored as server-wide), in order of seq, at most `limit`.
+  std::vector<EventRecord> EventsAfter(std::int64_t after_seq, std::size_t limit,
+                                       std::string* error) const;
+  /// The highest event sequence number ever stored (0 when none).
+  std::optional<std::int64_t> LastEventSeq(std::string* error) const;
   /// Trend columns of a run and its samples with since <= t <= until.
   bool Trend(const std::string& run, double since, double until,
              std::vector<std::string>* columns, std::vector<TrendRecord>* samples,

@@ -3,11 +3,13 @@
 // Recorder, users, sessions, API keys, approvals, runs, trends, the journal and reopening.
 
 #include <gtest/gtest.h>
+#include <sodium.h>
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 
 #include <atomic>
+#include <future>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -44,6 +46,27 @@ class StoreTest : public ::testing::Test {
     auto s = Store::Open(o, &error);
     EXPECT_TRUE(s) << error;
     return s;
+  }
+
+  /// Opens for examination (StoreOptions::inspect), as `audit verify` does.
+  std::unique_ptr<Store> Inspect(const std::string& key = "") {
+    StoreOptions o;
+    o.path = db_;
+    o.key_file = key;
+    o.inspect = true;
+    std::string error;
+    auto s = Store::Open(o, &error);
+    EXPECT_TRUE(s) << error;
+    return s;
+  }
+
+  /// The error of an open that must be refused ("" when it opened).
+  std::string Refusal(StoreOptions o) {
+    if (o.path.empty()) o.path = db_;
+    std::string error;
+    auto s = Store::Open(o, &error);
+    EXPECT_FALSE(s) << "opened, but should have been refused";
+    return s ? "" : error;
   }
 
   static AuditEntry Entry(const std::string& action, int i) {
@@ -149,9 +172,11 @@ TEST_F(StoreTest, KeyFileCreatedPrivateAndBadKeysRefused) {
   EXPECT_EQ(sb.st_mode & 0777, 0600u);
   EXPECT_EQ(sb.st_size, 32);
 
+  // A key supplied by the site is taken with --init (a new store bound to it), when it is fit.
   StoreOptions o;
   o.path = (dir_ / "other.db").string();
   o.key_file = (dir_ / "open.key").string();
+  o.init = true;
   { std::ofstream(o.key_file) << std::string(40, 'k'); }
   chmod(o.key_file.c_str(), 0644);
   std::string error;
@@ -223,7 +248,9 @@ TEST_F(StoreTest, DeletedRowsDetected) {
   fs::remove(db_ + ".key", ec);
   { auto s = Open(); Append(s.get(), 6); }
   ASSERT_EQ(RawSql("DROP TRIGGER audit_no_delete; DELETE FROM audit WHERE seq >= 5"), "");
-  auto s = Open();
+  EXPECT_NE(Refusal({}).find("the audit trail ends at entry 4 but its head names entry 6"),
+            std::string::npos);
+  auto s = Inspect();
   const VerifyReport r = s->Verify();
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.first_bad, 5);
@@ -231,7 +258,7 @@ TEST_F(StoreTest, DeletedRowsDetected) {
       << r.message;
 }
 
-TEST_F(StoreTest, WrongKeyDetected) {
+TEST_F(StoreTest, WrongKeyRefusedAtOpen) {
   { auto s = Open(); Append(s.get(), 3); }
   const std::string other = (dir_ / "other.key").string();
   {
@@ -242,7 +269,13 @@ TEST_F(StoreTest, WrongKeyDetected) {
     std::string error;
     ASSERT_TRUE(Store::Open(o, &error)) << error;
   }
-  auto s = Open(other);
+  StoreOptions o;
+  o.key_file = other;
+  const std::string refusal = Refusal(o);
+  EXPECT_NE(refusal.find("wrong key: the audit key file " + other + " is not the key of database " + db_),
+            std::string::npos) << refusal;
+  // Examined with it, the chain cannot be checked and nothing can be appended.
+  auto s = Inspect(other);
   ASSERT_TRUE(s);
   const VerifyReport r = s->Verify();
   EXPECT_FALSE(r.ok);
@@ -250,11 +283,233 @@ TEST_F(StoreTest, WrongKeyDetected) {
   AuditEntry e = Entry("command", 9);
   std::string error;
   EXPECT_FALSE(s->Append(&e, &error));
-  EXPECT_NE(error.find("does not match"), std::string::npos) << error;
   s.reset();
   EXPECT_TRUE(Open()->Verify().ok);  // the right key still verifies: nothing was written
 }
 
+// The key is bound to the store it was made with (an HMAC of the store's random id), so the
+// key of a copy of the store, or of a store re-created around it, is not taken for its own.
+TEST_F(StoreTest, KeyIsBoundToItsStore) {
+  std::string id;
+  { auto s = Open(); id = s->id(); Append(s.get(), 2); }
+  EXPECT_EQ(id.size(), 32u);
+  EXPECT_EQ(RawText("SELECT value FROM meta WHERE name = 'store_id'"), id);
+  // The same key on another store made with --init is that store's key now, not this one's.
+  const std::string copy = (dir_ / "copy.db").string();
+  StoreOptions o;
+  o.path = copy;
+  o.key_file = db_ + ".key";
+  o.init = true;
+  std::string error;
+  auto other = Store::Open(o, &error);
+  ASSERT_TRUE(other) << error;
+  EXPECT_NE(other->id(), id);
+  other.reset();
+  // Moving the other store's binding into this one does not make its key fit.
+  const std::string other_id = [&] {
+    sqlite3* db = nullptr;
+    sqlite3_open(copy.c_str(), &db);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE name = 'store_id'", -1, &st, nullptr);
+    std::string v = sqlite3_step(st) == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "";
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return v;
+  }();
+  ASSERT_EQ(RawSql("UPDATE meta SET value = '" + other_id + "' WHERE name = 'store_id'"), "");
+  EXPECT_NE(Refusal({}).find("wrong key"), std::string::npos);
+}
+
+// A store written by a version before the binding (key check without a store id) is given an
+// id at its first open, keeping its key and trail.
+TEST_F(StoreTest, StoreBeforeTheBindingIsMigrated) {
+  { auto s = Open(); Append(s.get(), 2); }
+  std::string key;
+  {
+    std::ifstream in(db_ + ".key", std::ios::binary);
+    key.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  unsigned char mac[crypto_auth_hmacsha256_BYTES];
+  const std::string label = "gradeflow audit key check v1";
+  crypto_auth_hmacsha256_state st;
+  crypto_auth_hmacsha256_init(&st, reinterpret_cast<const unsigned char*>(key.data()), key.size());
+  crypto_auth_hmacsha256_update(&st, reinterpret_cast<const unsigned char*>(label.data()), label.size());
+  crypto_auth_hmacsha256_final(&st, mac);
+  const std::string v1 = Hex(std::string_view(reinterpret_cast<const char*>(mac), sizeof mac));
+  ASSERT_EQ(RawSql("DELETE FROM meta WHERE name = 'store_id'; UPDATE meta SET value = '" + v1 +
+                   "' WHERE name = 'audit_key_check'"),
+            "");
+  auto s = Open();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->id().size(), 32u);
+  EXPECT_TRUE(s->Verify().ok) << s->Verify().message;
+  EXPECT_EQ(RawText("SELECT substr(value, 1, 3) FROM meta WHERE name = 'audit_key_check'"), "v2:");
+}
+
+// A database deleted, emptied or lost while its key file remains is not taken for a new store:
+// the open names both files and the two ways forward; --init starts a new, empty store.
+TEST_F(StoreTest, DeletedOrEmptiedStoreRefusedUnlessInit) {
+  { auto s = Open(); Append(s.get(), 4); }
+  for (const char* suffix : {"-wal", "-shm"}) fs::remove(db_ + suffix);
+  fs::rename(db_, db_ + ".moved");
+  std::string r = Refusal({});
+  EXPECT_NE(r.find("database " + db_ + " does not exist, but its audit key file " + db_ + ".key does"),
+            std::string::npos) << r;
+  EXPECT_NE(r.find("Restore the database from a backup, or give --init"), std::string::npos) << r;
+  EXPECT_FALSE(fs::exists(db_)) << "a refused open creates nothing";
+  { std::ofstream(db_, std::ios::trunc); }
+  r = Refusal({});
+  EXPECT_NE(r.find("database " + db_ + " is empty, but its audit key file"), std::string::npos) << r;
+  // Back from the backup: it opens as it was.
+  fs::rename(db_ + ".moved", db_);
+  EXPECT_TRUE(Open()->Verify().ok);
+  // --init: a new, empty store bound to the key.
+  fs::remove(db_);
+  StoreOptions o;
+  o.path = db_;
+  o.init = true;
+  std::string error;
+  auto s = Store::Open(o, &error);
+  ASSERT_TRUE(s) << error;
+  const VerifyReport v = s->Verify();
+  EXPECT_TRUE(v.ok) << v.message;
+  EXPECT_EQ(v.entries, 0);
+}
+
+// A damaged file (truncated to half) is found by SQLite's quick_check at open, before it is used.
+TEST_F(StoreTest, TruncatedStoreRefused) {
+  {
+    auto s = Open();
+    for (int i = 0; i < 40; ++i) {
+      AuditEntry e = Entry("command", i);
+      e.what = Json{{"padding", std::string(2000, 'p')}, {"i", i}};
+      std::string error;
+      ASSERT_TRUE(s->Append(&e, &error)) << error;
+    }
+  }
+  ASSERT_FALSE(fs::exists(db_ + "-wal") && fs::file_size(db_ + "-wal") > 0)
+      << "the last close checkpoints the WAL into the file";
+  const auto size = fs::file_size(db_);
+  ASSERT_GT(size, 40000u);
+  fs::resize_file(db_, size / 2);
+  const std::string r = Refusal({});
+  EXPECT_NE(r.find("database " + db_ + " is damaged ("), std::string::npos) << r;
+  EXPECT_NE(r.find("restore it from a backup"), std::string::npos) << r;
+  // Examined, the damage is reported.
+  StoreOptions o;
+  o.path = db_;
+  o.inspect = true;
+  std::string error;
+  if (auto s = Store::Open(o, &error)) {
+    const VerifyReport v = s->Verify();
+    EXPECT_FALSE(v.ok);
+    EXPECT_NE(v.message.find("quick_check"), std::string::npos) << v.message;
+  } else {
+    EXPECT_NE(error.find("damaged"), std::string::npos) << error;
+  }
+}
+
+// A store that has ever been written proves its head: with every entry and the head removed,
+// the open is refused and verify does not report an intact, empty chain.
+TEST_F(StoreTest, RemovedTrailAndHeadDetected) {
+  { auto s = Open(); Append(s.get(), 5); }
+  ASSERT_EQ(RawSql("DROP TRIGGER audit_no_delete; DELETE FROM audit; "
+                   "DELETE FROM meta WHERE name = 'audit_head'"),
+            "");
+  EXPECT_NE(Refusal({}).find("the audit trail's head record is missing"), std::string::npos);
+  auto s = Inspect();
+  const VerifyReport v = s->Verify();
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.message.find("the recorded head of the trail is missing"), std::string::npos) << v.message;
+  s.reset();
+  // A new store's head exists from its creation on.
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  { auto n = Open(); }
+  ASSERT_EQ(RawSql("DELETE FROM meta WHERE name = 'audit_head'"), "");
+  EXPECT_FALSE(Inspect()->Verify().ok);
+  // The key binding removed: refused as damaged.
+  ASSERT_EQ(RawSql("DELETE FROM meta"), "");
+  EXPECT_NE(Refusal({}).find("no audit key binding"), std::string::npos);
+}
+
+// Events of runs and server-wide events (no run) are stored, numbered as the host numbered
+// them, and read back in order after any seq.
+TEST_F(StoreTest, EventsAfterSpanRunsAndServerWideEvents) {
+  auto s = Open();
+  std::string error;
+  RunRecord run;
+  run.id = "r1";
+  ASSERT_TRUE(s->BeginRun(run, {"x1"}, &error)) << error;
+  std::vector<EventRecord> ev = {{"", 1, 0, Json{{"seq", 1}}}, {"r1", 2, 0, Json{{"seq", 2}}},
+                                 {"", 4, 0, Json{{"seq", 4}}}, {"r1", 7, 0, Json{{"seq", 7}}}};
+  ASSERT_TRUE(s->AddEvents(ev, &error)) << error;
+  EXPECT_EQ(s->LastEventSeq(&error).value_or(-1), 7);
+  auto seqs = [&](std::int64_t after, std::size_t limit) {
+    std::vector<std::int64_t> out;
+    for (const auto& e : s->EventsAfter(after, limit, &error)) out.push_back(e.seq);
+    return out;
+  };
+  EXPECT_EQ(seqs(0, 100), (std::vector<std::int64_t>{1, 2, 4, 7}));
+  EXPECT_EQ(seqs(2, 100), (std::vector<std::int64_t>{4, 7}));
+  EXPECT_EQ(seqs(0, 2), (std::vector<std::int64_t>{1, 2}));
+  EXPECT_EQ(s->EventsAfter(3, 1, &error).at(0).run, "");
+  EXPECT_TRUE(seqs(7, 100).empty());
+}
+
+// On a full disk (here: the database's quota) the recorder says it is not healthy, a record
+// after a failed one in its batch is not reported committed, and a batch that commits whole
+// makes it healthy again.
+TEST_F(StoreTest, RecorderHealthOnAFullDisk) {
+  StoreOptions o;
+  o.path = db_;
+  o.max_bytes = 256 * 1024;
+  std::string error;
+  auto s = Store::Open(o, &error);
+  ASSERT_TRUE(s) << error;
+  Recorder rec(s.get());
+  EXPECT_TRUE(rec.healthy());
+  int failed_at = -1;
+  for (int i = 0; i < 400 && failed_at < 0; ++i) {
+    AuditEntry e = Entry("command", i);
+    e.what = Json{{"padding", std::string(4000, 'p')}};
+    std::promise<bool> p;
+    auto f = p.get_future();
+    ASSERT_TRUE(rec.Push(e, [&](bool ok) { p.set_value(ok); }));
+    if (!f.get()) failed_at = i;
+  }
+  ASSERT_GE(failed_at, 0) << "the quota was never reached";
+  EXPECT_FALSE(rec.healthy());
+  EXPECT_NE(rec.last_error().find("full"), std::string::npos) << rec.last_error();
+  // A big record that fails, then a small one in the same batch: the small one is not
+  // reported committed, since what was pushed before it was lost.
+  std::promise<bool> small;
+  {
+    // The writer is held on the store's lock with a first record, so that the next two are
+    // queued into one batch.
+    std::lock_guard lock(StoreAccess::impl(*s).mutex);
+    ASSERT_TRUE(rec.Push(Entry("filler", 0)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    AuditEntry big = Entry("big", 0);
+    big.what = Json{{"padding", std::string(64000, 'p')}};
+    ASSERT_TRUE(rec.Push(big));
+    AuditEntry tiny = Entry("tiny", 0);
+    ASSERT_TRUE(rec.Push(tiny, [&](bool ok) { small.set_value(ok); }));
+  }
+  EXPECT_FALSE(small.get_future().get());
+  EXPECT_FALSE(rec.healthy());
+  // Space again: the next batch commits whole and the recorder is healthy.
+  {
+    std::lock_guard lock(StoreAccess::impl(*s).mutex);
+    ASSERT_EQ(sqlite3_exec(StoreAccess::impl(*s).db, "PRAGMA max_page_count=1000000", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+  }
+  std::promise<bool> after;
+  ASSERT_TRUE(rec.Push(Entry("after", 0), [&](bool ok) { after.set_value(ok); }));
+  EXPECT_TRUE(after.get_future().get());
+  EXPECT_TRUE(rec.healthy());
+  EXPECT_TRUE(s->Verify().ok) << s->Verify().message;
+}
 TEST_F(StoreTest, ConcurrentAppendsKeepTheChain) {
   auto a = Open("", false);
   auto b = Open("", false);  // a second connection, as a second process would have
