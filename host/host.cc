@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "engine/json.h"
@@ -758,7 +759,7 @@ void Host::AddEvent(Json e, const std::string& run) {
   if (!run.empty()) j["run"] = run;
   for (auto& [k, v] : e.items()) j[k] = std::move(v);
   std::optional<store::EventRecord> rec;
-  if (options_.recorder && !run.empty())
+  if (options_.recorder)  // run events and server-wide ones (run ""): every seq is kept
     rec = store::EventRecord{run, static_cast<std::int64_t>(event_seq_), store::WallNow(), j};
   events_.emplace_back(run, std::move(j));
   while (events_.size() > options_.event_capacity) events_.pop_front();
@@ -850,13 +851,29 @@ void Host::JournalWriter() {
 std::vector<Json> Host::EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
                                     std::uint64_t* last) const {
   std::vector<Json> out;
-  std::lock_guard<std::mutex> lock(events_mutex_);
+  std::unique_lock<std::mutex> lock(events_mutex_);
   *last = event_seq_;
-  if (events_.empty()) return out;
-  const std::uint64_t first = events_.front().second["seq"].get<std::uint64_t>();
-  std::size_t i = since + 1 > first ? static_cast<std::size_t>(since + 1 - first) : 0;
-  for (; i < events_.size() && out.size() < limit; ++i)
-    if (run.empty() || events_[i].first == run) out.push_back(events_[i].second);
+  auto seq_of = [](const std::pair<std::string, Json>& e) {
+    return e.second.value("seq", std::uint64_t{0});
+  };
+  const std::uint64_t first = events_.empty() ? event_seq_ + 1 : seq_of(events_.front());
+  // Sequence numbers have gaps (events of other runs, restarts): search, never index.
+  if (since + 1 < first && options_.store) {
+    // Older than what is in memory: from the durable records, up to where memory begins.
+    lock.unlock();
+    std::string error;
+    for (auto& e : options_.store->EventsAfter(static_cast<std::int64_t>(since), limit, &error)) {
+      if (static_cast<std::uint64_t>(e.seq) >= first) break;
+      if (run.empty() || e.run == run) out.push_back(std::move(e.event));
+      if (out.size() >= limit) return out;
+    }
+    lock.lock();
+    *last = event_seq_;
+  }
+  auto it = std::partition_point(events_.begin(), events_.end(),
+                                 [&](const auto& e) { return seq_of(e) <= since; });
+  for (; it != events_.end() && out.size() < limit; ++it)
+    if (run.empty() || it->first == run) out.push_back(it->second);
   return out;
 }
 
@@ -972,8 +989,10 @@ void Host::EvaluateAlarms() {
       last_fail_t_ = now_;
       fail_message_ = options_.recorder->last_error();
     }
-    // Active for 60 s of plant time after the last loss.
-    const bool dropping = now_ - last_drop_t_ < 60, failing = now_ - last_fail_t_ < 60;
+    // Active for 60 s of plant time after the last loss, and while the records cannot be
+    // written (the web server then refuses commands).
+    const bool dropping = now_ - last_drop_t_ < 60;
+    const bool failing = now_ - last_fail_t_ < 60 || !options_.recorder->healthy();
     if (dropping || failing) {
       std::string m = "durable records are incomplete:";
       if (dropping)
@@ -982,6 +1001,8 @@ void Host::EvaluateAlarms() {
       if (failing)
         m += std::string(dropping ? ";" : "") + " " + std::to_string(failed) +
              " record(s) not written: " + fail_message_;
+      if (!options_.recorder->healthy())
+        m += "; commands are refused until the records can be written again";
       condition("records", "records", "store", "high", m, "", 0);
     }
   }
@@ -1280,6 +1301,24 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     const double time = JournalGetNumber(j, "time", w);
     const double saved = JournalGetNumber(j, "saved", w);
     const plants::SimulatorState sim = SimulatorStateFromJson(j.at("simulator"), *setup_.sim);
+    // What the journal says of the plant must be a state the plant can be in.
+    if (!std::isfinite(time) || time < 0)
+      throw std::invalid_argument("journal.time: " + Fmt(time, "%g") + " is not a plant time (finite, >= 0)");
+    if (scan < 0) throw std::invalid_argument("journal.scan: " + std::to_string(scan) + " is negative");
+    if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
+        sim.integrator.time < 0)
+      throw std::invalid_argument("journal.simulator.time: not a plant time (finite, >= 0)");
+    {
+      const auto& qs = setup_.sim->plant().states();
+      for (std::size_t i = 0; i < qs.size() && i < sim.integrator.x.size(); ++i) {
+        const double x = sim.integrator.x[i];
+        const double tol = 1e-6 * std::max(1.0, std::abs(x));
+        if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
+          throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
+                                      Fmt(x, "%g") + " " + qs[i].unit + " is outside the plant's bounds [" +
+                                      Fmt(qs[i].min, "%g") + ", " + Fmt(qs[i].max, "%g") + "]");
+      }
+    }
 
     // Every run, checked and built before anything changes.
     std::vector<std::unique_ptr<Run>> runs;
@@ -1399,7 +1438,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
       events_.clear();
       for (auto& e : old) events_.push_back(std::move(e));
       while (events_.size() > options_.event_capacity) events_.pop_front();
-      event_seq_ = last_seq;
+      event_seq_ = std::max(event_seq_, last_seq);
     }
     // Every run restored; one that was running is held: the operator decides to resume.
     const double downtime = std::max(0.0, store::WallNow() - saved);
@@ -1455,11 +1494,29 @@ RecoveryReport Host::Recover(bool discard_unfitting) {
     rep.messages.push_back("cannot read the runs of the store: " + error);
     return rep;
   }
+  // Event sequence numbers continue over the whole life of the store, so that a client
+  // resuming with the last seq it saw gets exactly what came after it.
+  if (const auto last = st->LastEventSeq(&error)) {
+    std::lock_guard<std::mutex> lock(events_mutex_);
+    event_seq_ = std::max<std::uint64_t>(event_seq_, static_cast<std::uint64_t>(*last));
+    journal_event_seq_ = event_seq_;
+  } else {
+    rep.ok = false;
+    rep.messages.push_back("cannot read the events of the store: " + error);
+    return rep;
+  }
   const auto journal = st->LoadJournal(&error);
   if (!error.empty()) {
-    rep.ok = false;
-    rep.messages.push_back("cannot read the recovery journal: " + error);
-    return rep;
+    // A journal that cannot even be read is discarded like one that does not fit.
+    const std::string refusal = "cannot read the recovery journal: " + error;
+    if (!discard_unfitting) {
+      rep.ok = false;
+      rep.messages.push_back(refusal);
+      rep.messages.push_back("nothing was changed; restore the database from a backup, or give "
+                             "--discard-journal to discard the journal (the audit trail records that)");
+      return rep;
+    }
+    return DiscardJournal(Json::object(), refusal, "", rep);
   }
   if (!journal) return rep;
   std::string why;
@@ -1492,12 +1549,31 @@ RecoveryReport Host::Recover(bool discard_unfitting) {
                            "records that)");
     return rep;
   }
+  return DiscardJournal(*journal, refusal, runs_text, rep);
+}
+
+RecoveryReport Host::DiscardJournal(const Json& journal, const std::string& refusal,
+                                    const std::string& runs_text, RecoveryReport rep) {
   // Discarded: its runs end as aborted; the audit trail says who decided it and why.
-  if (journal->contains("runs") && (*journal)["runs"].is_array())
-    for (const auto& r : (*journal)["runs"])
+  store::Store* st = options_.store;
+  std::string error;
+  std::string ended = runs_text;
+  if (journal.contains("runs") && journal["runs"].is_array())
+    for (const auto& r : journal["runs"])
       if (r.is_object() && r.contains("id") && r["id"].is_string())
         if (!st->EndRun(r["id"].get<std::string>(), store::WallNow(), "aborted", &error))
           rep.messages.push_back("run " + r["id"].get<std::string>() + " not ended: " + error);
+  // Whatever else is recorded as unfinished cannot be continued either (a journal that could
+  // not be read names no runs).
+  store::RunQuery q;
+  q.limit = std::numeric_limits<std::size_t>::max();
+  for (const auto& r : st->Runs(q, &error)) {
+    if (r.ended != 0) continue;
+    if (!st->EndRun(r.id, store::WallNow(), "aborted", &error))
+      rep.messages.push_back("run " + r.id + " not ended: " + error);
+    else if (ended.find("\"" + r.id + "\"") == std::string::npos)
+      ended += (ended.empty() ? "" : ", ") + ("\"" + r.id + "\" (\"" + r.chart_id + "\")");
+  }
   if (!st->ClearJournal(&error)) {
     rep.ok = false;
     rep.messages.push_back("cannot clear the recovery journal: " + error);
@@ -1506,13 +1582,13 @@ RecoveryReport Host::Recover(bool discard_unfitting) {
   store::AuditEntry e;
   e.client = "host";
   e.action = "journal.discard";
-  e.target = runs_text;
-  e.what = Json{{"saved", journal->contains("saved") ? (*journal)["saved"] : Json(nullptr)},
+  e.target = ended;
+  e.what = Json{{"saved", journal.contains("saved") ? journal["saved"] : Json(nullptr)},
                 {"option", "--discard-journal"}};
   e.reason = "--discard-journal";
   e.result = "accepted";
   e.message = refusal + "; discarded (--discard-journal)" +
-              (runs_text.empty() ? std::string() : "; runs ended as aborted: " + runs_text);
+              (ended.empty() ? std::string() : "; runs ended as aborted: " + ended);
   if (!st->Append(&e, &error)) {
     rep.ok = false;
     rep.messages.push_back("cannot record the discarding in the audit trail: " + error);

@@ -227,6 +227,10 @@ class Host {
   void JournalWriter();
   /// @returns false with *why when the journal does not fit; nothing is changed then.
   bool RestoreJournal(const Json& journal, std::vector<std::string>* notes, std::string* why);
+  /// Clears the journal (Recover with --discard-journal), ends the unfinished runs as aborted
+  /// and audits it. `journal` may be empty (one that could not be read).
+  RecoveryReport DiscardJournal(const Json& journal, const std::string& refusal,
+                                const std::string& runs_text, RecoveryReport rep);
   void AddEvent(Json e, const std::string& run);
   void SampleTrend();
   void EvaluateAlarms();

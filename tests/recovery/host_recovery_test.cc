@@ -13,6 +13,8 @@
 #include <future>
 #include <thread>
 
+#include <sqlite3.h>
+
 #include "host/host.h"
 #include "store/recorder.h"
 #include "store/store.h"
@@ -434,6 +436,169 @@ TEST(HostRecovery, AJournalOfAnotherPlantOrConfigurationIsRefused) {
     EXPECT_EQ(discard.reason, "--discard-journal");
     EXPECT_EQ(rec.store->FindRun("r1", &error)->final_state, "aborted");
   }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gradeflow::host
+
+namespace gradeflow::host {
+namespace {
+
+Reply WriteTag(Host& h, const std::string& tag, double value) {
+  Request r;
+  r.op = Request::Op::kWriteTags;
+  r.writes = {{tag, value}};
+  r.user = "op1";
+  return Call(h, std::move(r));
+}
+
+std::vector<std::uint64_t> Seqs(const std::vector<Json>& events) {
+  std::vector<std::uint64_t> s;
+  for (const auto& e : events) s.push_back(e.value("seq", std::uint64_t{0}));
+  return s;
+}
+
+// Event sequence numbers go on over the whole life of the store, and a `since` query answers
+// exactly every stored event after it, whatever lies between (server-wide events, other runs,
+// restarts with or without an unfinished run).
+TEST(HostRecovery, EventsResumeExactlyAcrossRestarts) {
+  const fs::path dir = TempDir("resync");
+  Records rec(dir);
+  std::vector<Json> all;
+  std::uint64_t last = 0;
+  {
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    rec.Approve(h->library());
+    ASSERT_TRUE(h->Recover(false).ok);
+    h->Start();
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);  // a server-wide event
+    EXPECT_EQ(Start(*h, "A-B").status, 201);
+    EXPECT_EQ(Command(*h, "r1", engine::CommandKind::kAbort).status, 200);
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);
+    h->Stop();
+    ASSERT_TRUE(rec.recorder->Flush());
+    all = h->EventsSince(0, 100000, "", &last);
+    ASSERT_GE(all.size(), 4u);
+    ASSERT_EQ(Seqs(all).back(), last);
+  }
+  {
+    // No run unfinished: nothing is restored, yet the sequence and the history go on.
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    ASSERT_TRUE(h->Recover(false).ok);
+    std::uint64_t last2 = 0;
+    const auto again = h->EventsSince(0, 100000, "", &last2);
+    EXPECT_EQ(last2, last) << "the sequence continues from the store";
+    EXPECT_EQ(Seqs(again), Seqs(all));
+    for (std::uint64_t since = 0; since <= last; ++since) {
+      std::vector<std::uint64_t> want;
+      for (auto s : Seqs(all))
+        if (s > since) want.push_back(s);
+      EXPECT_EQ(Seqs(h->EventsSince(since, 100000, "", &last2)), want) << "since=" << since;
+    }
+    std::vector<std::uint64_t> run_want;
+    for (const auto& e : all)
+      if (e.value("run", "") == "r1") run_want.push_back(e["seq"].get<std::uint64_t>());
+    EXPECT_EQ(Seqs(h->EventsSince(0, 100000, "r1", &last2)), run_want);
+    h->Start();
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);
+    const auto fresh = h->EventsSince(last, 100000, "", &last2);
+    ASSERT_EQ(fresh.size(), 1u);
+    EXPECT_GT(fresh[0]["seq"].get<std::uint64_t>(), last) << "a new event never reuses a seq";
+    h->Stop();
+  }
+  fs::remove_all(dir);
+}
+
+/// Runs SQL on the store's database through the raw SQLite API. @returns "" or SQLite's message.
+std::string RawSql(const fs::path& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+  char* msg = nullptr;
+  std::string out;
+  if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &msg) != SQLITE_OK) out = msg ? msg : "error";
+  sqlite3_free(msg);
+  sqlite3_close(db);
+  return out;
+}
+
+// A journal row that cannot be read stops the start (nothing changed) unless --discard-journal,
+// which discards it, ends the unfinished run as aborted and audits it: the server starts.
+TEST(HostRecovery, AnUnreadableJournalIsRefusedOrDiscarded) {
+  const fs::path dir = TempDir("unreadable");
+  {
+    Records rec(dir);
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    rec.Approve(h->library());
+    h->Start();
+    RunUntilTheSecondRequest(*h);
+    ASSERT_TRUE(rec.recorder->Flush());
+  }
+  ASSERT_EQ(RawSql(dir / "records.db", "UPDATE journal SET doc = '{\"format\": \"gradeflow-jour'"), "");
+  Records rec(dir);
+  std::string error;
+  {
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    const RecoveryReport rep = h->Recover(false);
+    EXPECT_FALSE(rep.ok);
+    ASSERT_GE(rep.messages.size(), 2u);
+    EXPECT_NE(rep.messages[0].find("cannot read the recovery journal"), std::string::npos) << rep.messages[0];
+    EXPECT_NE(rep.messages[1].find("--discard-journal"), std::string::npos) << rep.messages[1];
+    EXPECT_EQ(rec.store->FindRun("r1", &error)->ended, 0) << "nothing changed";
+  }
+  {
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    const store::AuditEntry discard = RecoverDiscarding(*h, rec);
+    EXPECT_NE(discard.message.find("cannot read the recovery journal"), std::string::npos) << discard.message;
+    EXPECT_NE(discard.target.find("r1"), std::string::npos) << discard.target;
+    EXPECT_EQ(rec.store->FindRun("r1", &error)->final_state, "aborted");
+    h->Start();
+    EXPECT_TRUE(h->snapshot()->runs.empty());
+    h->Stop();
+  }
+  fs::remove_all(dir);
+}
+
+// A journal whose plant state the plant cannot be in (a level outside its tank, a time that is
+// not a plant time) is refused like one that does not fit, naming the field.
+TEST(HostRecovery, AJournalWithAnImpossiblePlantStateIsRefused) {
+  const fs::path dir = TempDir("impossible");
+  Records rec(dir);
+  {
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    rec.Approve(h->library());
+    h->Start();
+    RunUntilTheSecondRequest(*h);
+    ASSERT_TRUE(rec.recorder->Flush());
+  }
+  std::string error;
+  const auto saved = rec.store->LoadJournal(&error);
+  ASSERT_TRUE(saved.has_value()) << error;
+  struct Case {
+    std::function<void(Json&)> change;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](Json& j) { j["simulator"]["integrator"]["x"]["x1"] = 1e9; },
+       "journal.simulator.integrator.x.x1: 1e+09 cm is outside the plant's bounds"},
+      {[](Json& j) { j["simulator"]["integrator"]["x"]["x2"] = "nan"; },
+       "journal.simulator.integrator.x.x2: nan cm is outside the plant's bounds"},
+      {[](Json& j) { j["time"] = -3.0; }, "journal.time: -3 is not a plant time"},
+      {[](Json& j) { j["time"] = "inf"; }, "journal.time: inf is not a plant time"},
+  };
+  for (const auto& c : cases) {
+    Json j = *saved;
+    c.change(j);
+    ASSERT_TRUE(rec.store->SaveJournal(j, &error)) << error;
+    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+    const RecoveryReport rep = h->Recover(false);
+    EXPECT_FALSE(rep.ok) << c.expected;
+    ASSERT_FALSE(rep.messages.empty());
+    EXPECT_NE(rep.messages[0].find(c.expected), std::string::npos) << rep.messages[0];
+  }
+  ASSERT_TRUE(rec.store->SaveJournal(*saved, &error)) << error;
+  auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+  EXPECT_TRUE(h->Recover(false).ok) << "the journal as it was saved is restored";
   fs::remove_all(dir);
 }
 
