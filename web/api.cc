@@ -176,6 +176,22 @@ Json BodyForAudit(const HttpRequest& r) {
   return WithoutSecrets(std::move(j));
 }
 
+/// At most `n` bytes of s, cut at a character boundary, with "…" when cut.
+std::string Bounded(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  std::size_t k = n;
+  while (k > 0 && (static_cast<unsigned char>(s[k]) & 0xC0) == 0x80) --k;
+  return s.substr(0, k) + "\u2026";
+}
+
+/// What the audit trail keeps of a refused request: its size and type, never its body.
+Json RequestSummary(const HttpRequest& r) {
+  Json j;
+  j["body_bytes"] = r.body.size();
+  if (!r.content_type.empty()) j["content_type"] = Bounded(r.content_type, 100);
+  return j;
+}
+
 std::string Trimmed(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\n");
   if (b == std::string::npos) return "";
@@ -232,6 +248,7 @@ Api::Api(host::Host* host, ApiOptions options) : host_(host), options_(std::move
 Api::~Api() { Shutdown(); }
 
 void Api::Shutdown() {
+  FlushRefusals();
   if (auth_) auth_->Stop();
 }
 
@@ -250,6 +267,79 @@ void Api::AuthenticateSocket(const HttpRequest& r, std::function<void(AuthResult
   auth_->Authenticate(r.cookie, r.authorization, r.client, std::move(done));
 }
 
+store::AuditEntry Api::FloodEntry(const std::string& client, const RefusalWindow& w, double now) {
+  store::AuditEntry e;
+  e.time = std::min(now, w.minute + 60);
+  e.client = client;
+  e.action = "request.flood";
+  e.target = "unauthenticated state-changing requests";
+  e.what = Json{{"refused", w.suppressed}, {"from", w.minute}, {"to", w.minute + 60}};
+  e.result = "refused";
+  e.status = 401;
+  e.message = std::to_string(w.suppressed) + " more refused request(s) from " + client +
+              " in this minute (the first " + std::to_string(kRefusalsAuditedPerMinute) +
+              " are audited one by one)";
+  return e;
+}
+
+bool Api::AuditRefusal(const std::string& client) {
+  if (!options_.recorder && !options_.store) return false;
+  const double now = store::WallNow();
+  const double minute = std::floor(now / 60) * 60;
+  std::vector<store::AuditEntry> summaries;
+  bool individually = false;
+  {
+    std::lock_guard<std::mutex> lock(refusal_mutex_);
+    auto close = [&](const std::string& who, const RefusalWindow& w) {
+      if (w.suppressed == 0) return;
+      summaries.push_back(FloodEntry(who, w, now));
+    };
+    // Windows that have ended are closed as they are noticed (any request notices all).
+    for (auto it = refusals_.begin(); it != refusals_.end();) {
+      if (it->second.minute < minute || refusals_.size() > kRefusalClients) {
+        close(it->first, it->second);
+        it = refusals_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    RefusalWindow& w = refusals_[client];
+    if (w.minute != minute) w = RefusalWindow{minute, 0, 0};
+    if (w.written < kRefusalsAuditedPerMinute) {
+      ++w.written;
+      individually = true;
+    } else {
+      ++w.suppressed;
+    }
+  }
+  for (auto& e : summaries) PushAudit(std::move(e));
+  return individually;
+}
+
+void Api::FlushRefusals() {
+  std::vector<store::AuditEntry> summaries;
+  {
+    std::lock_guard<std::mutex> lock(refusal_mutex_);
+    for (const auto& [who, w] : refusals_) {
+      if (w.suppressed > 0) summaries.push_back(FloodEntry(who, w, store::WallNow()));
+    }
+    refusals_.clear();
+  }
+  for (auto& e : summaries) PushAudit(std::move(e));
+}
+
+void Api::PushAudit(store::AuditEntry e) {
+  if (e.time == 0) e.time = store::WallNow();
+  if (options_.recorder) {
+    if (!options_.recorder->Push(std::move(e)))
+      std::cerr << "gradeflow serve: the audit queue is full; a flood summary was dropped\n";
+    return;
+  }
+  std::string error;
+  if (options_.store && !options_.store->Append(&e, &error))
+    std::cerr << "gradeflow serve: audit: " << error << "\n";
+}
+
 void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
   e.status = resp.status;
   e.result = resp.status < 400 ? "accepted" : "refused";
@@ -261,13 +351,20 @@ void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
   auto cb = std::make_shared<Done>(std::move(done));
   auto r = std::make_shared<HttpResponse>(std::move(resp));
   if (options_.recorder) {
-    if (options_.recorder->Push(std::move(e), [cb, r](bool committed) {
-          if (!committed)
-            std::cerr << "gradeflow serve: an audit entry could not be written (status " << r->status << ")\n";
+    store::Recorder* rec = options_.recorder;
+    if (rec->Push(std::move(e), [cb, r, rec](bool committed) {
+          if (!committed) {
+            const std::string why = rec->last_error();
+            std::cerr << "gradeflow serve: an audit entry could not be written (status " << r->status
+                      << "): " << why << "\n";
+            // Fail closed: what is not recorded is not answered as accepted.
+            if (r->status < 400) return (*cb)(RecordsUnavailable(why, true));
+          }
           (*cb)(std::move(*r));
         }))
       return;
     std::cerr << "gradeflow serve: the audit queue is full; an entry was dropped\n";
+    if (r->status < 400) return (*cb)(RecordsUnavailable("the recorder's queue is full", true));
     return (*cb)(std::move(*r));
   }
   // A store without a recorder: append on a worker.
@@ -282,6 +379,19 @@ void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
     if (!st->Append(entry.get(), &error)) std::cerr << "gradeflow serve: audit: " << error << "\n";
     (*cb)(std::move(*r));
   }
+}
+
+HttpResponse Api::RecordsUnavailable(const std::string& why, bool carried_out) {
+  HttpResponse r = Error(
+      503, std::string("records unavailable: ") +
+               (carried_out ? "the request was carried out, but its audit entry could not be written ("
+                            : "the durable records cannot be written (") +
+               (why.empty() ? std::string("unknown error") : why) +
+               "); state-changing requests are refused until the records can be written again; "
+               "the plant runs on under its loops (see the 'records' alarm)");
+  r.headers.push_back({"Retry-After", "5"});
+  r.headers.push_back({"Cache-Control", "no-store"});
+  return r;
 }
 
 HttpResponse Api::Error(int status, const std::string& message, const std::string& field) {
@@ -427,13 +537,15 @@ void Api::Continue(const HttpRequest& req, AuthResult a, Done done) {
       if (a.status == 401) r.headers.push_back({"WWW-Authenticate", "Bearer realm=\"gradeflow\""});
       if (a.status == 503) r.headers.push_back({"Retry-After", "1"});
       r.headers.push_back({"Cache-Control", "no-store"});
-      // Unauthenticated reads are not audited (noise); state-changing attempts are.
+      // Unauthenticated reads are not audited (noise); state-changing attempts are, as a
+      // bounded summary (never the body), and a flood as one count per address and minute.
       if (!write || !is_api) return done(std::move(r));
+      if (!AuditRefusal(req.client)) return done(std::move(r));
       store::AuditEntry e;
       e.client = req.client;
       e.action = "request";
-      e.target = req.method + " " + path;
-      e.what = BodyForAudit(req);
+      e.target = Bounded(req.method, 16) + " " + Bounded(path, 200);
+      e.what = RequestSummary(req);
       return Audit(std::move(e), std::move(r), std::move(done));
     }
     AuthResult anonymous;
@@ -451,9 +563,20 @@ void Api::Continue(const HttpRequest& req, AuthResult a, Done done) {
     e.role = store::RoleName(a.principal.role);
     e.client = req.client;
     e.action = "request";
-    e.target = req.method + " " + path;
-    e.what = BodyForAudit(req);
+    e.target = Bounded(req.method, 16) + " " + Bounded(path, 200);
+    e.what = RequestSummary(req);
     return Audit(std::move(e), std::move(r), std::move(done));
+  }
+  // Fail closed: while the records cannot be written, nothing that changes state is carried
+  // out (logging in and out excepted). The refusal's own audit entry tries the store again.
+  if (write && options_.recorder && !options_.recorder->healthy() && path != "/api/v1/session") {
+    store::AuditEntry e;
+    e.user = a.principal.user;
+    e.role = store::RoleName(a.principal.role);
+    e.client = req.client;
+    e.action = "request";
+    e.target = req.method + " " + path;
+    return Audit(std::move(e), RecordsUnavailable(options_.recorder->last_error(), false), std::move(done));
   }
   Dispatch(req, a, std::move(done));
 }

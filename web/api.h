@@ -102,6 +102,9 @@ class Api {
   /// Every route the API serves (the OpenAPI description is checked against it).
   static const std::vector<Route>& Routes();
 
+  /// The 503 answer while the durable records cannot be written; `carried_out`: the request
+  /// took effect, only its audit entry failed.
+  static HttpResponse RecordsUnavailable(const std::string& why, bool carried_out);
   /// A JSON error response: {"status", "error", "field"?}.
   static HttpResponse Error(int status, const std::string& message, const std::string& field = "");
 
@@ -112,6 +115,23 @@ class Api {
   };
   struct AuditContext;
   using Done = std::function<void(HttpResponse)>;
+  /// Refused requests of clients without credentials: the first kRefusalsAuditedPerMinute of
+  /// each address and minute are audited one by one, the rest counted and audited as one
+  /// "request.flood" entry when the minute has ended (at the next such request, or at
+  /// Shutdown), so that no client can grow the store faster than a bounded rate.
+  static constexpr int kRefusalsAuditedPerMinute = 10;
+  static constexpr std::size_t kRefusalClients = 10000;  ///< windows kept at most
+  struct RefusalWindow {
+    double minute{0};          ///< start of the window (Unix s, a multiple of 60)
+    int written{0};            ///< audited one by one
+    std::int64_t suppressed{0};///< counted only
+  };
+  /// Counts a refusal of `client`. @returns whether to audit it one by one.
+  bool AuditRefusal(const std::string& client);
+  static store::AuditEntry FloodEntry(const std::string& client, const RefusalWindow& w, double now);
+  void FlushRefusals();
+  /// Appends an entry without an answer waiting for it.
+  void PushAudit(store::AuditEntry e);
   bool Allow(const std::string& client, bool write);
   HttpResponse Static(const HttpRequest& r) const;
   void Continue(const HttpRequest& r, AuthResult a, Done done);
@@ -131,6 +151,8 @@ class Api {
   std::unique_ptr<Auth> auth_;  ///< null: open (no access control)
   std::mutex limit_mutex_;
   std::map<std::string, std::pair<Bucket, Bucket>> buckets_;
+  std::mutex refusal_mutex_;
+  std::map<std::string, RefusalWindow> refusals_;
 };
 
 /// The OpenAPI 3 description of the API (served at /api/v1/openapi.json).

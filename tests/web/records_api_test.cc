@@ -5,9 +5,11 @@
 
 #include <sqlite3.h>
 
+#include <map>
 #include <set>
 
 #include "charts/text.h"
+#include "store/internal.h"
 #include "web/records_api.h"
 #include "web_test_util.h"
 
@@ -760,6 +762,156 @@ TEST_F(RecordsTest, OpenApiPathsAreTheRoutes) {
   for (const auto& rt : RecordRoutes()) served.insert(rt.method + " " + rt.pattern);
   EXPECT_EQ(documented, served);
   EXPECT_EQ(served.size(), 12u);
+}
+
+}  // namespace
+}  // namespace gradeflow::web::testing
+
+namespace gradeflow::web::testing {
+namespace {
+
+/// An Api with access control over a store of its own with a size quota (a full disk, when
+/// reached), and an operator's API key.
+class FullDiskTest : public HostFixture {
+ protected:
+  void SetUp() override {
+    HostFixture::SetUp();
+    if (HasFatalFailure()) return;
+    store::StoreOptions so;
+    so.path = (dir_ / "full.db").string();
+    so.synchronous_full = false;
+    so.max_bytes = 1 << 20;
+    std::string error;
+    store_ = store::Store::Open(so, &error);
+    ASSERT_NE(store_, nullptr) << error;
+    recorder_ = std::make_unique<store::Recorder>(store_.get());
+    ASSERT_TRUE(store_->CreateApiKey("dcs", Role::kOperator, &key_, &error)) << error;
+    ApiOptions ao;
+    ao.store = store_.get();
+    ao.recorder = recorder_.get();
+    ao.write_rate = 0;
+    ao.read_rate = 0;
+    api_ = std::make_unique<Api>(host_.get(), ao);
+  }
+  void TearDown() override {
+    if (api_) api_->Shutdown();
+    api_.reset();
+    recorder_.reset();
+    store_.reset();
+    HostFixture::TearDown();
+  }
+  HttpResponse As(const std::string& method, const std::string& target, const std::string& body,
+                  const std::string& authorization, const std::string& client = "127.0.0.1") {
+    HttpRequest r;
+    r.method = method;
+    r.target = target;
+    r.body = body;
+    r.content_type = "application/json";
+    r.client = client;
+    r.authorization = authorization;
+    auto p = std::make_shared<std::promise<HttpResponse>>();
+    auto f = p->get_future();
+    api_->Handle(r, [p](HttpResponse resp) { p->set_value(std::move(resp)); });
+    EXPECT_EQ(f.wait_for(std::chrono::seconds(20)), std::future_status::ready) << method << " " << target;
+    return f.get();
+  }
+  HttpResponse Write(double sp) {
+    return As("PUT", "/api/v1/tags/LC1.sp", Json{{"value", sp}}.dump(), "Bearer " + key_);
+  }
+  double Setpoint() {
+    const auto r = As("GET", "/api/v1/tags/LC1.sp", "", "Bearer " + key_);
+    return Body(r)["value"].get<double>();
+  }
+  /// Fills the store up to its quota, with smaller and smaller entries until none fits.
+  void Fill() {
+    std::string error;
+    for (std::size_t size : {8000, 1000, 100, 0}) {
+      for (int i = 0; i < 2000; ++i) {
+        store::AuditEntry e;
+        e.client = "test";
+        e.action = "filler";
+        e.what = Json{{"padding", std::string(size, 'p')}};
+        e.result = "accepted";
+        if (!store_->Append(&e, &error)) break;
+      }
+      ASSERT_NE(error.find("full"), std::string::npos) << error;
+    }
+  }
+
+  std::unique_ptr<store::Store> store_;
+  std::unique_ptr<store::Recorder> recorder_;
+  std::string key_;
+};
+
+// When the records cannot be written, no command is answered "accepted": the first one, which
+// took effect before its audit entry failed, gets 503 saying so; the following ones are refused
+// with 503 before they are carried out, while the plant runs on; once the records can be
+// written again, commands are accepted again.
+TEST_F(FullDiskTest, CommandsFailClosedWhileTheRecordsCannotBeWritten) {
+  ASSERT_EQ(Write(7.0).status, 200);
+  Fill();
+  auto r = Write(7.1);
+  EXPECT_EQ(r.status, 503) << r.body;
+  EXPECT_NE(r.body.find("records unavailable: the request was carried out, but its audit entry could not be written"),
+            std::string::npos) << r.body;
+  EXPECT_FALSE(recorder_->healthy());
+  const double t0 = host_->snapshot()->time;
+  r = Write(7.2);
+  EXPECT_EQ(r.status, 503) << r.body;
+  EXPECT_NE(r.body.find("records unavailable: the durable records cannot be written"), std::string::npos) << r.body;
+  EXPECT_EQ(Header(r, "Retry-After"), "5");
+  EXPECT_TRUE(WaitFor([&] { return host_->snapshot()->time > t0 + 1; })) << "the plant runs on";
+  EXPECT_DOUBLE_EQ(Setpoint(), 7.1) << "a refused command is not carried out";
+  // Reads still work.
+  EXPECT_EQ(As("GET", "/api/v1/snapshot", "", "Bearer " + key_).status, 200);
+  // Space again: the next refusal's audit entry is written, and commands are accepted again.
+  {
+    std::lock_guard lock(store::StoreAccess::impl(*store_).mutex);
+    ASSERT_EQ(sqlite3_exec(store::StoreAccess::impl(*store_).db, "PRAGMA max_page_count=1000000",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+  }
+  EXPECT_EQ(Write(7.3).status, 503);
+  EXPECT_TRUE(WaitFor([&] { return recorder_->healthy(); }));
+  r = Write(7.4);
+  EXPECT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(store_->Verify().ok) << store_->Verify().message;
+}
+
+// Unauthenticated state-changing requests are audited as a bounded summary (size and type,
+// never the body), at most ten per address and minute one by one; the rest are counted into
+// one "request.flood" entry per address and minute.
+TEST_F(FullDiskTest, RefusedRequestsAreAuditedBoundedAndFloodsAggregated) {
+  std::string error;
+  ASSERT_TRUE(recorder_->Flush());
+  const auto before = std::filesystem::file_size(dir_ / "full.db");
+  const std::string big(60000, 'x');
+  for (const char* client : {"10.0.0.1", "10.0.0.2"})
+    for (int i = 0; i < 40; ++i)
+      EXPECT_EQ(As("POST", "/api/v1/runs", "{\"chart\": \"" + big + "\"}", "", client).status, 401);
+  api_->Shutdown();  // closes the counting windows
+  ASSERT_TRUE(recorder_->Flush());
+  store::AuditQuery q;
+  q.limit = 100000;
+  std::map<std::string, std::int64_t> individual, counted;
+  std::size_t bytes = 0;
+  for (const auto& e : store_->Audit(q, &error)) {
+    bytes += e.what.dump().size() + e.target.size() + e.message.size();
+    if (e.action == "request") {
+      ++individual[e.client];
+      EXPECT_EQ(e.what["body_bytes"], big.size() + 13);
+      EXPECT_FALSE(e.what.contains("chart")) << "the body is not kept";
+    } else if (e.action == "request.flood") {
+      counted[e.client] += e.what["refused"].get<std::int64_t>();
+    }
+  }
+  for (const char* client : {"10.0.0.1", "10.0.0.2"}) {
+    EXPECT_LE(individual[client], 20) << client << ": ten a minute (the test may span two minutes)";
+    EXPECT_GE(individual[client], 10) << client;
+    EXPECT_EQ(individual[client] + counted[client], 40) << client << ": every refusal is counted";
+  }
+  EXPECT_LT(bytes, 40000u) << "80 refused 60 KB requests are audited in a few KB";
+  EXPECT_LT(std::filesystem::file_size(dir_ / "full.db"), before + 200000);
 }
 
 }  // namespace
