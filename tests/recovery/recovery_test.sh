@@ -48,7 +48,7 @@ start_server() {
     --store "$db" --port 0 --speed 20 "$@" >"$log" 2>&1 &
   pid=$!
   port=""
-  for _ in $(seq 1 200); do
+  for _ in $(seq 1 1200); do  # up to 60 s: a loaded machine starts slowly
     port=$(sed -n 's|.*http://127\.0\.0\.1:\([0-9]*\)/.*|\1|p' "$log")
     [[ -n "$port" ]] && return 0
     kill -0 "$pid" 2>/dev/null || return 1
@@ -190,14 +190,22 @@ for _ in range(3000):
 else:
     raise SystemExit("the resumed run did not complete: %s" % run["run_state"])
 print("ok      resumed and completed")
-# A new change (B -> A) for phase 4, killed once it runs.
-s, b = call("POST", "/api/v1/runs", {"chart": "B-A", "mode": "auto"})
+# A new change (B -> A) for phase 4, killed once it runs. Semi-automatic, with only its start
+# acknowledged: it then waits for the next acknowledgement however slow the machine is, so it
+# is still unfinished (journaled) when it is killed.
+s, b = call("POST", "/api/v1/runs", {"chart": "B-A", "mode": "semi"})
 assert s == 201 and b["id"] == "r2", (s, b)
-for _ in range(500):
+for _ in range(3000):
     s, run = call("GET", "/api/v1/runs/r2")
     if any(a["id"] == "Change" for a in run["active_steps"]): break
+    for q in run["requests"]:
+        if not q["acknowledged"] and q["transition"] == "Start":
+            call("POST", "/api/v1/runs/r2/commands", {"cmd": "acknowledge", "request": q["request"]})
     time.sleep(0.02)
+else:
+    raise SystemExit("B-A did not reach its step Change: %s" % run)
 time.sleep(0.3)
+assert run["run_state"] == "running", run["run_state"]
 PY
 # A key revoked with the command line stops working at the running server's next request.
 key2="$("$gf" users key add --name t2 --role viewer --store "$db" 2>err | tail -n 1)"

@@ -11,7 +11,7 @@ trap 'kill "$pid" 2>/dev/null || true; rm -f "$out"' EXIT
   --chart "$src/examples/quadtank-a-to-b.xml" --port 0 --speed 10 --static "$src/web/static" >"$out" 2>&1 &
 pid=$!
 port=""
-for _ in $(seq 100); do
+for _ in $(seq 600); do  # up to 60 s: a loaded machine starts slowly
   port=$(sed -n 's|.*http://127\.0\.0\.1:\([0-9]*\)/.*|\1|p' "$out")
   [[ -n "$port" ]] && break
   sleep 0.1
