@@ -177,6 +177,20 @@ EOF
 # A second database's key is the wrong key for this one.
 check "other db" "$GF" users key add --name x --role viewer --store "$T/other.db"
 refuse "wrong key" 1 "wrong key" "$GF" audit verify --store "$DB" --key "$T/other.db.key"
+# The server does not start on records that would not be written or not be its own.
+refuse "serve with another store's key" 1 \
+  "wrong key: the audit key file $T/other.db.key is not the key of database $DB" \
+  "$GF" serve --plant quadtank --store "$DB" --audit-key "$T/other.db.key" --port 0
+cp "$T/other.db.key" "$T/gone.db.key"
+refuse "serve on a deleted store beside its key" 1 \
+  "database $T/gone.db does not exist, but its audit key file $T/gone.db.key does" \
+  "$GF" serve --plant quadtank --store "$T/gone.db" --port 0
+: >"$T/gone.db"
+refuse "an emptied store beside its key" 3 "database $T/gone.db is empty, but its audit key file" \
+  "$GF" users list --store "$T/gone.db"
+check "--init: a new store bound to the key" \
+  "$GF" users add fresh --role viewer --store "$T/gone.db" --password-file "$T/op.pw" --init
+check "the new store verifies" "$GF" audit verify --store "$T/gone.db"
 chmod 644 "$DB.key"
 refuse "key readable by others" 3 "accessible by group or others" "$GF" audit verify --store "$DB"
 chmod 600 "$DB.key"
