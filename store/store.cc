@@ -532,6 +532,19 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
   if (impl->options.key_file.empty()) impl->options.key_file = options.path + ".key";
   const std::string& path = impl->options.path;
 
+  // A new database is created 0600 (whatever the umask): it holds the users' password hashes
+  // and the audit trail. SQLite gives its -wal and -shm files the mode of the database file.
+  if (struct stat sb {}; ::stat(path.c_str(), &sb) != 0 && errno == ENOENT) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0 && errno != EEXIST)
+      return Fail(error, "cannot create database " + path + ": " + std::strerror(errno)), nullptr;
+    if (fd >= 0) {
+      const bool ok = ::fchmod(fd, 0600) == 0;
+      const int saved = errno;
+      ::close(fd);
+      if (!ok) return Fail(error, "cannot chmod 600 database " + path + ": " + std::strerror(saved)), nullptr;
+    }
+  }
   if (sqlite3_open_v2(path.c_str(), &impl->db,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                       nullptr) != SQLITE_OK) {

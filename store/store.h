@@ -211,7 +211,10 @@ class Store {
   /// interactive limits). Refuses an existing name, a bad name or a password under 8 characters.
   bool AddUser(const std::string& name, Role role, const std::string& password,
                std::string* error);
-  bool SetPassword(const std::string& name, const std::string& password, std::string* error);
+  /// Sets a user's password and ends every session of the user (in the same transaction),
+  /// except the one of the token `keep_session` when given (the session that made the change).
+  bool SetPassword(const std::string& name, const std::string& password, std::string* error,
+                   const std::string& keep_session = "");
   bool SetRole(const std::string& name, Role role, std::string* error);
   bool SetDisabled(const std::string& name, bool disabled, std::string* error);
   std::vector<User> Users(std::string* error) const;

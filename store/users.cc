@@ -160,13 +160,25 @@ bool Store::AddUser(const std::string& name, Role role, const std::string& passw
 }
 
 bool Store::SetPassword(const std::string& name, const std::string& password,
-                        std::string* error) {
+                        std::string* error, const std::string& keep_session) {
   if (!CheckNewPassword(password, error)) return false;
   if (!FindUser(name, error)) return false;
   std::string hash;
   if (!HashPassword(password, &hash, error)) return false;
-  return UpdateUser(*impl_, "UPDATE users SET hash = ?2 WHERE name = ?1", name, hash, 0, true,
-                    error);
+  // The user's sessions end in the same transaction (all but `keep_session`).
+  return Locked(*impl_, error, [&] {
+    Stmt st(impl_->db, "UPDATE users SET hash = ?2 WHERE name = ?1");
+    if (!st.ok()) return Fail(error, st.Error("password change"));
+    st.Bind(1, name).Bind(2, hash);
+    if (!st.Run("password change", error)) return false;
+    if (sqlite3_changes(impl_->db) == 0) return Fail(error, "no user " + name);
+    Stmt end(impl_->db, "DELETE FROM sessions WHERE user = ?1 AND token_hash <> ?2");
+    if (!end.ok()) return Fail(error, end.Error("password change"));
+    const std::string keep = keep_session.empty() ? std::string() : Sha256Hex(keep_session);
+    end.Bind(1, name).Bind(2, keep);
+    if (!end.Run("password change", error)) return false;
+    return BumpAccessRevision(impl_->db, error);
+  });
 }
 
 bool Store::SetRole(const std::string& name, Role role, std::string* error) {

@@ -455,6 +455,46 @@ TEST_F(StoreTest, SessionsExpireAndForgedTokensAreRefused) {
   EXPECT_FALSE(s->FindSession(brief->token, &error));
 }
 
+TEST_F(StoreTest, PasswordChangeEndsTheUsersSessions) {
+  auto s = Open();
+  std::string error;
+  ASSERT_TRUE(s->AddUser("eve", Role::kOperator, "eve-password-1", &error)) << error;
+  ASSERT_EQ(RawSql("INSERT INTO users(name, role, hash, created) VALUES('bob', 'viewer', 'x', 0)"), "");
+  auto a = s->CreateSession("eve", 60, &error);
+  auto b = s->CreateSession("eve", 60, &error);
+  auto c = s->CreateSession("eve", 60, &error);
+  auto other = s->CreateSession("bob", 60, &error);
+  ASSERT_TRUE(a && b && c && other) << error;
+  const auto before = s->AccessRevision(&error);
+  // As the API does it for a user's own change: all but the session that made it end.
+  ASSERT_TRUE(s->SetPassword("eve", "eve-password-2", &error, a->token)) << error;
+  EXPECT_TRUE(s->FindSession(a->token, &error));
+  EXPECT_FALSE(s->FindSession(b->token, &error));
+  EXPECT_FALSE(s->FindSession(c->token, &error));
+  EXPECT_TRUE(s->FindSession(other->token, &error)) << "another user's session";
+  EXPECT_GT(*s->AccessRevision(&error), *before) << "servers check their sessions again";
+  // As `gradeflow users passwd` does it: every session ends.
+  ASSERT_TRUE(s->SetPassword("eve", "eve-password-3", &error)) << error;
+  EXPECT_FALSE(s->FindSession(a->token, &error));
+  EXPECT_TRUE(s->CheckPassword("eve", "eve-password-3", &error)) << error;
+  EXPECT_FALSE(s->SetPassword("nobody", "password-4", &error));
+}
+
+TEST_F(StoreTest, DatabaseFilesCreatedPrivate) {
+  const mode_t saved = ::umask(022);
+  {
+    auto s = Open();
+    ASSERT_TRUE(s);
+    Append(s.get(), 2);
+    for (const char* suffix : {"", "-wal", "-shm"}) {
+      struct stat sb {};
+      ASSERT_EQ(::stat((db_ + suffix).c_str(), &sb), 0) << suffix;
+      EXPECT_EQ(sb.st_mode & 0777, 0600u) << "records.db" << suffix;
+    }
+  }
+  ::umask(saved);
+}
+
 TEST_F(StoreTest, ApiKeysCheckAndRevoke) {
   auto s = Open();
   std::string error, full;
