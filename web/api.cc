@@ -1107,7 +1107,9 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
                                 " needs your password again (electronic signature)", "password"));
   auth_->CheckSignature(p.user, password, req.client,
       [cb, ctx, st, auth, add, user, role, disabled, has_disabled = b.Has("disabled"),
-       has_password = b.Has("new_password"), new_password](int status, std::string error, double retry) {
+       has_password = b.Has("new_password"), new_password,
+       // A password change ends the user's sessions, but for the one that made the change.
+       keep = p.user == name ? a.session_token : std::string()](int status, std::string error, double retry) {
         if (status != 200) {
           HttpResponse r = Error(status, error, status == 403 ? "password" : "");
           if (retry > 0) r.headers.push_back({"Retry-After", std::to_string(static_cast<long>(retry))});
@@ -1138,10 +1140,12 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
           if (admins <= 1)
             return (*cb)(Error(409, "user '" + user + "' is the last enabled admin; add another admin first"));
         }
-        if (has_password && !st->SetPassword(user, new_password, &e)) return (*cb)(Error(400, e, "new_password"));
+        if (has_password && !st->SetPassword(user, new_password, &e, keep))
+          return (*cb)(Error(400, e, "new_password"));
         if (role && !st->SetRole(user, *role, &e)) return (*cb)(Error(400, e, "role"));
         if (has_disabled && !st->SetDisabled(user, disabled, &e)) return (*cb)(Error(400, e, "disabled"));
-        auth->ForgetUser(user);  // its sessions read the new role, or end
+        // Its sessions read the new role, or end.
+        auth->ForgetUser(user, has_password ? keep : std::string());
         auto u = st->FindUser(user, &e);
         return (*cb)(JsonResponse(200, u ? UserJson(*u) : Json{{"name", user}}));
       });

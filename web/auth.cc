@@ -354,50 +354,82 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
   }
 }
 
-double Auth::Backoff(const std::string& user, const std::string& client) {
+Auth::Admission Auth::Admit(const std::string& user, const std::string& client) {
   const double now = store::WallNow();
-  std::lock_guard<std::mutex> lock(mutex_);
-  double wait = 0;
-  for (const std::string& k : {"u:" + user, "c:" + client}) {
-    auto it = failures_.find(k);
-    if (it != failures_.end()) wait = std::max(wait, it->second.until - now);
-  }
-  return wait > 0 ? wait : 0;
-}
-
-void Auth::Failed(const std::string& user, const std::string& client) {
-  const double now = store::WallNow();
+  struct Counter {
+    std::string key;
+    int free;
+    double cap;
+    const char* why;
+  };
+  const Counter counters[3] = {
+      {"p:" + client + " " + user, options_.free_failures, options_.max_backoff,
+       "for this user from this address"},
+      {"c:" + client, options_.address_free_failures, options_.max_backoff, "from this address"},
+      {"u:" + user, options_.user_free_failures, options_.user_max_backoff,
+       "for this user (from several addresses)"},
+  };
   std::lock_guard<std::mutex> lock(mutex_);
   if (failures_.size() > 100000) {  // bounded: drop what is quiet for the longest back-off
     for (auto it = failures_.begin(); it != failures_.end();)
-      it = now - it->second.last > options_.max_backoff ? failures_.erase(it) : std::next(it);
+      it = now - it->second.last > options_.max_backoff && now > it->second.until ? failures_.erase(it)
+                                                                                   : std::next(it);
   }
-  for (const std::string& k : {"u:" + user, "c:" + client}) {
-    Failures& f = failures_[k];
-    if (now - f.last > options_.max_backoff && now > f.until) f.count = 0;  // quiet: start over
-    ++f.count;
-    f.last = now;
-    if (f.count >= options_.free_failures) {
-      const double wait =
-          std::min(options_.max_backoff, std::pow(2.0, f.count - options_.free_failures));
-      f.until = std::max(f.until, now + wait);
+  Failures* f[3];
+  for (int i = 0; i < 3; ++i) {
+    f[i] = &failures_[counters[i].key];
+    if (now - f[i]->last > options_.max_backoff && now > f[i]->until) *f[i] = {};  // quiet: start over
+  }
+  // The per-user counter holds back only addresses that have failed for this user already.
+  const bool pair_failed = f[0]->count > 0;
+  Admission a;
+  for (int i = 0; i < 3; ++i) {
+    if (i == 2 && !pair_failed) continue;
+    if (f[i]->until - now > a.wait) {
+      a.wait = f[i]->until - now;
+      a.why = counters[i].why;
     }
   }
+  if (a.wait > 0) return a;
+  for (int i = 0; i < 3; ++i) {
+    ++f[i]->count;
+    f[i]->last = now;
+    if (f[i]->count >= counters[i].free) {
+      const double wait = std::min(counters[i].cap, options_.first_backoff *
+                                                        std::pow(2.0, std::min(f[i]->count - counters[i].free, 40)));
+      f[i]->until = std::max(f[i]->until, now + wait);
+    }
+  }
+  return a;
 }
 
-void Auth::Succeeded(const std::string& user, const std::string& client) {
+void Auth::Uncount(const std::string& user, const std::string& client, bool succeeded) {
+  const std::pair<std::string, int> counters[3] = {
+      {"p:" + client + " " + user, options_.free_failures},
+      {"c:" + client, options_.address_free_failures},
+      {"u:" + user, options_.user_free_failures},
+  };
   std::lock_guard<std::mutex> lock(mutex_);
-  failures_.erase("u:" + user);
-  failures_.erase("c:" + client);
+  for (int i = 0; i < 3; ++i) {
+    auto it = failures_.find(counters[i].first);
+    if (it == failures_.end()) continue;
+    if (i == 0 && succeeded) {
+      failures_.erase(it);
+      continue;
+    }
+    Failures& f = it->second;
+    if (f.count > 0) --f.count;
+    if (f.count < counters[i].second) f.until = 0;  // the back-off this attempt started is undone
+  }
 }
 
 void Auth::Login(const std::string& user, const std::string& password, const std::string& client,
                  std::function<void(LoginResult)> done) {
   LoginResult busy;
-  if (double wait = Backoff(user, client); wait > 0) {
+  if (const Admission a = Admit(user, client); a.wait > 0) {
     busy.status = 429;
-    busy.retry_after = std::ceil(wait);
-    busy.error = "too many failed logins for this user or from this address; retry in " +
+    busy.retry_after = std::ceil(a.wait);
+    busy.error = "too many failed logins " + a.why + "; retry in " +
                  std::to_string(static_cast<long>(busy.retry_after)) + " s";
     return done(std::move(busy));
   }
@@ -406,19 +438,18 @@ void Auth::Login(const std::string& user, const std::string& password, const std
     std::string error;
     const std::int64_t at = Revision();
     auto u = store_->CheckPassword(user, password, &error);
-    if (!u) {
-      Failed(user, client);
+    if (!u) {  // stays counted
       r.status = 401;
       r.error = "wrong user name or password, or the user is disabled";
       return done(std::move(r));
     }
+    Uncount(user, client, true);
     auto s = store_->CreateSession(u->name, std::min(options_.idle_timeout, options_.lifetime), &error);
     if (!s) {
       r.status = 500;
       r.error = "cannot open a session: " + error;
       return done(std::move(r));
     }
-    Succeeded(user, client);
     s->role = u->role;
     CachedSession c;
     c.session = *s;
@@ -436,6 +467,7 @@ void Auth::Login(const std::string& user, const std::string& password, const std
     done(std::move(r));
   };
   if (!pool_.Post(job)) {
+    Uncount(user, client, false);
     busy.status = 503;
     busy.error = kBusy;
     done(std::move(busy));
@@ -459,22 +491,23 @@ void Auth::Logout(const std::string& token) {
 void Auth::CheckSignature(const std::string& user, const std::string& password,
                           const std::string& client,
                           std::function<void(int, std::string, double)> done) {
-  if (double wait = Backoff(user, client); wait > 0) {
-    const double s = std::ceil(wait);
-    return done(429, "too many wrong passwords for this user or from this address; retry in " +
+  if (const Admission a = Admit(user, client); a.wait > 0) {
+    const double s = std::ceil(a.wait);
+    return done(429, "too many wrong passwords " + a.why + "; retry in " +
                          std::to_string(static_cast<long>(s)) + " s",
                 s);
   }
   auto job = [this, user, password, client, done] {
     std::string error;
     auto u = store_->CheckPassword(user, password, &error);
-    if (!u) {
-      Failed(user, client);
-      return done(403, "the password (electronic signature) is wrong", 0);
-    }
+    if (!u) return done(403, "the password (electronic signature) is wrong", 0);  // stays counted
+    Uncount(user, client, true);
     done(200, "", 0);
   };
-  if (!pool_.Post(job)) done(503, kBusy, 1);
+  if (!pool_.Post(job)) {
+    Uncount(user, client, false);
+    done(503, kBusy, 1);
+  }
 }
 
 std::int64_t Auth::Revision() const {
@@ -538,10 +571,12 @@ bool Auth::Alive(const Principal& p, const std::string& token) {
   return now <= it->second.absolute && now <= it->second.last_seen + options_.idle_timeout;
 }
 
-void Auth::ForgetUser(const std::string& user) {
+void Auth::ForgetUser(const std::string& user, const std::string& keep_token) {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto it = sessions_.begin(); it != sessions_.end();)
-    it = it->second.session.user == user ? sessions_.erase(it) : std::next(it);
+    it = it->second.session.user == user && (keep_token.empty() || it->first != keep_token)
+             ? sessions_.erase(it)
+             : std::next(it);
 }
 
 void Auth::ForgetKey(const std::string& id) {

@@ -50,8 +50,22 @@ std::string RoleRefusal(const Permission& perm, const Principal& p);
 struct AuthOptions {
   double idle_timeout{30 * 60};    ///< s without a request before a session ends
   double lifetime{12 * 3600};      ///< s a session lasts at most (absolute)
-  int free_failures{3};            ///< failed logins per user / per client before back-off
-  double max_backoff{15 * 60};     ///< s: the longest back-off
+  /// Login back-off (docs/security.md, "Brute force"). Every password check (login or
+  /// electronic signature) is counted when it arrives, before it is queued, against three
+  /// counters; a wrong one stays counted, a right one is taken back (and clears its
+  /// (user, address) counter). Past its free checks a counter makes the next ones wait
+  /// `first_backoff`, doubling with each further check, up to its cap; attempts that are
+  /// refused (429) are not checked and count for nothing. A counter quiet for `max_backoff`
+  /// starts over.
+  int free_failures{3};            ///< per (user, client address): checks before back-off
+  double first_backoff{1};         ///< s: the first wait
+  double max_backoff{15 * 60};     ///< s: the longest back-off (per pair and per address)
+  int address_free_failures{10};   ///< per client address, whatever the user
+  /// Per user, from every address together: a distributed guesser. It holds back only the
+  /// addresses that have already failed for this user (a fresh address, such as the real
+  /// user's, is never held by it), and only for at most `user_max_backoff`.
+  int user_free_failures{30};
+  double user_max_backoff{30};     ///< s
   double key_recheck{60};          ///< s an API key check is trusted from memory at most (it
                                    ///< is checked again at once when the access revision moves)
   int workers{2};                  ///< password / store worker threads
@@ -116,8 +130,8 @@ class Auth {
   void Authenticate(const std::string& cookie_header, const std::string& authorization,
                     const std::string& client, std::function<void(AuthResult)> done);
 
-  /// Checks a password and opens a session (on a worker). Failures per user and per client
-  /// address back off exponentially after `free_failures`.
+  /// Checks a password and opens a session (on a worker). The attempt is counted at once
+  /// (AuthOptions, "Login back-off"): concurrent attempts cannot outrun the back-off.
   void Login(const std::string& user, const std::string& password, const std::string& client,
              std::function<void(LoginResult)> done);
   /// Ends a session (forgets it at once; deletes it from the store on a worker).
@@ -137,9 +151,10 @@ class Auth {
   /// seen by the next call after that check, about a second later for the server's sockets).
   bool Alive(const Principal& p, const std::string& session_token);
 
-  /// Forgets the sessions of a user (after a change of role, password or state): the next
-  /// request reads them again from the store, with the user's present role.
-  void ForgetUser(const std::string& user);
+  /// Forgets the sessions of a user (after a change of role, password or state), except the
+  /// one of `keep_token` (when given): the next request reads them again from the store, with
+  /// the user's present role, or finds them ended.
+  void ForgetUser(const std::string& user, const std::string& keep_token = "");
   /// Forgets a revoked API key.
   void ForgetKey(const std::string& id);
 
@@ -170,11 +185,19 @@ class Auth {
     double last{0};
   };
 
+  /// The outcome of counting an attempt.
+  struct Admission {
+    double wait{0};       ///< s: > 0 refused (retry after it)
+    std::string why;      ///< refused: which counter, in words
+  };
+
   AuthResult FromSession(const CachedSession& c, const std::string& client) const;
-  /// Seconds to wait before another attempt for this user / client (0: may try now).
-  double Backoff(const std::string& user, const std::string& client);
-  void Failed(const std::string& user, const std::string& client);
-  void Succeeded(const std::string& user, const std::string& client);
+  /// Counts a password check of `user` from `client` as it arrives (as failed until it is
+  /// known otherwise), or refuses it while one of its counters backs off.
+  Admission Admit(const std::string& user, const std::string& client);
+  /// The password was right, or it was not checked (queue full): takes the count back; a right
+  /// one also clears the (user, address) counter.
+  void Uncount(const std::string& user, const std::string& client, bool succeeded);
   /// The store's access revision (-2 when it cannot be read: nothing is answered from memory).
   std::int64_t Revision() const;
   /// Checks every known session and key again that was read before `revision` (on a worker).
@@ -188,7 +211,8 @@ class Auth {
   std::set<std::string> revoked_keys_;
   std::int64_t refreshed_revision_{-1};  ///< Refresh() has brought the caches up to this one
   bool refreshing_{false};               ///< a Refresh() is queued or running
-  std::map<std::string, Failures> failures_;  ///< "u:NAME" and "c:ADDRESS"
+  /// "p:ADDRESS NAME" (pair), "c:ADDRESS" and "u:NAME"
+  std::map<std::string, Failures> failures_;
   WorkerPool pool_;
 };
 

@@ -613,32 +613,171 @@ TEST_F(AuthTest, UsersAdministration) {
 }
 
 TEST_F(AuthTest, BruteForceBacksOff) {
+  // A first back-off of 2 s: longer than a password check on a loaded machine.
+  AuthOptions o;
+  o.first_backoff = 2;
+  secure_ = MakeApi(o);
   Who anon;
   anon.client = "192.0.2.1";
   for (int i = 0; i < 3; ++i)
     EXPECT_EQ(As(anon, "POST", "/api/v1/session", R"({"user": "otto", "password": "guess-guess"})").status, 401);
-  // The fourth attempt is refused without a check, even with the right password.
+  // The fourth attempt from this address for this user is refused without a check, even with
+  // the right password.
   auto r = As(anon, "POST", "/api/v1/session", Json{{"user", "otto"}, {"password", Password("otto")}}.dump());
   EXPECT_EQ(r.status, 429) << r.body;
   EXPECT_GE(std::stoi(Header(r, "Retry-After")), 1);
-  // The user is throttled from every address, the address for every user.
+  EXPECT_NE(Body(r)["error"].get<std::string>().find("for this user from this address"), std::string::npos) << r.body;
+  // The guesser cannot lock the real user out: otto logs in from his own address, and the
+  // guesser's address may still log in as another user.
   Who other;
   other.client = "192.0.2.2";
-  EXPECT_EQ(As(other, "POST", "/api/v1/session", Json{{"user", "otto"}, {"password", Password("otto")}}.dump()).status, 429);
-  EXPECT_EQ(As(anon, "POST", "/api/v1/session", Json{{"user", "vera"}, {"password", Password("vera")}}.dump()).status, 429);
+  EXPECT_EQ(As(other, "POST", "/api/v1/session", Json{{"user", "otto"}, {"password", Password("otto")}}.dump()).status, 200);
+  EXPECT_EQ(As(anon, "POST", "/api/v1/session", Json{{"user", "vera"}, {"password", Password("vera")}}.dump()).status, 200);
   // Back-off grows: after it, one more failure doubles it.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2100));
   EXPECT_EQ(As(anon, "POST", "/api/v1/session", R"({"user": "otto", "password": "guess-guess"})").status, 401);
   r = As(anon, "POST", "/api/v1/session", R"({"user": "otto", "password": "guess-guess"})");
   EXPECT_EQ(r.status, 429);
-  EXPECT_GE(std::stoi(Header(r, "Retry-After")), 2);
-  // Others are not affected.
-  EXPECT_EQ(As(other, "POST", "/api/v1/session", Json{{"user", "vera"}, {"password", Password("vera")}}.dump()).status, 200);
+  EXPECT_GE(std::stoi(Header(r, "Retry-After")), 3);
+  // A success clears the (user, address) counter.
+  std::this_thread::sleep_for(std::chrono::milliseconds(4100));
+  EXPECT_EQ(As(anon, "POST", "/api/v1/session", Json{{"user", "otto"}, {"password", Password("otto")}}.dump()).status, 200);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(As(anon, "POST", "/api/v1/session", R"({"user": "otto", "password": "guess-guess"})").status, 401)
+        << "three free checks again after the success (" << i << ")";
   auto throttled = AuditQ("", "login", "refused");
   int n429 = 0;
   for (const auto& e : throttled) n429 += e.status == 429;
-  EXPECT_EQ(n429, 4);
+  EXPECT_EQ(n429, 2);
   EXPECT_EQ(throttled.front().target, "otto");
+}
+
+// Attempts are counted when they arrive, not when their password check is done: a burst of
+// concurrent wrong logins gets `free_failures` checks, and the rest are refused at once.
+TEST_F(AuthTest, ConcurrentLoginsAreCountedWhenTheyArrive) {
+  constexpr int kBurst = 40;
+  std::vector<std::future<HttpResponse>> answers;
+  for (int i = 0; i < kBurst; ++i) {
+    HttpRequest r;
+    r.method = "POST";
+    r.target = "/api/v1/session";
+    r.body = R"({"user": "ada", "password": "guess-guess"})";
+    r.content_type = "application/json";
+    r.client = "192.0.2.7";
+    auto p = std::make_shared<std::promise<HttpResponse>>();
+    answers.push_back(p->get_future());
+    secure_->Handle(r, [p](HttpResponse resp) { p->set_value(std::move(resp)); });
+  }
+  int n401 = 0, n429 = 0;
+  for (auto& f : answers) {
+    ASSERT_EQ(f.wait_for(std::chrono::seconds(60)), std::future_status::ready);
+    const HttpResponse r = f.get();
+    if (r.status == 401) ++n401;
+    if (r.status == 429) {
+      ++n429;
+      EXPECT_GE(std::stoi(Header(r, "Retry-After")), 1);
+    }
+  }
+  EXPECT_EQ(n401, 3) << "password checks made";
+  EXPECT_EQ(n429, kBurst - 3);
+  // Signatures are counted the same way (and against the same counters).
+  Auth auth(store_.get(), AuthOptions{});
+  std::vector<std::future<int>> signed_;
+  for (int i = 0; i < 10; ++i) {
+    auto p = std::make_shared<std::promise<int>>();
+    signed_.push_back(p->get_future());
+    auth.CheckSignature("erin", "guess-guess", "192.0.2.8",
+                        [p](int status, std::string, double) { p->set_value(status); });
+  }
+  int n403 = 0;
+  n429 = 0;
+  for (auto& f : signed_) {
+    ASSERT_EQ(f.wait_for(std::chrono::seconds(60)), std::future_status::ready);
+    const int status = f.get();
+    n403 += status == 403;
+    n429 += status == 429;
+  }
+  EXPECT_EQ(n403, 3);
+  EXPECT_EQ(n429, 7);
+}
+
+// Per address (whatever the user) and per user (from every address together): a guesser that
+// sprays users from one address, and one that spreads over many addresses, are slowed; the
+// per-user counter never holds back an address that has not failed for the user.
+TEST_F(AuthTest, AddressAndUserCountersSlowSprayedAndDistributedGuessing) {
+  AuthOptions o;
+  o.address_free_failures = 4;
+  o.user_free_failures = 5;
+  o.user_max_backoff = 30;
+  o.first_backoff = 4;  // longer than a password check on a loaded machine
+  auto api = MakeApi(o);
+  auto login = [&](const std::string& client, const std::string& user, const std::string& password) {
+    Who w;
+    w.client = client;
+    return As(*api, w, "POST", "/api/v1/session", Json{{"user", user}, {"password", password}}.dump());
+  };
+  // One address, a different user each time: the address counter.
+  for (const char* u : {"u1", "u2", "u3", "u4"}) EXPECT_EQ(login("198.51.100.1", u, "guess-guess").status, 401);
+  auto r = login("198.51.100.1", "vera", Password("vera"));
+  EXPECT_EQ(r.status, 429) << r.body;
+  EXPECT_NE(Body(r)["error"].get<std::string>().find("from this address"), std::string::npos) << r.body;
+  // Many addresses, one user: after 5 failures, the addresses that failed for otto wait...
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(login("198.51.100." + std::to_string(10 + i), "otto", "guess-guess").status, 401);
+  r = login("198.51.100.10", "otto", "guess-guess");
+  EXPECT_EQ(r.status, 429) << r.body;
+  EXPECT_NE(Body(r)["error"].get<std::string>().find("for this user (from several addresses)"), std::string::npos) << r.body;
+  // ... but the real user, from an address that has not failed, logs in.
+  EXPECT_EQ(login("198.51.100.99", "otto", Password("otto")).status, 200);
+  // The per-user back-off is capped short: 6 more failures would make it 4 s * 2^6, but it
+  // stays at user_max_backoff (30 s).
+  for (int i = 0; i < 6; ++i) {
+    r = login("198.51.100." + std::to_string(20 + i), "otto", "guess-guess");
+    EXPECT_EQ(r.status, 401) << "a fresh address is checked (" << i << ")";
+  }
+  r = login("198.51.100.20", "otto", "guess-guess");
+  ASSERT_EQ(r.status, 429) << r.body;
+  EXPECT_LE(std::stoi(Header(r, "Retry-After")), 30);
+  EXPECT_GE(std::stoi(Header(r, "Retry-After")), 25);
+}
+
+// A password change ends the user's other sessions: changed by an admin (the API), by the user
+// (the API: the session that made the change goes on), or by `gradeflow users passwd` (another
+// connection to the database).
+TEST_F(AuthTest, PasswordChangeEndsTheUsersSessions) {
+  Who admin = Login(*secure_, "ada", "127.0.0.1");
+  Who admin2 = Login(*secure_, "ada", "127.0.0.2");
+  Who otto = Login("otto");
+  Who vera = Login("vera");
+  ASSERT_EQ(As(otto, "GET", "/api/v1/tags").status, 200);
+  auto r = As(admin, "PUT", "/api/v1/users/otto",
+              Json{{"new_password", "otto-new-password"}, {"password", Password("ada")}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  r = As(otto, "GET", "/api/v1/tags");
+  EXPECT_EQ(r.status, 401) << "otto's session ended with his password: " << r.body;
+  EXPECT_EQ(As(vera, "GET", "/api/v1/tags").status, 200) << "other users' sessions go on";
+  // Her own password: the session that changed it goes on, her other one ends.
+  const std::string token = admin.cookie.substr(admin.cookie.find('=') + 1);
+  const std::string token2 = admin2.cookie.substr(admin2.cookie.find('=') + 1);
+  r = As(admin, "PUT", "/api/v1/users/ada", Json{{"new_password", "ada-new-password"}, {"password", Password("ada")}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(As(admin, "GET", "/api/v1/tags").status, 200) << "the session that made the change";
+  EXPECT_TRUE(secure_->Alive({"ada", store::Role::kAdmin, "session", "", "127.0.0.1"}, token));
+  EXPECT_EQ(As(admin2, "GET", "/api/v1/tags").status, 401) << "her other session";
+  EXPECT_FALSE(secure_->Alive({"ada", store::Role::kAdmin, "session", "", "127.0.0.2"}, token2)) << "its WebSocket closes";
+  // From the command line (Store::SetPassword on another connection): at the next request.
+  Who anon;
+  r = As(anon, "POST", "/api/v1/session", R"({"user": "otto", "password": "otto-new-password"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  Who otto2;
+  const std::string c = Header(r, "Set-Cookie");
+  otto2.cookie = c.substr(0, c.find(';'));
+  ASSERT_EQ(As(otto2, "GET", "/api/v1/tags").status, 200);
+  std::string error;
+  auto cli = store::Store::Open(store_->options(), &error);
+  ASSERT_NE(cli, nullptr) << error;
+  ASSERT_TRUE(cli->SetPassword("otto", "otto-third-password", &error)) << error;
+  EXPECT_EQ(As(otto2, "GET", "/api/v1/tags").status, 401);
+  EXPECT_EQ(As(vera, "GET", "/api/v1/tags").status, 200);
 }
 
 TEST_F(AuthTest, MalformedAndOversizedStillRefused) {
