@@ -44,6 +44,18 @@ CLI::App* AddServeCommand(CLI::App* app, ServeArgs* a) {
   s->add_option("--tls-cert", a->tls_cert, "TLS certificate chain (PEM): serve HTTPS and WSS")
       ->check(CLI::ExistingFile);
   s->add_option("--tls-key", a->tls_key, "TLS private key (PEM), with --tls-cert")->check(CLI::ExistingFile);
+  s->add_option("--allow-host", a->allow_hosts,
+                "Another host name the server answers to (the Host header; repeatable). Loopback "
+                "names and the address it is reached at are always accepted")
+      ->type_name("NAME");
+  s->add_option("--max-connections", a->max_connections, "Open connections at most")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20))->capture_default_str();
+  s->add_option("--max-connections-per-address", a->max_connections_per_address,
+                "Open connections from one client address at most")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20))->capture_default_str();
+  s->add_option("--request-timeout", a->request_timeout,
+                "Seconds a new connection has to send its first request")
+      ->check(CLI::Range(1, 3600))->capture_default_str();
   s->add_flag("--discard-journal", a->discard_journal,
               "Discard a recovery journal that does not fit (recorded in the audit trail)");
   return s;
@@ -103,6 +115,10 @@ int ServeCommand(const ServeArgs& a) {
   so.api.read_rate = a.read_rate;
   so.api.read_burst = 2 * a.read_rate;
   so.tls_cert = a.tls_cert;
+  so.allow_hosts = a.allow_hosts;
+  so.max_connections = a.max_connections;
+  so.max_connections_per_address = a.max_connections_per_address;
+  so.request_seconds = a.request_timeout;
   so.tls_key = a.tls_key;
   so.api.store = records.get();
   so.api.recorder = recorder.get();

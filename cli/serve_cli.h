@@ -4,6 +4,7 @@
 /// the WebSocket push and the browser UI (docs/api.md, docs/cli.md).
 
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct ServeArgs {
   std::string audit_key;           ///< --audit-key FILE (default: FILE.key beside the store)
   bool discard_journal{false};     ///< --discard-journal: discard a journal that does not fit
   std::string tls_cert, tls_key;   ///< --tls-cert/--tls-key: HTTPS and WSS (docs/security.md)
+  std::vector<std::string> allow_hosts;  ///< --allow-host NAME: more names the Host header may give
+  std::size_t max_connections{1024};     ///< --max-connections
+  std::size_t max_connections_per_address{64};  ///< --max-connections-per-address
+  int request_timeout{10};               ///< --request-timeout: s for a connection's first request
 };
 
 /// Adds the `serve` subcommand. @returns it.

@@ -10,15 +10,21 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <boost/beast/websocket/ssl.hpp>
+#include <cctype>
+#include <cerrno>
+#include <iostream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 namespace gradeflow::web {
@@ -52,6 +58,9 @@ struct Shared {
   Api* api{nullptr};
   ServerOptions options;
   std::atomic<std::size_t> connections{0};
+  std::mutex connections_mutex;
+  std::unordered_map<std::string, std::size_t> per_address;  ///< open connections per client
+  std::set<std::string> allow_hosts;  ///< options.allow_hosts, lowercase
 
   // Broadcasting.
   std::mutex mutex;
@@ -62,11 +71,21 @@ struct Shared {
   std::atomic<bool> pending{false};
 };
 
-/// Counts a connection for the session's lifetime.
+/// Counts a connection for the session's lifetime, overall and for its client address.
 struct ConnectionToken {
   std::shared_ptr<Shared> shared;
-  explicit ConnectionToken(std::shared_ptr<Shared> s) : shared(std::move(s)) { ++shared->connections; }
-  ~ConnectionToken() { --shared->connections; }
+  std::string client;
+  ConnectionToken(std::shared_ptr<Shared> s, std::string c) : shared(std::move(s)), client(std::move(c)) {
+    ++shared->connections;
+    std::lock_guard<std::mutex> lock(shared->connections_mutex);
+    ++shared->per_address[client];
+  }
+  ~ConnectionToken() {
+    --shared->connections;
+    std::lock_guard<std::mutex> lock(shared->connections_mutex);
+    auto it = shared->per_address.find(client);
+    if (it != shared->per_address.end() && --it->second == 0) shared->per_address.erase(it);
+  }
   ConnectionToken(const ConnectionToken&) = delete;
   ConnectionToken& operator=(const ConnectionToken&) = delete;
 };
@@ -75,6 +94,54 @@ std::string ClientOf(const tcp::socket& s) {
   boost::system::error_code ec;
   auto ep = s.remote_endpoint(ec);
   return ec ? std::string("?") : ep.address().to_string();
+}
+
+/// The host of a Host header or of an Origin's authority ("name", "name:port", "[v6]:port"),
+/// lowercase, without a trailing dot; "" when it is malformed.
+std::string HostName(std::string_view h) {
+  while (!h.empty() && (h.front() == ' ' || h.front() == '\t')) h.remove_prefix(1);
+  while (!h.empty() && (h.back() == ' ' || h.back() == '\t')) h.remove_suffix(1);
+  std::string_view name = h;
+  if (!h.empty() && h.front() == '[') {
+    const auto e = h.find(']');
+    if (e == std::string_view::npos || (e + 1 < h.size() && h[e + 1] != ':')) return "";
+    name = h.substr(0, e + 1);
+  } else if (const auto c = h.find(':'); c != std::string_view::npos) {
+    if (h.find(':', c + 1) != std::string_view::npos) return "";  // a bare IPv6 address
+    name = h.substr(0, c);
+  }
+  std::string out(name);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  if (!out.empty() && out.back() == '.') out.pop_back();
+  return out;
+}
+
+/// Whether a host name (HostName()) names this server: a loopback name, the address the
+/// connection arrived at (`local`), or a name of --allow-host. Anything else may be a DNS name
+/// of an attacker's that resolves to this machine (DNS rebinding).
+bool HostAllowed(const std::string& name, const Shared& shared, const net::ip::address& local) {
+  if (name.empty()) return false;
+  if (name == "localhost" || shared.allow_hosts.count(name)) return true;
+  std::string literal = name;
+  if (literal.front() == '[') literal = literal.substr(1, literal.size() - 2);
+  else if (literal.find_first_not_of("0123456789.") != std::string::npos) return false;
+  beast::error_code ec;
+  const auto a = net::ip::make_address(literal, ec);
+  if (ec || (name.front() == '[') != a.is_v6()) return false;
+  auto plain = [](const net::ip::address& x) {  // an IPv4-mapped IPv6 address as IPv4
+    if (x.is_v6() && x.to_v6().is_v4_mapped())
+      return net::ip::address(net::ip::make_address_v4(net::ip::v4_mapped, x.to_v6()));
+    return x;
+  };
+  return a.is_loopback() || plain(a) == plain(local);
+}
+
+/// The refusal of a Host header that HostAllowed() does not accept.
+std::string HostRefusal(std::string_view host) {
+  return "Host '" + std::string(host) +
+         "' is not a name of this server: it answers to localhost, 127.0.0.1, [::1], the address "
+         "it was reached at and the names given with --allow-host (a web page must not reach "
+         "the plant through a DNS name of its own)";
 }
 
 template <class Stream>
@@ -204,10 +271,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
   static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
 
-  HttpSession(tcp::socket&& socket, std::shared_ptr<Shared> shared)
+  HttpSession(tcp::socket&& socket, std::shared_ptr<Shared> shared, std::string client)
       : stream_(MakeStream(std::move(socket), *shared)), shared_(std::move(shared)),
-        token_(std::make_unique<ConnectionToken>(shared_)) {
-    client_ = ClientOf(beast::get_lowest_layer(stream_).socket());
+        token_(std::make_unique<ConnectionToken>(shared_, client)), client_(std::move(client)) {
+    beast::error_code ec;
+    local_ = beast::get_lowest_layer(stream_).socket().local_endpoint(ec).address();
   }
 
   using std::enable_shared_from_this<HttpSession<Stream>>::shared_from_this;
@@ -215,7 +283,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   void Run() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
       if constexpr (kTls) {
-        beast::get_lowest_layer(self->stream_).expires_after(std::chrono::seconds(self->shared_->options.idle_seconds));
+        beast::get_lowest_layer(self->stream_).expires_after(std::chrono::seconds(self->shared_->options.request_seconds));
         self->stream_.async_handshake(net::ssl::stream_base::server, [self](beast::error_code ec) {
           if (!ec) self->Read();  // a failed handshake (e.g. plain HTTP on the TLS port) just closes
         });
@@ -235,7 +303,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     parser_.emplace();
     parser_->body_limit(shared_->options.api.body_limit);
     parser_->header_limit(kHeaderLimit);
-    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_->options.idle_seconds));
+    // A connection that has not sent a complete request yet gets the short time-out.
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(
+        requests_ == 0 ? shared_->options.request_seconds : shared_->options.idle_seconds));
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
   }
@@ -248,18 +318,28 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     if (ec == http::error::header_limit) return SendError(431, "the request header is larger than 8 KiB", false);
     if (ec) return SendError(400, std::string("bad HTTP request: ") + ec.message(), false);
     auto req = parser_->release();
+    ++requests_;
     const std::string target(req.target());
     if (target.empty() || target[0] != '/') return SendError(400, "the target must start with '/'", false);
+    // DNS rebinding: only names of this server (a request without Host, HTTP/1.0, names none).
+    if (auto host = req.find(http::field::host);
+        host != req.end() && !HostAllowed(HostName(std::string(host->value())), *shared_, local_))
+      return SendError(421, HostRefusal(std::string(host->value())), false);
+    // A browser names the page's origin: a WebSocket or a state-changing request from a page
+    // of another host is refused (an absent Origin is a client that is not a browser).
+    const bool changes = req.method() != http::verb::get && req.method() != http::verb::head &&
+                         req.method() != http::verb::options;
+    if (auto origin = req.find(http::field::origin);
+        origin != req.end() && (changes || websocket::is_upgrade(req))) {
+      std::string o(origin->value());
+      if (auto p = o.find("://"); p != std::string::npos) o = o.substr(p + 3);
+      if (o != std::string(req[http::field::host]))
+        return SendError(403, std::string(websocket::is_upgrade(req) ? "WebSocket origin '" : "origin '") +
+                                  std::string(origin->value()) + "' is not this server", false);
+    }
     if (websocket::is_upgrade(req)) {
       const std::string path = target.substr(0, target.find('?'));
       if (path != "/api/v1/ws") return SendError(404, "no WebSocket at " + path, false);
-      auto origin = req.find(http::field::origin);
-      if (origin != req.end()) {
-        std::string o(origin->value());
-        if (auto p = o.find("://"); p != std::string::npos) o = o.substr(p + 3);
-        if (o != std::string(req[http::field::host]))
-          return SendError(403, "WebSocket origin '" + std::string(origin->value()) + "' is not this server", false);
-      }
       if (!shared_->api->AllowConnection(client_)) return SendError(429, "too many requests from this client", false);
       // Credentials: the session cookie or an API key (docs/security.md).
       HttpRequest hr;
@@ -356,6 +436,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;
   std::string client_;
+  net::ip::address local_;     ///< the address the connection arrived at
+  std::uint64_t requests_{0};  ///< complete requests read
   bool keep_alive_{false};
   bool head_{false};
   unsigned version_{11};
@@ -364,7 +446,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
 class Listener : public std::enable_shared_from_this<Listener> {
  public:
   Listener(net::io_context& ioc, std::shared_ptr<Shared> shared)
-      : ioc_(ioc), acceptor_(net::make_strand(ioc)), shared_(std::move(shared)) {}
+      : ioc_(ioc), acceptor_(net::make_strand(ioc)), retry_(acceptor_.get_executor()),
+        shared_(std::move(shared)) {}
 
   bool Open(const tcp::endpoint& ep, std::string* error) {
     beast::error_code ec;
@@ -390,30 +473,66 @@ class Listener : public std::enable_shared_from_this<Listener> {
     net::post(acceptor_.get_executor(), [self = shared_from_this()] {
       beast::error_code ec;
       self->acceptor_.close(ec);
+      self->retry_.cancel();
     });
   }
 
  private:
   void OnAccept(beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
-    if (!ec) {
-      if (shared_->connections.load() >= shared_->options.max_connections) {
-        beast::error_code ignored;
-        socket.close(ignored);
+    if (ec == net::error::connection_aborted) return Accept();  // the client gave up: next one
+    if (ec) {
+      // Out of file descriptors (EMFILE, ENFILE) or memory, or another failure: the pending
+      // connection stays queued, so accepting again at once would only spin. Back off, and say
+      // so once per burst.
+      if (backoff_ms_ == 0) {
+        std::cerr << "gradeflow serve: cannot accept connections: " << ec.message()
+                  << (ec.value() == EMFILE || ec.value() == ENFILE
+                          ? " (out of file descriptors: raise ulimit -n, or lower --max-connections)"
+                          : "")
+                  << "; retrying every second at most" << std::endl;
+        backoff_ms_ = 100;
       } else {
-        if (shared_->options.send_buffer > 0) {
-          beast::error_code ignored;
-          socket.set_option(net::socket_base::send_buffer_size(shared_->options.send_buffer), ignored);
-        }
-        if (shared_->tls) std::make_shared<HttpSession<TlsStream>>(std::move(socket), shared_)->Run();
-        else std::make_shared<HttpSession<PlainStream>>(std::move(socket), shared_)->Run();
+        backoff_ms_ = std::min(2 * backoff_ms_, 1000);
       }
+      retry_.expires_after(std::chrono::milliseconds(backoff_ms_));
+      retry_.async_wait([self = shared_from_this()](beast::error_code e) {
+        if (!e && self->acceptor_.is_open()) self->Accept();
+      });
+      return;
+    }
+    if (backoff_ms_ != 0) {
+      std::cerr << "gradeflow serve: accepting connections again" << std::endl;
+      backoff_ms_ = 0;
+    }
+    std::string client = ClientOf(socket);
+    if (!Admit(client)) {
+      beast::error_code ignored;
+      socket.close(ignored);
+    } else {
+      if (shared_->options.send_buffer > 0) {
+        beast::error_code ignored;
+        socket.set_option(net::socket_base::send_buffer_size(shared_->options.send_buffer), ignored);
+      }
+      if (shared_->tls) std::make_shared<HttpSession<TlsStream>>(std::move(socket), shared_, std::move(client))->Run();
+      else std::make_shared<HttpSession<PlainStream>>(std::move(socket), shared_, std::move(client))->Run();
     }
     Accept();
   }
 
+  /// Whether one more connection fits, overall and from its client address. (Only this strand
+  /// adds connections, so the counts cannot grow between this check and the session's token.)
+  bool Admit(const std::string& client) {
+    if (shared_->connections.load() >= shared_->options.max_connections) return false;
+    std::lock_guard<std::mutex> lock(shared_->connections_mutex);
+    auto it = shared_->per_address.find(client);
+    return it == shared_->per_address.end() || it->second < shared_->options.max_connections_per_address;
+  }
+
   net::io_context& ioc_;
   tcp::acceptor acceptor_;
+  net::steady_timer retry_;  ///< accepting again after a failure
+  int backoff_ms_{0};        ///< 0: accepting; else the present back-off
   std::shared_ptr<Shared> shared_;
 };
 
@@ -523,6 +642,16 @@ bool Server::Start(std::string* error) {
   m.shared->host = m.host;
   m.shared->api = m.api.get();
   m.shared->options = m.options;
+  for (const std::string& name : m.options.allow_hosts) {
+    std::string lower = name;
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string h = HostName(lower);
+    if (h.empty() || h != lower || h.find_first_of("/@?#% ") != std::string::npos) {
+      *error = "--allow-host '" + name + "': expected a host name or an IP address, without a port";
+      return false;
+    }
+    m.shared->allow_hosts.insert(h);
+  }
   m.listener = std::make_shared<Listener>(m.ioc, m.shared);
   if (!m.listener->Open(tcp::endpoint(address, m.options.port), error)) return false;
   m.port = m.listener->port();

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A real `gradeflow serve` process answers: the REST API, the browser files, a grade change
-# started over REST; it stops cleanly on SIGTERM.
+# started over REST; it refuses a Host header that does not name it (DNS rebinding) but for
+# --allow-host names; it stops cleanly on SIGTERM.
 # Usage: serve_test.sh GRADEFLOW SOURCE_DIR
 set -euo pipefail
 gf="$1"
@@ -8,7 +9,8 @@ src="$2"
 out="$(mktemp)"
 trap 'kill "$pid" 2>/dev/null || true; rm -f "$out"' EXIT
 "$gf" serve --plant quadtank --grade A --library "$src/library/quadtank" \
-  --chart "$src/examples/quadtank-a-to-b.xml" --port 0 --speed 10 --static "$src/web/static" >"$out" 2>&1 &
+  --chart "$src/examples/quadtank-a-to-b.xml" --port 0 --speed 10 --static "$src/web/static" \
+  --allow-host plant.example >"$out" 2>&1 &
 pid=$!
 port=""
 for _ in $(seq 100); do
@@ -20,10 +22,11 @@ done
 python3 - "$port" <<'PY'
 import json, sys, time, urllib.request, urllib.error
 base = f"http://127.0.0.1:{sys.argv[1]}"
-def call(method, path, body=None):
+def call(method, path, body=None, headers=None):
     data = None if body is None else json.dumps(body).encode()
-    req = urllib.request.Request(base + path, data=data, method=method,
-                                 headers={"Content-Type": "application/json"} if data else {})
+    h = {"Content-Type": "application/json"} if data else {}
+    h.update(headers or {})
+    req = urllib.request.Request(base + path, data=data, method=method, headers=h)
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
             return r.status, r.read(), r.headers
@@ -38,6 +41,14 @@ ids = [c["id"] for c in json.loads(b)["charts"]]
 assert "quadtank-a-to-b" in ids, ids
 s, b, h = call("GET", "/")
 assert s == 200 and h["Content-Type"].startswith("text/html"), (s, h)
+# DNS rebinding: another name for 127.0.0.1 is refused, before anything is done.
+evil = {"Host": f"evil.example:{sys.argv[1]}", "Origin": f"http://evil.example:{sys.argv[1]}"}
+s, b, _ = call("POST", "/api/v1/runs", {"chart": "quadtank-a-to-b", "mode": "auto"}, evil)
+assert s == 421 and "is not a name of this server" in json.loads(b)["error"], (s, b)
+s, b, _ = call("GET", "/api/v1/plant", None, {"Host": "plant.example"})
+assert s == 200, (s, b)
+s, b, _ = call("GET", "/api/v1/plant", None, {"Host": f"localhost:{sys.argv[1]}"})
+assert s == 200, (s, b)
 s, b, _ = call("POST", "/api/v1/runs", {"chart": "quadtank-a-to-b", "mode": "auto"})
 assert s == 201, (s, b)
 s, b, _ = call("POST", "/api/v1/runs", {"chart": "quadtank-a-to-b", "mode": "auto", "x": 1})

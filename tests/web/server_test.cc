@@ -8,7 +8,17 @@
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <boost/beast/websocket/ssl.hpp>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <cstring>
+#include <iostream>
 
 #include "store/recorder.h"
 #include "store/store.h"
@@ -92,6 +102,83 @@ struct WsClient {
     return Json::parse(beast::buffers_to_string(b.data()));
   }
 };
+
+
+/// A raw TCP connection to 127.0.0.1:port from the loopback address `source` (127.0.0.2 is a
+/// second client address). @returns the socket, or -1.
+int Dial(unsigned short port, const char* source = "127.0.0.1") {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return -1;
+  sockaddr_in src{};
+  src.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &src.sin_addr);
+  sockaddr_in dst{};
+  dst.sin_family = AF_INET;
+  dst.sin_port = htons(port);
+  ::inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof src) != 0 ||
+      ::connect(fd, reinterpret_cast<sockaddr*>(&dst), sizeof dst) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// Reads what arrives within `seconds` (until the peer closes). *closed: it did.
+std::string ReadFor(int fd, double seconds, bool* closed = nullptr, bool stop_at_header_end = false) {
+  std::string got;
+  if (closed) *closed = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    pollfd p{fd, POLLIN, 0};  // at least one look, also with no time left
+    if (::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(0, left.count()))) <= 0) break;
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) {
+      if (closed) *closed = true;
+      break;
+    }
+    got.append(buf, static_cast<std::size_t>(n));
+    if (stop_at_header_end && got.find("\r\n\r\n") != std::string::npos) break;
+  }
+  return got;
+}
+
+/// Sends a raw request on a new connection and returns the status line's code (0: none).
+int RawStatus(unsigned short port, const std::string& request, const char* source = "127.0.0.1",
+              std::string* answer = nullptr) {
+  const int fd = Dial(port, source);
+  if (fd < 0) return 0;
+  if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
+    ::close(fd);
+    return 0;
+  }
+  const std::string got = ReadFor(fd, 10, nullptr, true);
+  ::close(fd);
+  if (answer) *answer = got;
+  if (got.rfind("HTTP/1.1 ", 0) != 0 || got.size() < 12) return 0;
+  return std::atoi(got.substr(9, 3).c_str());
+}
+
+/// A GET (or `method` with a JSON body) with the given Host (and Origin, when not empty).
+std::string Raw(const std::string& method, const std::string& target, const std::string& host,
+                const std::string& origin = "", const std::string& body = "") {
+  std::string r = method + " " + target + " HTTP/1.1\r\nHost: " + host + "\r\nConnection: close\r\n";
+  if (!origin.empty()) r += "Origin: " + origin + "\r\n";
+  if (!body.empty())
+    r += "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) + "\r\n";
+  return r + "\r\n" + body;
+}
+
+/// A WebSocket upgrade request.
+std::string Upgrade(const std::string& host, const std::string& origin) {
+  std::string r = "GET /api/v1/ws HTTP/1.1\r\nHost: " + host +
+                  "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
+                  "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+  if (!origin.empty()) r += "Origin: " + origin + "\r\n";
+  return r + "\r\n";
+}
 
 TEST_F(ServerTest, HttpRoutesAndLimits) {
   auto res = Request(http::verb::get, "/api/v1/plant");
@@ -286,6 +373,219 @@ TEST_F(ServerTest, OpenServerBindsOnlyToLoopback) {
   std::string why;
   EXPECT_FALSE(open.Start(&why));
   EXPECT_NE(why.find("access control is off"), std::string::npos) << why;
+}
+
+// DNS rebinding: a page of evil.example whose name resolves to 127.0.0.1 sends
+// "Host: evil.example" (and its own Origin). Only names of this server are served, in open mode
+// too; WebSockets and state-changing requests from a page of another origin are refused.
+TEST_F(ServerTest, HostHeaderMustNameThisServer) {
+  const std::string port = std::to_string(port_);
+  std::string answer;
+  EXPECT_EQ(RawStatus(port_, Raw("GET", "/api/v1/plant", "evil.example:" + port), "127.0.0.1", &answer), 421) << answer;
+  EXPECT_NE(answer.find("is not a name of this server"), std::string::npos) << answer;
+  const std::string run = R"({"chart": "quadtank-a-to-b", "mode": "semi"})";
+  EXPECT_EQ(RawStatus(port_, Raw("POST", "/api/v1/runs", "evil.example:" + port, "http://evil.example:" + port, run)), 421);
+  EXPECT_EQ(RawStatus(port_, Upgrade("evil.example:" + port, "http://evil.example:" + port)), 421);
+  EXPECT_EQ(RawStatus(port_, Upgrade("evil.example:" + port, "")), 421);
+  for (const char* bad : {"127.0.0.1.evil.example", "localhost.evil.example", "10.0.0.1", "[::2]", "::1", "", "evil.example:80:80"})
+    EXPECT_EQ(RawStatus(port_, Raw("GET", "/api/v1/plant", bad)), 421) << bad;
+  for (const std::string& good : std::vector<std::string>{"127.0.0.1:" + port, "127.0.0.1", "localhost:" + port,
+                                                          "LocalHost.", "[::1]:" + port, "127.0.0.2"})
+    EXPECT_EQ(RawStatus(port_, Raw("GET", "/api/v1/plant", good)), 200) << good;
+  // The right Host, but a page of another origin: refused for writes and WebSockets.
+  EXPECT_EQ(RawStatus(port_, Raw("POST", "/api/v1/runs", "127.0.0.1:" + port, "http://evil.example", run), "127.0.0.1", &answer), 403) << answer;
+  EXPECT_EQ(RawStatus(port_, Raw("PUT", "/api/v1/tags/LC2.sp", "127.0.0.1:" + port, "null", R"({"value": 12.1})")), 403);
+  EXPECT_EQ(RawStatus(port_, Upgrade("127.0.0.1:" + port, "http://evil.example:" + port)), 403);
+  EXPECT_EQ(RawStatus(port_, Raw("GET", "/api/v1/plant", "127.0.0.1:" + port, "http://evil.example")), 200) << "reads are not refused (the browser does not let the page read them)";
+  // Same origin, or no Origin (not a browser): served.
+  EXPECT_EQ(RawStatus(port_, Upgrade("127.0.0.1:" + port, "http://127.0.0.1:" + port)), 101);
+  EXPECT_EQ(RawStatus(port_, Upgrade("127.0.0.1:" + port, "")), 101);
+  EXPECT_EQ(RawStatus(port_, Raw("PUT", "/api/v1/tags/LC2.sp", "127.0.0.1:" + port, "http://127.0.0.1:" + port, R"({"value": 12.1})")), 200);
+  EXPECT_EQ(Json::parse(Request(http::verb::get, "/api/v1/runs").body())["runs"].size(), 0u) << "no run was created";
+
+  // --allow-host: more names.
+  ServerOptions so;
+  so.port = 0;
+  so.allow_hosts = {"plant.example", "Control-Room.example"};
+  Server named(host_.get(), so);
+  std::string why;
+  ASSERT_TRUE(named.Start(&why)) << why;
+  const std::string p2 = std::to_string(named.port());
+  EXPECT_EQ(RawStatus(named.port(), Raw("GET", "/api/v1/plant", "plant.example:" + p2)), 200);
+  EXPECT_EQ(RawStatus(named.port(), Raw("GET", "/api/v1/plant", "control-room.example")), 200);
+  EXPECT_EQ(RawStatus(named.port(), Upgrade("plant.example:" + p2, "http://plant.example:" + p2)), 101);
+  EXPECT_EQ(RawStatus(named.port(), Raw("GET", "/api/v1/plant", "other.example:" + p2)), 421);
+  named.Stop();
+  for (const char* bad : {"plant.example:8080", "", "http://plant.example", "a b"}) {
+    ServerOptions wrong;
+    wrong.port = 0;
+    wrong.allow_hosts = {bad};
+    Server s(host_.get(), wrong);
+    EXPECT_FALSE(s.Start(&why)) << bad;
+    EXPECT_NE(why.find("--allow-host"), std::string::npos) << why;
+  }
+}
+
+// Idle connections from one address cannot refuse the others: a cap per client address, and a
+// short time-out for a connection's first request.
+TEST_F(HostFixture, ConnectionsArePerAddressAndIdleOnesTimeOut) {
+  ServerOptions so;
+  so.port = 0;
+  so.max_connections = 100;  // the global cap, below what one address opens here
+  so.max_connections_per_address = 64;
+  so.request_seconds = 30;   // not this test's concern yet
+  Server server(host_.get(), so);
+  std::string why;
+  ASSERT_TRUE(server.Start(&why)) << why;
+  const unsigned short port = server.port();
+  std::vector<int> idle;
+  for (int i = 0; i < 120; ++i) {
+    const int fd = Dial(port, "127.0.0.1");
+    ASSERT_GE(fd, 0) << "connection " << i;
+    idle.push_back(fd);
+  }
+  // The connections past 64 are closed at once.
+  int closed = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (closed < 120 - 64 && std::chrono::steady_clock::now() < until) {
+    for (int& fd : idle) {
+      bool c = false;
+      if (fd < 0) continue;
+      ReadFor(fd, 0.001, &c);
+      if (c) {
+        ::close(fd);
+        fd = -1;
+        ++closed;
+      }
+    }
+  }
+  for (int fd : idle) {  // and no more than those
+    bool c = false;
+    if (fd >= 0) ReadFor(fd, 0.001, &c);
+    closed += c;
+  }
+  EXPECT_EQ(closed, 120 - 64) << "connections refused from the first address";
+  // Another address is served.
+  std::string answer;
+  EXPECT_EQ(RawStatus(port, Raw("GET", "/api/v1/plant", "127.0.0.1"), "127.0.0.2", &answer), 200) << answer;
+  for (int fd : idle)
+    if (fd >= 0) ::close(fd);
+  server.Stop();
+
+  // A connection that sends nothing is closed after request_seconds; one that has sent a
+  // request waits idle_seconds; a WebSocket stays.
+  so.request_seconds = 1;
+  so.idle_seconds = 30;
+  Server quick(host_.get(), so);
+  ASSERT_TRUE(quick.Start(&why)) << why;
+  const int silent = Dial(quick.port());
+  const int partial = Dial(quick.port());
+  const int served = Dial(quick.port());
+  ASSERT_GE(silent, 0);
+  ASSERT_GE(partial, 0);
+  ASSERT_GE(served, 0);
+  const std::string half = "GET /api/v1/plant HTTP/1.1\r\nHost: 127.0.0.1\r\n";  // never ends
+  ASSERT_EQ(::send(partial, half.data(), half.size(), MSG_NOSIGNAL), static_cast<ssize_t>(half.size()));
+  const std::string get = "GET /api/v1/plant HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_EQ(::send(served, get.data(), get.size(), MSG_NOSIGNAL), static_cast<ssize_t>(get.size()));
+  EXPECT_EQ(ReadFor(served, 5, nullptr, true).rfind("HTTP/1.1 200", 0), 0u);
+  WsClient ws;
+  ws.Connect(quick.port(), "/api/v1/ws");
+  EXPECT_EQ(ws.Next()["type"], "snapshot");
+  const auto t0 = std::chrono::steady_clock::now();
+  bool c1 = false, c2 = false, c3 = false;
+  ReadFor(silent, 5, &c1);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(c1) << "a connection without a request is closed";
+  EXPECT_LT(waited, 4.0);
+  ReadFor(partial, 3, &c2);
+  EXPECT_TRUE(c2) << "a request that never completes is closed";
+  ReadFor(served, 0.5, &c3);
+  EXPECT_FALSE(c3) << "a keep-alive connection after a request waits idle_seconds";
+  EXPECT_EQ(ws.Next()["type"], "update") << "the WebSocket goes on";
+  ::close(silent);
+  ::close(partial);
+  ::close(served);
+  quick.Stop();
+}
+
+// Out of file descriptors, the listener neither spins nor stops: it backs off, and serves again
+// once descriptors are free.
+TEST_F(HostFixture, AcceptBacksOffWhenOutOfFileDescriptors) {
+  ServerOptions so;
+  so.port = 0;
+  Server server(host_.get(), so);
+  std::string why;
+  ASSERT_TRUE(server.Start(&why)) << why;
+  const unsigned short port = server.port();
+  auto cpu = [] {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+  };
+  // What the process spends anyway (the control loop at speed 20).
+  double c0 = cpu();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const double baseline = cpu() - c0;
+
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  int highest = 0;  // the highest descriptor open now
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd"))
+    highest = std::max(highest, std::atoi(e.path().filename().c_str()));
+  rlimit low = old;
+  low.rlim_cur = static_cast<rlim_t>(highest + 16);
+  ASSERT_LT(low.rlim_cur, old.rlim_cur);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  std::vector<int> filler;
+  for (;;) {  // every descriptor in use
+    const int fd = ::dup(2);
+    if (fd < 0) break;
+    filler.push_back(fd);
+  }
+  if (filler.empty()) {
+    ::setrlimit(RLIMIT_NOFILE, &old);
+    FAIL() << "no descriptor to fill";
+  }
+  // A client in another process (its own descriptors): its connection waits in the backlog.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(filler.back());
+    const int fd = Dial(port);
+    if (fd < 0) ::_exit(3);
+    const char req[] = "GET /api/v1/plant HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+    if (::send(fd, req, sizeof req - 1, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof req - 1)) ::_exit(4);
+    char buf[16] = {};
+    std::size_t got = 0;
+    pollfd p{fd, POLLIN, 0};
+    while (got < 12 && ::poll(&p, 1, 30000) > 0) {
+      const ssize_t n = ::recv(fd, buf + got, 12 - got, 0);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    ::_exit(got == 12 && std::memcmp(buf, "HTTP/1.1 200", 12) == 0 ? 0 : 5);  // no malloc after fork
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  c0 = cpu();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const double starved = cpu() - c0;
+  for (int fd : filler) ::close(fd);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &old), 0);
+  std::cerr << "CPU over 1.5 s: " << baseline << " s normally, " << starved << " s out of descriptors\n";
+  EXPECT_LT(starved, baseline + 0.25) << "the accept loop spins";
+  int status = -1;
+  for (int i = 0; i < 1000 && ::waitpid(child, &status, WNOHANG) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (status == -1) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the waiting client is served once descriptors are free";
+  EXPECT_EQ(RawStatus(port, Raw("GET", "/api/v1/plant", "127.0.0.1")), 200);
+  server.Stop();
 }
 
 /// The server with access control: a real store in the test's folder.
