@@ -22,7 +22,7 @@ one_run() {  # one_run MODE: prints "p50 p99 max scans scan_p50 scan_p99 scan_ma
   local mode="$1" key="" args=()
   if [[ "$mode" == store ]]; then
     local db="$tmp/records-$RANDOM.db"
-    echo "bench-password-1" >"$tmp/pw"
+    (umask 077; echo "bench-password-1" >"$tmp/pw")
     "$gf" users add eng --role engineer --password-file "$tmp/pw" --store "$db" >/dev/null 2>&1
     "$gf" approve --library "$root/library/quadtank" --user eng --password-file "$tmp/pw" --store "$db" >/dev/null 2>&1
     key="$("$gf" users key add --name bench --role admin --store "$db" 2>/dev/null | tail -n 1)"

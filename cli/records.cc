@@ -1,6 +1,7 @@
 #include "cli/records.h"
 
 #include <pwd.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -88,6 +89,15 @@ bool ParseTime(const std::string& s, double* t) {
 bool ReadPassword(const std::string& file, const std::string& prompt, bool confirm,
                   std::string* password, std::string* error) {
   if (!file.empty()) {
+    // Like the audit key file: a password file others can read is refused (a pipe, such as
+    // <(...), is not a file others can read later).
+    if (struct stat sb {}; ::stat(file.c_str(), &sb) == 0 && S_ISREG(sb.st_mode) && (sb.st_mode & 077)) {
+      char mode[8];
+      std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(sb.st_mode & 07777));
+      *error = "password file " + file + " is accessible by group or others (mode " + mode +
+               "); refusing to use it: chmod 600 " + file;
+      return false;
+    }
     std::ifstream in(file, std::ios::binary);
     if (!in) {
       *error = "cannot read password file " + file;

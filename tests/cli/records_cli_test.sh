@@ -35,11 +35,23 @@ DB=$T/records.db
 printf 'engineer pass\n' >"$T/eng.pw"
 printf 'operator pass\n' >"$T/op.pw"
 printf 'short\n' >"$T/short.pw"
+printf 'viewer pass\n' >"$T/open.pw"
+chmod 644 "$T/open.pw"
 
-# 1. Users: the first command creates the database and its key (0600).
+# 1. Users: the first command creates the database and its key (0600). A password file that
+# others can read is refused (as the key file is), before anything is created.
+umask 022
+refuse "password file readable by others" 2 "password file $T/open.pw is accessible by group or others (mode 0644)" \
+  "$GF" users add eng --role engineer --store "$DB" --password-file "$T/open.pw"
+[ ! -e "$DB" ] || { echo "FAIL: a refused users add created the database"; fail=1; }
+chmod 600 "$T/eng.pw" "$T/op.pw" "$T/short.pw"
 check "add engineer" "$GF" users add eng --role engineer --store "$DB" --password-file "$T/eng.pw"
 expect "key created" "created database" "$T/err"
 [ "$(stat -c %a "$DB.key")" = 600 ] || { echo "FAIL: key mode $(stat -c %a "$DB.key")"; fail=1; }
+for f in "$DB" "$DB-wal" "$DB-shm"; do
+  if [ -e "$f" ] && [ "$(stat -c %a "$f")" != 600 ]; then echo "FAIL: $f mode $(stat -c %a "$f")"; fail=1; fi
+done
+[ "$(stat -c %a "$DB")" = 600 ] || { echo "FAIL: database mode $(stat -c %a "$DB")"; fail=1; }
 [ "$(stat -c %s "$DB.key")" = 32 ] || { echo "FAIL: key size"; fail=1; }
 check "add operator" "$GF" users add op --role operator --store "$DB" --password-file "$T/op.pw"
 refuse "password on the command line" 2 "" \
@@ -67,6 +79,9 @@ assert u["op"]["role"] == "viewer" and u["op"]["disabled"] is True, u
 assert u["eng"]["role"] == "engineer" and u["eng"]["disabled"] is False, u
 EOF
 check "enable" "$GF" users enable op --store "$DB"
+refuse "passwd: password file readable by others" 2 "is accessible by group or others" \
+  "$GF" users passwd op --store "$DB" --password-file "$T/open.pw"
+check "passwd" "$GF" users passwd op --store "$DB" --password-file "$T/op.pw"
 refuse "list of a missing database" 3 "no database" "$GF" users list --store "$T/none.db"
 [ ! -e "$T/none.db" ] || { echo "FAIL: a missing database was created"; fail=1; }
 

@@ -33,7 +33,7 @@ fail() { echo "FAIL: $*"; for f in serve*.log; do [[ -f $f ]] && sed "s/^/  $f: 
 
 db="$tmp/records.db"
 cp -r "$src/library/quadtank" lib
-echo "engineer-password-1" > pw
+(umask 077; echo "engineer-password-1" > pw)
 "$gf" users add eng --role engineer --password-file pw --store "$db" >out 2>err || fail "users add: $(cat err)"
 "$gf" approve --library lib --user eng --password-file pw --store "$db" >out 2>err || fail "approve: $(cat err)"
 key="$("$gf" users key add --name t --role operator --store "$db" 2>err | tail -n 1)"
