@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <set>
@@ -187,6 +188,12 @@ std::string Trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
 }
 
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 std::string Join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -214,12 +221,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     report.Error(1, "", "max-iterations must be between 1 and 10000");
   if (d.options.scan_multiple < 1) report.Error(1, "", "scan-multiple must be at least 1");
   const bool iec = d.options.actions == ActionSemantics::kIec;
+  // The minor version the chart says (-1: not a 1.x version), for features of later minors.
+  std::int64_t minor = -1;
+  if (d.version.rfind("1.", 0) == 0 && d.version.size() > 2 &&
+      d.version.find_first_not_of("0123456789", 2) == std::string::npos)
+    minor = d.version.size() > 6 ? 1000000 : std::stoll(d.version.substr(2));
   if (iec) {
     // IEC actions are chart format 1.1: a 1.0 chart cannot use them (docs/chart-format.md).
-    std::int64_t minor = -1;
-    if (d.version.rfind("1.", 0) == 0 && d.version.size() > 2 &&
-        d.version.find_first_not_of("0123456789", 2) == std::string::npos)
-      minor = d.version.size() > 6 ? 1000000 : std::stoll(d.version.substr(2));
     // A warning, not an error: the chart is unambiguous here, but a 1.0 reader refuses it.
     if (minor < 1)
       report.Warning(1, "", "actions=\"iec\" (IEC 61131-3 actions) is a feature of chart format "
@@ -231,6 +239,12 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                  "named actions (<actions>) need IEC 61131-3 action semantics: write "
                  "actions=\"iec\" on <chart>");
   }
+  // Final steps are chart format 1.2: a reader of 1.0 or 1.1 refuses the attribute.
+  if (minor < 2 &&
+      std::any_of(d.steps.begin(), d.steps.end(), [](const StepDef& st) { return st.final; }))
+    report.Warning(1, "", "final=\"true\" (final steps) is a feature of chart format 1.2, but "
+                          "the chart says version \"" + d.version +
+                          "\" (a reader of an older format refuses it): write version=\"1.2\"");
 
   // ---- Ids ---------------------------------------------------------------------------------
   const std::size_t ns = d.steps.size(), nt = d.transitions.size();
@@ -342,6 +356,7 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     Step& s = c.steps_[i];
     s.kind = sd.kind;
     s.initial = sd.initial;
+    s.final = sd.final;
     s.mode = sd.mode;
     s.max_time = sd.max_time;
     s.on_timeout = sd.on_timeout;
@@ -361,6 +376,10 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       report.Error(sd.where.line, sd.id,
                    "initial step inside macro step '" + sd.parent +
                        "': a macro step starts at its enter step");
+    if (sd.final && !sd.parent.empty())
+      report.Error(sd.where.line, sd.id,
+                   "final step inside macro step '" + sd.parent +
+                       "': a macro step ends at its exit step; final marks the end of the chart");
     if ((sd.enter || sd.exit) && sd.parent.empty())
       report.Error(sd.where.line, sd.id,
                    std::string(sd.enter ? "enter" : "exit") + " step outside any macro step");
@@ -404,6 +423,12 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       report.Error(md.where.line, md.id,
                    exits.empty() ? "macro step has no exit step"
                                  : "macro step has several exit steps: " + Join(exits, ", "));
+    if (enters.size() == 1 && exits.size() == 1 && m.enter == m.exit)
+      report.Error(md.where.line, md.id,
+                   "step '" + enters.front() +
+                       "' is both the enter and the exit step of the macro step: a macro step "
+                       "needs a transition from its enter step towards its exit step (use a "
+                       "plain step for a single step)");
   }
 
   // ---- Transitions: structure --------------------------------------------------------------
@@ -476,8 +501,26 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                      "exit step '" + d.steps[static_cast<std::size_t>(s)].id +
                          "' cannot have outgoing transitions: the transition after its macro "
                          "step leaves it");
+      if (d.steps[static_cast<std::size_t>(s)].final)
+        report.Error(td.where.line, td.id,
+                     "final step '" + d.steps[static_cast<std::size_t>(s)].id +
+                         "' cannot have outgoing transitions: the sequence ends there");
     }
     for (Index s : t.to) c.steps_[static_cast<std::size_t>(s)].in.push_back(static_cast<Index>(i));
+  }
+
+  // ---- Final steps -------------------------------------------------------------------------
+  for (std::size_t i = 0; i < ns; ++i) c.has_final_ |= c.steps_[i].final && c.steps_[i].parent == kNone;
+  if (c.has_final_) {
+    // A dead end that is not final: a run that reaches it neither goes on nor completes.
+    for (std::size_t i = 0; i < ns; ++i) {
+      const Step& st = c.steps_[i];
+      if (st.parent == kNone && !st.final && st.out.empty() && st.exceptions.empty())
+        report.Warning(d.steps[i].where.line, d.steps[i].id,
+                       "step '" + d.steps[i].id +
+                           "' has no outgoing transition and is not final: a run that reaches "
+                           "it does not complete (mark it final=\"true\" if the sequence ends there)");
+    }
   }
 
   // ---- Initial steps and reachability ------------------------------------------------------
@@ -905,6 +948,9 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
         report.Error(sd.where.line, sd.id, "ramp has no duration");
       else
         compile_value(sd.where.line, sd.id, "duration", sd.duration, &s.duration);
+      if (s.duration.is_constant() && s.duration.Evaluate(nullptr) < 0)
+        report.Error(sd.where.line, sd.id,
+                     "ramp duration '" + sd.duration + "' is negative: a ramp lasts 0 s or more");
     }
     if (sd.kind == StepKind::kFunctionTable) {
       if (sd.table.empty()) report.Error(sd.where.line, sd.id, "function table has no points");
@@ -917,7 +963,12 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
         else if (k > 0 && p.t < sd.table[k - 1].t)
           report.Error(sd.where.line, sd.id,
                        "function table point " + std::to_string(k + 1) +
-                           ": times must not decrease");
+                           ": times must increase");
+        else if (k > 0 && p.t == sd.table[k - 1].t)
+          report.Error(sd.where.line, sd.id,
+                       "function table points " + std::to_string(k) + " and " +
+                           std::to_string(k + 1) + " have the same time t=" + ShortNumber(p.t) +
+                           ": times must increase (write a jump as a short steep segment)");
       }
     } else if (!sd.table.empty()) {
       report.Error(sd.where.line, sd.id, "only a functiontable has points");

@@ -115,6 +115,9 @@ struct StepDef {
   bool initial{false};
   bool enter{false};  ///< enter step of the enclosing macro step
   bool exit{false};   ///< exit step of the enclosing macro step
+  /// A final step: the sequence ends here (top level only; no outgoing transitions). A chart
+  /// with final steps completes when every active top-level step is final.
+  bool final{false};
   std::string label;
   Layout layout;
   std::vector<ActionDef> actions;
@@ -135,7 +138,7 @@ struct StepDef {
   SourceLocation where;
   bool operator==(const StepDef& o) const {
     return id == o.id && kind == o.kind && initial == o.initial && enter == o.enter &&
-           exit == o.exit && label == o.label && layout == o.layout && actions == o.actions &&
+           exit == o.exit && final == o.final && label == o.label && layout == o.layout && actions == o.actions &&
            max_time == o.max_time && on_timeout == o.on_timeout && tag == o.tag &&
            value == o.value && duration == o.duration && table == o.table && mode == o.mode &&
            parent == o.parent;
@@ -287,6 +290,7 @@ struct Step {
   Index inside_end{kNone}; ///< macro: steps [self+1, inside_end) are inside it (document order)
   int depth{0};            ///< number of enclosing macro steps
   bool initial{false};
+  bool final{false};
   std::vector<CompiledAction> on_enter, on_exit, periodic, on_abort;
   std::vector<expr::Slot> n_targets;
   std::vector<std::int32_t> associations;  ///< IEC charts: this step's IecAssociations
@@ -338,6 +342,9 @@ class Chart {
   const std::vector<TagRef>& tags() const { return tags_; }
   const SlotLayout& layout() const { return layout_; }
   const std::vector<Index>& initial_steps() const { return initial_; }
+  /// True when some step is marked final: the run completes only on final steps
+  /// (docs/semantics.md, phase 10); otherwise by the structural fallback rule.
+  bool has_final_steps() const { return has_final_; }
   /// IEC charts: the action controls, named actions first (in ChartDef::named_actions order),
   /// then inline bodies in document order; and every action block. Empty in other charts.
   const std::vector<IecAction>& iec_actions() const { return iec_actions_; }
@@ -357,6 +364,7 @@ class Chart {
   std::vector<Transition> transitions_;
   std::vector<TagRef> tags_;
   std::vector<Index> initial_;
+  bool has_final_{false};
   std::vector<IecAction> iec_actions_;
   std::vector<IecAssociation> associations_;
   SlotLayout layout_;

@@ -822,6 +822,7 @@ class Importer {
     if (kind == "macrostep") s->kind = StepKind::kMacro;
     s->enter = gf->BoolAttribute("enter", false);
     s->exit = gf->BoolAttribute("exit", false);
+    s->final = gf->BoolAttribute("final", false);
     s->label = Attr(gf, "label");
     s->layout = GfLayout(gf);
     s->max_time = OptNumber(gf, "max-time");
@@ -1180,6 +1181,7 @@ class Exporter {
     g->SetAttribute("kind", kind);
     if (s.enter) g->SetAttribute("enter", "true");
     if (s.exit) g->SetAttribute("exit", "true");
+    if (s.final) g->SetAttribute("final", "true");
     if (!s.label.empty()) g->SetAttribute("label", s.label.c_str());
     if (s.layout.x) g->SetAttribute("x", st::FormatNumber(*s.layout.x).c_str());
     if (s.layout.y) g->SetAttribute("y", st::FormatNumber(*s.layout.y).c_str());

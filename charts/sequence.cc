@@ -143,6 +143,8 @@ std::vector<Problem> CheckSequence(const Sequence& s) {
       const std::string at = where + ": point " + std::to_string(k + 1);
       if (!std::isfinite(p.t) || !std::isfinite(p.value)) ck.Error(at, "t or value is not finite");
       else if (p.t < t) ck.Error(at, "t = " + Exact(p.t) + " s is before the previous point (" + Exact(t) + " s)");
+      else if (k > 0 && p.t == t)
+        ck.Error(at, "t = " + Exact(p.t) + " s is the time of the previous point (a function table's times increase)");
       else t = p.t;
     }
   }
@@ -277,6 +279,7 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
   const double col = L.column, row = L.row;
 
   ChartDef def;
+  def.version = "1.2";  // final steps (chart format 1.2)
   def.name = !s.name.empty() ? s.name
                              : (s.plant.empty() ? std::string() : s.plant + ": ") + "grade " +
                                    s.from_grade + " to grade " + s.to_grade;
@@ -349,8 +352,10 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
     t.priority = prio++;
     t.confirm = false;
     def.transitions.push_back(t);
-    def.steps.push_back(MakeStep("Refused_" + part, StepKind::kStep, "start refused: " + reason, x,
-                                 row, ""));
+    StepDef refused =
+        MakeStep("Refused_" + part, StepKind::kStep, "start refused: " + reason, x, row, "");
+    refused.final = true;  // the sequence ends here: the change was not started
+    def.steps.push_back(refused);
   };
   for (const auto& e : s.start_check.values)
     refuse(IdPart(e.tag), ValueCondition(e),
@@ -493,6 +498,7 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
   def.transitions.push_back(hand);
   StepDef grade_to = MakeStep(to_id, StepKind::kStep, "Grade " + s.to_grade + " in production", 0,
                               row * 2, "");
+  grade_to.final = true;  // the sequence ends at the new grade
   if (!s.hand_over.values.empty())
     grade_to.actions.push_back(Action(Qualifier::kS, Statements(s.hand_over.values)));
   def.steps.push_back(grade_to);
@@ -502,9 +508,11 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
     ab.exception = true;
     ab.confirm = false;
     def.transitions.push_back(ab);
-    def.steps.push_back(MakeStep("Aborted", StepKind::kStep,
-                                 "change aborted: present values held, loops in stationary control",
-                                 -col, row * 2, ""));
+    StepDef aborted = MakeStep("Aborted", StepKind::kStep,
+                               "change aborted: present values held, loops in stationary control",
+                               -col, row * 2, "");
+    aborted.final = true;
+    def.steps.push_back(aborted);
   }
   // Document order: depth first (a macro step, then its inside).
   return def;

@@ -49,7 +49,7 @@ struct ReferenceTrack {
   std::string tag;    ///< the tag written, e.g. "LC1.sp"
   std::string label;  ///< e.g. "x1 setpoint (predicted level)"
   std::string unit;   ///< e.g. "cm"
-  std::vector<TablePoint> points;  ///< (t since the change began, value), t not decreasing
+  std::vector<TablePoint> points;  ///< (t since the change began, value), t increasing
   bool operator==(const ReferenceTrack&) const = default;
 };
 

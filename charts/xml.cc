@@ -466,27 +466,28 @@ class Reader {
     if (!idp) Error(line, "", "<" + std::string(name) + "> has no id");
     switch (s.kind) {
       case StepKind::kStep:
-        CheckAttributes(e, {"id", "initial", "enter", "exit", "max-time", "on-timeout", "label",
+        CheckAttributes(e, {"id", "initial", "final", "enter", "exit", "max-time", "on-timeout", "label",
                             "x", "y"}, id);
         break;
       case StepKind::kStepChange:
-        CheckAttributes(e, {"id", "initial", "enter", "exit", "max-time", "on-timeout", "label",
+        CheckAttributes(e, {"id", "initial", "final", "enter", "exit", "max-time", "on-timeout", "label",
                             "x", "y", "tag", "value"}, id);
         break;
       case StepKind::kRamp:
-        CheckAttributes(e, {"id", "initial", "enter", "exit", "max-time", "on-timeout", "label",
+        CheckAttributes(e, {"id", "initial", "final", "enter", "exit", "max-time", "on-timeout", "label",
                             "x", "y", "tag", "target", "duration"}, id);
         break;
       case StepKind::kFunctionTable:
-        CheckAttributes(e, {"id", "initial", "enter", "exit", "max-time", "on-timeout", "label",
+        CheckAttributes(e, {"id", "initial", "final", "enter", "exit", "max-time", "on-timeout", "label",
                             "x", "y", "tag"}, id);
         break;
       case StepKind::kMacro:
-        CheckAttributes(e, {"id", "initial", "enter", "exit", "max-time", "on-timeout", "label",
+        CheckAttributes(e, {"id", "initial", "final", "enter", "exit", "max-time", "on-timeout", "label",
                             "x", "y", "mode"}, id);
         break;
     }
     s.initial = Bool(e, "initial", false, id);
+    s.final = Bool(e, "final", false, id);
     s.enter = Bool(e, "enter", false, id);
     s.exit = Bool(e, "exit", false, id);
     s.max_time = Number(e, "max-time", id);
@@ -736,6 +737,7 @@ class Writer {
     p_.Open(StepKindName(s.kind));
     p_.Attr("id", s.id);
     if (s.initial) p_.Attr("initial", "true");
+    if (s.final) p_.Attr("final", "true");
     if (s.enter) p_.Attr("enter", "true");
     if (s.exit) p_.Attr("exit", "true");
     if (!s.label.empty()) p_.Attr("label", s.label);

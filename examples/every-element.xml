@@ -65,7 +65,7 @@
     <point t="0" value="12.4"/>
     <point t="30" value="13.0"/>
     <point t="60" value="13.0"/>
-    <point t="60" value="13.5"/>  <!-- same t twice: a jump; at exactly t=60 the later point holds -->
+    <point t="61" value="13.5"/>  <!-- times increase: a jump is a short steep segment -->
     <point t="90" value="14.1"/>
     <action qualifier="S">h2_sp = 12.7</action>
   </functiontable>

@@ -38,7 +38,7 @@
       <point t="12.5" value="0.9419"/>
       <point t="25" value="1.7857"/>
       <point t="37.5" value="3.0475"/>
-      <point t="50" value="4.7562"/>
+      <point t="49.99" value="4.7562"/>
       <point t="50" value="2.6209"/>
     </functiontable>
     <functiontable id="FF_u2" tag="LC1.ff" label="u2 feedforward (PWL4)" x="-40" y="80">
@@ -46,7 +46,7 @@
       <point t="12.5" value="5.1481"/>
       <point t="25" value="4.3130"/>
       <point t="37.5" value="2.8097"/>
-      <point t="50" value="0.0356"/>
+      <point t="49.99" value="0.0356"/>
       <point t="50" value="3.0247"/>
     </functiontable>
     <functiontable id="SP_x1" tag="LC1.sp" label="x1 setpoint (optimal trajectory)" x="40" y="80">

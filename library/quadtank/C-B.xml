@@ -1,13 +1,13 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="quadtank: grade C to grade B" alternatives="priority">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="quadtank: grade C to grade B" alternatives="priority">
   <metadata><grades from="C" to="B"/><generator>gradeflow-optimizer 0.1.0</generator><problem_hash>84c456faa809b56c</problem_hash><status>converged</status><cost>0.6848648725</cost><max_terminal_residual>3.311375174e-09</max_terminal_residual><horizon>100</horizon><plant>quadtank</plant><plant_config>thesis-ch3</plant_config><dcs>quadtank</dcs><parameterization>pwl-4-free</parameterization><made>2026-12-13T12:11:53Z</made><problem format="json">{"plant":"quadtank","config":"thesis-ch3","from":"C","to":"B","horizon":100.0,"cost":{"R":[],"Q":[],"scale":0.005},"terminal":{"states":[],"tolerance":1e-06},"parameterization":{"order":1,"segments":4,"times":"free","continuous":true,"min":null,"max":null,"min_segment":1.0,"switching":"per-control","continuity_constraints":false,"u0":"free"},"controls":{},"algorithm":"slsqp","max_evaluations":2000,"staged":true,"multistart":{"count":0,"seed":1},"start":{},"integration":{"rtol":1e-10,"atol":1e-10,"method":"adams","sensitivities":"augmented"}}</problem></metadata>
   <step id="Grade_C" initial="true" label="Grade C in production" x="0" y="0"/>
-  <step id="Refused_x1" label="start refused: x1 is not within 0.21 cm of grade C's 7 cm" x="160" y="80"/>
-  <step id="Refused_x2" label="start refused: x2 is not within 0.42 cm of grade C's 14 cm" x="320" y="80"/>
-  <step id="Refused_x3" label="start refused: x3 is not within 0.42 cm of grade C's 2.7689 cm" x="480" y="80"/>
-  <step id="Refused_x4" label="start refused: x4 is not within 0.42 cm of grade C's 8.1416 cm" x="640" y="80"/>
-  <step id="Refused_LC1_mode" label="start refused: loop LC1 is not in automatic mode" x="800" y="80"/>
-  <step id="Refused_LC2_mode" label="start refused: loop LC2 is not in automatic mode" x="960" y="80"/>
+  <step id="Refused_x1" final="true" label="start refused: x1 is not within 0.21 cm of grade C's 7 cm" x="160" y="80"/>
+  <step id="Refused_x2" final="true" label="start refused: x2 is not within 0.42 cm of grade C's 14 cm" x="320" y="80"/>
+  <step id="Refused_x3" final="true" label="start refused: x3 is not within 0.42 cm of grade C's 2.7689 cm" x="480" y="80"/>
+  <step id="Refused_x4" final="true" label="start refused: x4 is not within 0.42 cm of grade C's 8.1416 cm" x="640" y="80"/>
+  <step id="Refused_LC1_mode" final="true" label="start refused: loop LC1 is not in automatic mode" x="800" y="80"/>
+  <step id="Refused_LC2_mode" final="true" label="start refused: loop LC2 is not in automatic mode" x="960" y="80"/>
   <transition id="Start" from="Grade_C" to="Change" condition="abs(x1 - 7) &lt;= 0.21 and abs(x2 - 14) &lt;= 0.42 and abs(x3 - 2.7689486379902384) &lt;= 0.42 and abs(x4 - 8.141595901541645) &lt;= 0.42 and LC1.mode &gt;= 0.5 and LC2.mode &gt;= 0.5" priority="0" label="start the change C to B: plant at grade C (x1 = 7 cm ± 0.21 cm, x2 = 14 cm ± 0.42 cm, x3 = 2.7689 cm ± 0.42 cm, x4 = 8.1416 cm ± 0.42 cm, LC1 in auto, LC2 in auto)" x="0" y="40"/>
   <transition id="Refuse_x1" from="Grade_C" to="Refused_x1" condition="not (abs(x1 - 7) &lt;= 0.21)" priority="1" confirm="false" label="refuse the start: x1 is not within 0.21 cm of grade C's 7 cm" x="160" y="40"/>
   <transition id="Refuse_x2" from="Grade_C" to="Refused_x2" condition="not (abs(x2 - 14) &lt;= 0.42)" priority="2" confirm="false" label="refuse the start: x2 is not within 0.42 cm of grade C's 14 cm" x="320" y="40"/>
@@ -266,7 +266,7 @@
     <transition id="SP_x2_done" from="SP_x2" to="SP_x2_end" condition="SP_x2.t &gt;= 100" confirm="false" label="after 100 s" x="240" y="120"/>
     <transition id="Change_join" from="u1_end u2_end SP_x1_end SP_x2_end" to="Change_exit" condition="true" confirm="false" label="every track is done" x="0" y="440"/>
   </macrostep>
-  <step id="Grade_B" label="Grade B in production" x="0" y="160">
+  <step id="Grade_B" final="true" label="Grade B in production" x="0" y="160">
     <action qualifier="S">LC2.ff = 2.6209084827639537; LC1.ff = 3.024674834878635; LC1.sp = 9; LC2.sp = 12</action>
   </step>
   <transition id="Hand_over" from="Change" to="Grade_B" condition="true" label="hand over to grade B" x="0" y="120"/>

@@ -703,9 +703,107 @@ TEST(Loader, FunctionTableWithDecreasingTimes) {
     <point t="20" value="4"/>
   </functiontable>
 </chart>)");
-  EXPECT_TRUE(HasError(l, "function table point 3: times must not decrease", 2, "F"));
-  // Equal times are a jump, not an error.
-  EXPECT_EQ(CountErrors(l, "times must not decrease"), 1) << l.Listing();
+  EXPECT_TRUE(HasError(l, "function table point 3: times must increase", 2, "F"));
+  EXPECT_TRUE(HasError(l, "function table points 3 and 4 have the same time t=20", 2, "F"));
+  EXPECT_EQ(CountErrors(l, "times must increase"), 2) << l.Listing();
+}
+
+TEST(Loader, FunctionTableWithTwoPointsAtTheSameTime) {
+  // Which of two values holds at one instant is not for the chart to leave open: refused.
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
+  <step id="A" initial="true"/>
+  <transition id="T" from="A" to="F"/>
+  <functiontable id="F" tag="u">
+    <point t="0" value="1"/>
+    <point t="60" value="2"/>
+    <point t="60" value="3"/>
+  </functiontable>
+</chart>)");
+  EXPECT_TRUE(HasError(l, "function table points 2 and 3 have the same time t=60", 4, "F"));
+  EXPECT_EQ(CountErrors(l, "function table"), 1) << l.Listing();
+}
+
+TEST(Loader, RampWithNegativeDuration) {
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
+  <step id="A" initial="true"/>
+  <transition id="T1" from="A" to="R"/>
+  <ramp id="R" tag="u" target="2" duration="-5"/>
+  <transition id="T2" from="R" to="Q"/>
+  <ramp id="Q" tag="u" target="1" duration="2 - 3"/>
+  <transition id="T3" from="Q" to="Z"/>
+  <ramp id="Z" tag="u" target="1" duration="0"/>
+</chart>)");
+  EXPECT_TRUE(HasError(l, "ramp duration '-5' is negative", 4, "R"));
+  EXPECT_TRUE(HasError(l, "ramp duration '2 - 3' is negative", 6, "Q"));
+  // Zero is a ramp that writes its target at once; a computed duration is checked at run time.
+  EXPECT_EQ(CountErrors(l, "is negative"), 2) << l.Listing();
+}
+
+TEST(Loader, RampWithComputedDurationLoads) {
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
+  <variable name="d" initial="-1"/>
+  <step id="A" initial="true"/>
+  <transition id="T1" from="A" to="R"/>
+  <ramp id="R" tag="u" target="2" duration="d"/>
+</chart>)");
+  EXPECT_TRUE(l.chart) << l.Listing();
+}
+
+TEST(Loader, FinalStepRules) {
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="t">
+  <step id="A" initial="true"/>
+  <transition id="T1" from="A" to="B"/>
+  <step id="B" final="true"/>
+  <transition id="T2" from="B" to="A"/>
+  <transition id="T3" from="A" to="M"/>
+  <macrostep id="M">
+    <step id="E" enter="true" final="true"/>
+    <transition id="TE" from="E" to="X"/>
+    <step id="X" exit="true"/>
+  </macrostep>
+  <transition id="T4" from="M" to="A"/>
+</chart>)");
+  EXPECT_TRUE(HasError(l, "final step 'B' cannot have outgoing transitions", 5, "T2"));
+  EXPECT_TRUE(HasError(l, "final step inside macro step 'M'", 8, "E"));
+}
+
+TEST(Loader, FinalStepsWarnAboutOtherDeadEndsAndOldVersions) {
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
+  <step id="A" initial="true"/>
+  <transition id="T1" from="A" to="B" condition="a"/>
+  <transition id="T2" from="A" to="C" condition="not a"/>
+  <step id="B" final="true"/>
+  <step id="C"/>
+</chart>)");
+  ASSERT_TRUE(l.chart) << l.Listing();
+  EXPECT_TRUE(l.chart->has_final_steps());
+  EXPECT_TRUE(l.chart->step(l.chart->FindStep("B")).final);
+  bool dead_end = false, version = false;
+  for (const auto& p : l.problems) {
+    dead_end |= p.severity == Problem::Severity::kWarning && p.element == "C" && p.line == 6 &&
+                p.message.find("has no outgoing transition and is not final") != std::string::npos;
+    version |= p.severity == Problem::Severity::kWarning &&
+               p.message.find("feature of chart format 1.2") != std::string::npos;
+  }
+  EXPECT_TRUE(dead_end) << l.Listing();
+  EXPECT_TRUE(version) << l.Listing();
+  // Without final steps, no such warnings: the structural rule applies.
+  auto plain = Load(kValid);
+  ASSERT_TRUE(plain.chart);
+  EXPECT_FALSE(plain.chart->has_final_steps());
+  EXPECT_TRUE(plain.problems.empty()) << plain.Listing();
+}
+
+TEST(Loader, MacroStepWhoseEnterStepIsItsExitStep) {
+  auto l = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="t">
+  <step id="A" initial="true"/>
+  <transition id="T" from="A" to="M"/>
+  <macrostep id="M">
+    <step id="E" enter="true" exit="true"/>
+  </macrostep>
+  <transition id="T2" from="M" to="A"/>
+</chart>)");
+  EXPECT_TRUE(HasError(l, "step 'E' is both the enter and the exit step of the macro step", 4, "M"));
 }
 
 TEST(Loader, FunctionTableNegativeTimeAndNoPoints) {
@@ -973,7 +1071,7 @@ TEST(Loader, ManyErrorsReportedAtOnce) {
       {"step is unreachable from the enter step of macro step 'M'", 13, "ME"},
       {"an exception transition must come from exactly one macro step", 15, "Tx"},
       {"step is unreachable from the initial steps", 16, "F"},
-      {"function table point 2: times must not decrease", 16, "F"},
+      {"function table point 2: times must increase", 16, "F"},
       {"unknown element <wibble>", 20, ""},
   };
   for (const auto& e : expected) {
@@ -1068,7 +1166,9 @@ std::string NestedMacroChart(int levels) {
     std::string n = std::to_string(k), next = std::to_string(k + 1);
     s += "<macrostep id=\"M" + n + "\">\n";
     if (k == levels) {
-      s += "<step id=\"E" + n + "\" enter=\"true\" exit=\"true\"/>\n";
+      s += "<step id=\"E" + n + "\" enter=\"true\"/>\n";
+      s += "<transition id=\"TE" + n + "\" from=\"E" + n + "\" to=\"X" + n + "\"/>\n";
+      s += "<step id=\"X" + n + "\" exit=\"true\"/>\n";
     } else {
       s += "<step id=\"E" + n + "\" enter=\"true\"/>\n";
       s += "<transition id=\"TE" + n + "\" from=\"E" + n + "\" to=\"M" + next +
@@ -1091,8 +1191,8 @@ TEST(Loader, FiftyLevelsOfMacroSteps) {
   auto l = Load(NestedMacroChart(50));
   ASSERT_TRUE(l.chart) << l.Listing();
   EXPECT_TRUE(l.problems.empty()) << l.Listing();
-  // S0 + per level M, E (+ X except innermost).
-  EXPECT_EQ(l.chart->num_steps(), 1u + 50u * 2 + 49u);
+  // S0 + per level M, E, X.
+  EXPECT_EQ(l.chart->num_steps(), 1u + 50u * 3);
   Index inner = l.chart->FindStep("E50");
   ASSERT_NE(inner, kNone);
   EXPECT_EQ(l.chart->step(inner).depth, 50);

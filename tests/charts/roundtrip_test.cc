@@ -71,7 +71,7 @@ std::string Diff(const ChartDef& a, const ChartDef& b) {
     if (x == y) continue;
     o << "step " << i << " (" << x.id << " vs " << y.id << "):";
     if (x.kind != y.kind) o << " kind";
-    if (x.initial != y.initial || x.enter != y.enter || x.exit != y.exit) o << " placement";
+    if (x.initial != y.initial || x.final != y.final || x.enter != y.enter || x.exit != y.exit) o << " placement";
     if (x.label != y.label) o << " label '" << x.label << "' vs '" << y.label << "'";
     if (!(x.layout == y.layout))
       o << " layout " << Num(x.layout.x) << "," << Num(x.layout.y) << " vs " << Num(y.layout.x)
@@ -326,7 +326,7 @@ ChartDef MemoryChart() {
   table.id = "Table";
   table.kind = StepKind::kFunctionTable;
   table.tag = "h1_sp";
-  table.table = {{0, 12.4}, {30, 13}, {30, 13.5}, {90, 14.1}};
+  table.table = {{0, 12.4}, {30, 13}, {31, 13.5}, {90, 14.1}};
   table.actions = {{Qualifier::kS, "h2_sp = 12.7", {}, {}, {}}};
   StepDef macro;
   macro.id = "M";
@@ -432,6 +432,32 @@ TEST(RoundTrip, MinimalChartInMemory) {
   d.steps = {s};
   ChartDef d2 = Parse(WriteChartXml(d), "minimal");
   EXPECT_TRUE(d == d2) << Diff(d, d2);
+}
+
+TEST(RoundTrip, FinalStep) {
+  // final="true" (chart format 1.2) is read, written and read back; the written chart is valid.
+  ChartDef d;
+  d.name = "x";
+  d.version = "1.2";
+  StepDef s;
+  s.id = "S";
+  s.initial = true;
+  StepDef e;
+  e.id = "End";
+  e.final = true;
+  d.steps = {s, e};
+  TransitionDef t;
+  t.id = "T";
+  t.from = {"S"};
+  t.to = {"End"};
+  d.transitions = {t};
+  const std::string xml = WriteChartXml(d);
+  EXPECT_NE(xml.find("<step id=\"End\" final=\"true\""), std::string::npos) << xml;
+  ChartDef d2 = Parse(xml, "final");
+  EXPECT_TRUE(d == d2) << Diff(d, d2);
+  EXPECT_TRUE(d2.steps[1].final);
+  EXPECT_FALSE(d2.steps[0].final);
+  EXPECT_TRUE(ValidatesAgainstSchema(xml, "final"));
 }
 
 TEST(RoundTrip, TextsAreKeptExactly) {

@@ -224,6 +224,14 @@ TEST(Sequence, ChartIsValidReadableAndLaidOut) {
   EXPECT_EQ(d.name, "quadtank: grade A to grade B");
   ASSERT_EQ(chart->initial_steps().size(), 1u);
   EXPECT_EQ(chart->step_id(chart->initial_steps()[0]), "Grade_A");
+  // The ends of the sequence are final steps: the new grade and every refused start.
+  EXPECT_EQ(d.version, "1.2");
+  EXPECT_TRUE(chart->has_final_steps());
+  for (std::size_t i = 0; i < chart->num_steps(); ++i) {
+    const auto& id = chart->step_id(static_cast<Index>(i));
+    const bool end = id == "Grade_B" || id.rfind("Refused_", 0) == 0 || id == "Aborted";
+    EXPECT_EQ(chart->step(static_cast<Index>(i)).final, end) << id;
+  }
 
   // Readable labels.
   ASSERT_TRUE(FindStep(d, "u1_1"));
