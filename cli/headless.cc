@@ -66,12 +66,15 @@ std::string FormatEvent(const Instance& in, const Event& e) {
     case EventType::kActivated: return s + "activate    " + step(e.element);
     case EventType::kDeactivated: return s + "deactivate  " + step(e.element);
     case EventType::kAborted: return s + "abort       " + step(e.element);
-    case EventType::kFired: return s + "fire        " + tr(e.element);
+    case EventType::kFired:
+      return s + "fire        " + tr(e.element) +
+             (e.seq > 0 ? " (answers request " + std::to_string(e.seq) + ")" : std::string());
     case EventType::kRequest:
       return s + "request     " + std::to_string(e.seq) + " " + tr(e.element) + ": " +
              in.Describe(e.element);
     case EventType::kWithdrawn:
-      return s + "withdraw    " + std::to_string(e.seq) + " " + tr(e.element);
+      return s + "withdraw    " + std::to_string(e.seq) + " " + tr(e.element) + ": " +
+             engine::WithdrawReasonText(static_cast<engine::WithdrawReason>(e.code));
     case EventType::kAcknowledged:
       return s + "acknowledge " + std::to_string(e.seq) + " " + tr(e.element);
     case EventType::kAlarm: {
@@ -93,8 +96,18 @@ std::string FormatEvent(const Instance& in, const Event& e) {
                             : std::string(charts::ModeName(static_cast<charts::Mode>(e.code)))) +
              (e.element != charts::kNone ? " in " + step(e.element) : std::string());
     case EventType::kWarning:
-      return s + "warning     non-exclusive alternatives fired together: " + tr(e.element) +
-             ", " + tr(e.other);
+      if (e.code == static_cast<std::uint8_t>(engine::WarningKind::kAlternatives))
+        return s + "warning     non-exclusive alternatives fired together: " + tr(e.element) +
+               ", " + tr(e.other);
+      return s + "warning     " + engine::WarningMessage(in, e);
+    case EventType::kLapsed: {
+      const auto j = engine::EventToJson(in, e);
+      return s + "lapse       " + j.at("command").get<std::string>() + " " +
+             (j.contains("transition") ? j.at("transition").get<std::string>()
+                                       : j.at("step").get<std::string>() +
+                                             (j.at("on").get<bool>() ? " on" : " off")) +
+             ": " + j.at("reason").get<std::string>();
+    }
     case EventType::kError: return s + "error       " + e.text;
     case EventType::kTakeover: return s + "takeover    " + e.text + ": " + e.detail;
     case EventType::kQuality:

@@ -51,6 +51,33 @@ const char* EventTypeName(EventType t) {
     case EventType::kError: return "error";
     case EventType::kTakeover: return "takeover";
     case EventType::kQuality: return "quality";
+    case EventType::kLapsed: return "lapse";
+  }
+  return "?";
+}
+
+const char* WithdrawReasonText(WithdrawReason r) {
+  switch (r) {
+    case WithdrawReason::kConditionFalse: return "the condition is false";
+    case WithdrawReason::kNotEnabled: return "the transition is no longer enabled";
+    case WithdrawReason::kModeChanged: return "the transition is no longer semi-automatic";
+    case WithdrawReason::kStopped: return "the run was stopped";
+    case WithdrawReason::kAborted: return "the run was aborted";
+    case WithdrawReason::kCompleted: return "the run completed";
+  }
+  return "?";
+}
+
+const char* LapseReasonText(LapseReason r) {
+  switch (r) {
+    case LapseReason::kPrecedence: return "another firing took precedence";
+    case LapseReason::kNotEnabled: return "the transition was no longer enabled";
+    case LapseReason::kModeLeft: return "it left manual mode before the next scan";
+    case LapseReason::kStopped: return "the run was stopped";
+    case LapseReason::kAborted: return "the run was aborted";
+    case LapseReason::kAlreadyActive: return "a firing had activated the step in the same scan";
+    case LapseReason::kNotActive: return "a firing had deactivated the step in the same scan";
+    case LapseReason::kMacroInactive: return "its macro step was no longer active";
   }
   return "?";
 }
@@ -103,6 +130,9 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   claimed_by_.assign(ns, kNone);
   deactivated_.assign(ns, -1);
   aborting_.assign(ns, -1);
+  entered_.assign(ns, -1);
+  entered_by_.assign(ns, kNone);
+  forced_now_.reserve(16);
   dirty_stamp_.assign(L.variables_begin, -1);
   bad_.assign(L.variables_begin, 0);
   dirty_.reserve(L.variables_begin);
@@ -248,6 +278,53 @@ Request* Instance::FindRequest(Index transition) {
   return nullptr;
 }
 
+void Instance::Withdraw(std::size_t k, WithdrawReason why) {
+  auto& s = state_;
+  Emit(EventType::kWithdrawn, s.requests[k].transition, kNone, s.requests[k].seq, 0,
+       static_cast<std::uint8_t>(why));
+  s.requests.erase(s.requests.begin() + static_cast<std::ptrdiff_t>(k));
+}
+
+void Instance::WithdrawAll(WithdrawReason why) {
+  while (!state_.requests.empty()) Withdraw(0, why);
+}
+
+void Instance::Lapse(CommandKind kind, Index element, LapseReason why, Index other, bool on) {
+  Emit(EventType::kLapsed, element, other, static_cast<std::int64_t>(kind), on ? 1 : 0,
+       static_cast<std::uint8_t>(why));
+}
+
+void Instance::LapseQueued(LapseReason why) {
+  auto& s = state_;
+  for (Index ti : s.forced_fire) Lapse(CommandKind::kFire, ti, why);
+  for (const auto& [step, on] : s.forced_step) Lapse(CommandKind::kStep, step, why, kNone, on);
+  s.forced_fire.clear();
+  s.forced_step.clear();
+}
+
+void Instance::ReportLostFirings() {
+  const Chart& c = *chart_;
+  for (Index ti : forced_now_) {
+    if (std::binary_search(fire_.begin(), fire_.end(), ti)) continue;
+    // The winner: a firing that shares a preceding step, or an exception transition of an
+    // enclosing macro step (or of the preceding macro step itself).
+    const Transition& t = c.transition(ti);
+    Index winner = kNone;
+    for (Index w : fire_) {
+      const Transition& tw = c.transition(w);
+      for (Index f : t.from) {
+        if (std::find(tw.from.begin(), tw.from.end(), f) != tw.from.end()) winner = w;
+        if (tw.exception)
+          for (Index p = c.step(f).parent; p != kNone; p = c.step(p).parent)
+            if (p == tw.from[0]) winner = w;
+      }
+      if (winner != kNone) break;
+    }
+    Lapse(CommandKind::kFire, ti, LapseReason::kPrecedence, winner);
+  }
+  forced_now_.clear();
+}
+
 // ---- Events -----------------------------------------------------------------------------------
 
 void Instance::Emit(EventType type, Index element, Index other, std::int64_t seq, double value,
@@ -308,6 +385,7 @@ void Instance::WriteOutputs() {
         lock_warned_[slot] = 1;
         Event& e = events_.emplace_back();
         e.type = EventType::kWarning;
+        e.code = static_cast<std::uint8_t>(WarningKind::kWriteDropped);
         e.scan = state_.scan;
         e.time = event_time_;
         e.text = chart_->tags()[slot].name;
@@ -390,7 +468,20 @@ void Instance::TouchN(expr::Slot n, Index step) {
 
 void Instance::Activate(Index si) {
   auto& s = state_;
-  if (s.active[U(si)]) return;  // already active: a step holds one token
+  if (s.active[U(si)]) {
+    // Already active: a step holds one token, the arriving one merges with it (unsafe chart).
+    if (firing_ != kNone) {
+      const bool same_scan = entered_[U(si)] == stamp_;
+      Emit(EventType::kWarning, si, firing_,
+           same_scan ? 1 + static_cast<std::int64_t>(entered_by_[U(si)]) : 0, 0,
+           static_cast<std::uint8_t>(WarningKind::kTokenMerged));
+    }
+    return;
+  }
+  if (firing_ != kNone) {
+    entered_[U(si)] = stamp_;
+    entered_by_[U(si)] = firing_;
+  }
   const Step& st = chart_->step(si);
   const auto& L = chart_->layout();
   s.active[U(si)] = 1;
@@ -536,8 +627,7 @@ void Instance::Mark() {
           marked_.push_back(ti);
         }
       } else if (r) {
-        Emit(EventType::kWithdrawn, ti, kNone, r->seq);
-        s.requests.erase(s.requests.begin() + (r - s.requests.data()));
+        Withdraw(static_cast<std::size_t>(r - s.requests.data()), WithdrawReason::kConditionFalse);
       }
       return;
     }
@@ -549,9 +639,16 @@ void Instance::Mark() {
     for (Index ti : st.out)
       if (chart_->transition(ti).from[0] == a) consider(ti);
   }
-  for (Index ti : s.forced_fire)
-    if (Enabled(ti) && std::find(marked_.begin(), marked_.end(), ti) == marked_.end())
-      marked_.push_back(ti);
+  // Operator firings (manual mode): marked whatever their condition; one that is no longer
+  // enabled lapses, and one that loses to another firing lapses after the resolution.
+  for (Index ti : s.forced_fire) {
+    if (!Enabled(ti)) {
+      Lapse(CommandKind::kFire, ti, LapseReason::kNotEnabled);
+      continue;
+    }
+    forced_now_.push_back(ti);
+    if (std::find(marked_.begin(), marked_.end(), ti) == marked_.end()) marked_.push_back(ti);
+  }
   s.forced_fire.clear();
   std::sort(marked_.begin(), marked_.end());
 }
@@ -626,16 +723,27 @@ void Instance::Resolve() {
 
 void Instance::Fire() {
   auto& s = state_;
-  for (Index ti : fire_) Emit(EventType::kFired, ti);
+  // The firing of a transition with an acknowledged request answers it: the firing event names
+  // the request and closes it.
+  for (Index ti : fire_) {
+    const Request* r = FindRequest(ti);
+    Emit(EventType::kFired, ti, kNone, r && r->acknowledged ? r->seq : 0);
+  }
   for (Index ti : fire_) {
     const Transition& t = chart_->transition(ti);
     for (Index f : t.from) Deactivate(f, t.exception);
   }
-  for (Index ti : fire_)
-    for (Index to : chart_->transition(ti).to) Activate(to);
-  // Requests of fired transitions are consumed.
   for (Index ti : fire_) {
-    if (Request* r = FindRequest(ti)) s.requests.erase(s.requests.begin() + (r - s.requests.data()));
+    firing_ = ti;
+    for (Index to : chart_->transition(ti).to) Activate(to);
+  }
+  firing_ = kNone;
+  for (Index ti : fire_) {
+    if (Request* r = FindRequest(ti)) {
+      const auto k = static_cast<std::size_t>(r - s.requests.data());
+      if (r->acknowledged) s.requests.erase(s.requests.begin() + static_cast<std::ptrdiff_t>(k));
+      else Withdraw(k, WithdrawReason::kModeChanged);  // fired otherwise: not answered
+    }
   }
 }
 
@@ -785,10 +893,18 @@ void Instance::UpdateN() {
 }
 
 bool Instance::Completed() const {
+  // An empty marking (manual mode: the operator switched off the last step) is not the end.
+  if (state_.active_list.empty()) return false;
+  const bool finals = chart_->has_final_steps();
   for (Index a : state_.active_list) {
     const Step& st = chart_->step(a);
     if (st.parent != kNone) continue;
-    if (!st.out.empty() || !st.exceptions.empty()) return false;
+    if (finals) {
+      // A chart that marks its final steps ends when every active top-level step is final.
+      if (!st.final) return false;
+    } else if (!st.out.empty() || !st.exceptions.empty()) {
+      return false;  // the fallback: no active top-level step has an outgoing transition
+    }
     if (st.kind == StepKind::kMacro && !state_.active[U(st.exit)]) return false;
   }
   return true;
@@ -814,11 +930,20 @@ ScanResult Instance::Scan(double now) noexcept {
     s.chart_time = SnapTime(s.chart_time + dt);
     ReadInputs();
     Supervise();
+    // Requests of transitions that left semi-automatic mode are withdrawn before anything can
+    // fire them (in auto they then fire when true; in manual on the operator's command).
+    for (std::size_t k = 0; k < s.requests.size();) {
+      if (EffectiveModeOfTransition(s.requests[k].transition) != Mode::kSemi)
+        Withdraw(k, WithdrawReason::kModeChanged);
+      else
+        ++k;
+    }
     const bool stable = chart_->options().evolution == charts::EvolutionPolicy::kUntilStable;
     int iterations = 0;
     for (;;) {
       Mark();
       Resolve();
+      if (!forced_now_.empty()) ReportLostFirings();
       if (fire_.empty()) break;
       if (iterations == chart_->options().max_iterations) {
         Event& e = events_.emplace_back();
@@ -838,20 +963,33 @@ ScanResult Instance::Scan(double now) noexcept {
       if (!stable) break;
     }
     ++stamp_;
+    // Operator step switching: a switch that a firing of this scan made moot lapses.
     for (const auto& [step, on] : s.forced_step) {
-      if (on) Activate(step);
-      else Deactivate(step, false);
+      const Index parent = chart_->step(step).parent;
+      if (on && s.active[U(step)]) {
+        Lapse(CommandKind::kStep, step, LapseReason::kAlreadyActive, kNone, on);
+      } else if (on && parent != kNone && !s.active[U(parent)]) {
+        Lapse(CommandKind::kStep, step, LapseReason::kMacroInactive, kNone, on);
+      } else if (!on && !s.active[U(step)]) {
+        Lapse(CommandKind::kStep, step, LapseReason::kNotActive, kNone, on);
+      } else if (on) {
+        Activate(step);
+      } else {
+        Deactivate(step, false);
+        switched_off_ = step;
+      }
     }
+    const bool switched = !s.forced_step.empty();
     s.forced_step.clear();
-    // Requests whose transition is no longer enabled, or no longer semi-automatic, go.
+    if (switched && s.active_list.empty())
+      Emit(EventType::kWarning, switched_off_, kNone, 0, 0,
+           static_cast<std::uint8_t>(WarningKind::kEmptyMarking));
+    // Requests whose transition is no longer enabled go.
     for (std::size_t k = 0; k < s.requests.size();) {
       Index ti = s.requests[k].transition;
-      if (!Enabled(ti) || EffectiveModeOfTransition(ti) != Mode::kSemi) {
-        Emit(EventType::kWithdrawn, ti, kNone, s.requests[k].seq);
-        s.requests.erase(s.requests.begin() + static_cast<std::ptrdiff_t>(k));
-      } else {
-        ++k;
-      }
+      if (!Enabled(ti)) Withdraw(k, WithdrawReason::kNotEnabled);
+      else if (EffectiveModeOfTransition(ti) != Mode::kSemi) Withdraw(k, WithdrawReason::kModeChanged);
+      else ++k;
     }
   }
   Periodic();
@@ -864,6 +1002,18 @@ ScanResult Instance::Scan(double now) noexcept {
   if (r.error) {
     SetRunState(RunState::kHeld);
   } else if (Completed()) {
+    if (!chart_->has_final_steps()) {
+      // The structural fallback: say which step ended the run without being marked final.
+      Index end = kNone;
+      for (Index a : s.active_list)
+        if (chart_->step(a).parent == kNone) {
+          end = a;
+          break;
+        }
+      Emit(EventType::kWarning, end, kNone, 0, 0,
+           static_cast<std::uint8_t>(WarningKind::kFallbackEnd));
+    }
+    WithdrawAll(WithdrawReason::kCompleted);
     SetRunState(RunState::kComplete);
     r.completed = true;
   }
@@ -890,9 +1040,8 @@ void Instance::AbortAll() {
   while (!state_.active_list.empty()) Deactivate(state_.active_list.front(), true);
   UpdateN();
   AbortActions();
-  state_.requests.clear();
-  state_.forced_fire.clear();
-  state_.forced_step.clear();
+  WithdrawAll(WithdrawReason::kAborted);
+  LapseQueued(LapseReason::kAborted);
   WriteOutputs();
 }
 
@@ -1054,7 +1203,8 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
       break;
     case CommandKind::kStop:
       accept();
-      s.requests.clear();
+      WithdrawAll(WithdrawReason::kStopped);
+      LapseQueued(LapseReason::kStopped);
       SetRunState(RunState::kStopped);
       break;
     case CommandKind::kAbort:
@@ -1124,6 +1274,9 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
                       (inactive.empty() ? std::string(": the exit step of its macro step is not active")
                                         : ": inactive preceding steps " + inactive));
       }
+      if (std::find(s.forced_fire.begin(), s.forced_fire.end(), ti) != s.forced_fire.end())
+        return refuse("transition '" + cmd.transition +
+                      "' is already commanded to fire at the next scan");
       accept();
       s.forced_fire.push_back(ti);
       break;
@@ -1141,6 +1294,10 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
       if (cmd.on && p != kNone && !s.active[U(p)])
         return refuse("step '" + cmd.step + "' is inside macro step '" + c.step_id(p) +
                       "', which is not active");
+      for (const auto& [queued, on] : s.forced_step)
+        if (queued == si)
+          return refuse("step '" + cmd.step + "' is already commanded to switch " +
+                        (on ? "on" : "off") + " at the next scan");
       accept();
       s.forced_step.emplace_back(si, cmd.on);
       break;
@@ -1187,6 +1344,26 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
       accept();
       Emit(EventType::kMode, macro, kNone, 0, 0,
            static_cast<std::uint8_t>(cmd.clear ? 255 : static_cast<int>(cmd.mode)));
+      // Queued operator firings and step switches that left manual mode are cancelled: the
+      // operator's manual actions do not carry over into automatic evolution.
+      for (std::size_t q = 0; q < s.forced_fire.size();) {
+        const Index ti = s.forced_fire[q];
+        if (EffectiveModeOfTransition(ti) == Mode::kManual) {
+          ++q;
+          continue;
+        }
+        Lapse(CommandKind::kFire, ti, LapseReason::kModeLeft);
+        s.forced_fire.erase(s.forced_fire.begin() + static_cast<std::ptrdiff_t>(q));
+      }
+      for (std::size_t q = 0; q < s.forced_step.size();) {
+        const auto [step, on] = s.forced_step[q];
+        if (EffectiveModeOfStep(step) == Mode::kManual) {
+          ++q;
+          continue;
+        }
+        Lapse(CommandKind::kStep, step, LapseReason::kModeLeft, kNone, on);
+        s.forced_step.erase(s.forced_step.begin() + static_cast<std::ptrdiff_t>(q));
+      }
       // Active elements leaving manual write their present value now; N actions are asserted.
       for (Index a : resumed) {
         const Step& st = c.step(a);

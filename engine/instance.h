@@ -29,9 +29,10 @@ enum class EventType : std::uint8_t {
   kActivated,     ///< step activated (element: step)
   kDeactivated,   ///< step deactivated by a firing (element: step)
   kAborted,       ///< step deactivated by an abort (element: step)
-  kFired,         ///< transition fired (element: transition)
+  kFired,         ///< transition fired (element: transition; seq: the acknowledged request
+                  ///< this firing answers and closes, or 0)
   kRequest,       ///< semi-automatic: acknowledgement requested (element: transition, seq)
-  kWithdrawn,     ///< request withdrawn: condition false again or transition disabled
+  kWithdrawn,     ///< request ended without firing (element: transition, seq; code: WithdrawReason)
   kAcknowledged,  ///< request acknowledged (element: transition, seq)
   kAlarm,         ///< supervision alarm raised (element: step, seq, value: max time)
   kAlarmAcknowledged,  ///< (element: step, seq)
@@ -39,13 +40,52 @@ enum class EventType : std::uint8_t {
   kRefused,       ///< an operator command was refused (text: command, detail: reason)
   kRunState,      ///< run state changed (code: new RunState)
   kMode,          ///< mode changed (code: new Mode; element: macro step or none)
-  kWarning,       ///< e.g. non-exclusive alternatives fired together (element, other: transitions)
+  kWarning,       ///< code: WarningKind, which says what element, other, seq and text hold
   kError,         ///< runtime error, e.g. evolution did not stabilise (text)
   kTakeover,      ///< an operator took over a tag the chart owned (text: tag, detail: new owner)
   kQuality,       ///< a true condition did not fire: it reads a tag of bad quality
                   ///< (element: transition; text: the tag; code 1 blocked, 0 cleared)
+  kLapsed,        ///< an accepted fire or step command ended without taking effect (element:
+                  ///< transition or step; seq: CommandKind; code: LapseReason; other: the
+                  ///< transition that took precedence; value: 1 step on, 0 step off)
 };
 const char* EventTypeName(EventType t);
+
+/// Why a pending request ended without its transition firing (code of a kWithdrawn event).
+/// Every request ends with exactly one closing event: a withdrawal, or the firing that answers it.
+enum class WithdrawReason : std::uint8_t {
+  kConditionFalse,  ///< the condition became false
+  kNotEnabled,      ///< the transition is no longer enabled
+  kModeChanged,     ///< the transition is no longer in semi-automatic mode
+  kStopped,         ///< the run was stopped
+  kAborted,         ///< the run was aborted
+  kCompleted,       ///< the run completed
+};
+const char* WithdrawReasonText(WithdrawReason r);
+
+/// Why an accepted `fire` or `step` command did not take effect (code of a kLapsed event).
+enum class LapseReason : std::uint8_t {
+  kPrecedence,     ///< fire: another firing (other) took precedence over it
+  kNotEnabled,     ///< fire: the transition was no longer enabled at the scan
+  kModeLeft,       ///< its transition or step left manual mode before the scan
+  kStopped,        ///< the run was stopped before the scan
+  kAborted,        ///< the run was aborted before the scan
+  kAlreadyActive,  ///< step on: a firing of the same scan had activated the step
+  kNotActive,      ///< step off: a firing of the same scan had deactivated the step
+  kMacroInactive,  ///< step on: its macro step was no longer active
+};
+const char* LapseReasonText(LapseReason r);
+
+/// What a kWarning event is about (its code).
+enum class WarningKind : std::uint8_t {
+  kAlternatives,   ///< fire-all: two alternatives fired together (element, other: transitions)
+  kWriteDropped,   ///< a write to a locked tag was dropped (text: tag, detail: message)
+  kTokenMerged,    ///< a firing (other) activated an already active step (element): one token;
+                   ///< seq: 1 + the transition that activated it earlier in the scan, or 0
+  kEmptyMarking,   ///< manual: no step is active (element: the step switched off last)
+  kFallbackEnd,    ///< the run completed by the structural rule of a chart without final
+                   ///< steps (element: an active step without outgoing transitions)
+};
 
 /// One entry of the event log. Events made inside a scan carry no text and never allocate.
 struct Event {
@@ -254,6 +294,16 @@ class Instance {
   void ResetState();
   Request* FindRequest(Index transition);
   bool Blocked(Index step) const;
+  /// Ends pending request k with a withdrawal event.
+  void Withdraw(std::size_t k, WithdrawReason why);
+  void WithdrawAll(WithdrawReason why);
+  /// Says that an accepted fire (transition) or step (step) command did not take effect.
+  void Lapse(CommandKind kind, Index element, LapseReason why, Index other = kNone,
+             bool on = true);
+  /// Ends every queued operator firing and step switch with a lapse event.
+  void LapseQueued(LapseReason why);
+  /// After the first resolution of a scan: operator firings that lost, with the winner.
+  void ReportLostFirings();
 
   std::shared_ptr<const charts::Chart> chart_;
   tags::TagTable* table_;
@@ -269,6 +319,11 @@ class Instance {
   // Scratch, reused every scan (not part of the state).
   std::vector<Index> marked_;
   std::vector<Index> fire_;
+  std::vector<Index> forced_now_;           ///< operator firings marked in this scan
+  std::vector<std::int64_t> entered_;       ///< per step: stamp of its activation by a firing
+  std::vector<Index> entered_by_;           ///< per step: the transition of that activation
+  Index firing_{kNone};                     ///< the transition whose steps Fire() activates
+  Index switched_off_{kNone};               ///< the step an operator switched off last
   std::vector<std::int64_t> claimed_;       ///< per step: stamp of the claiming pass
   std::vector<std::int64_t> deactivated_;   ///< per step: stamp when deactivated this pass
   std::vector<std::int64_t> aborting_;      ///< per step (macro): stamp of an exception firing

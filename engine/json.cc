@@ -79,6 +79,34 @@ bool ReadB(const json& j, const char* name) {
 
 }  // namespace
 
+std::string WarningMessage(const Instance& instance, const Event& e) {
+  const auto& c = instance.chart();
+  auto step = [&](Index i) { return i == kNone ? std::string("?") : c.step_id(i); };
+  auto transition = [&](Index i) { return i == kNone ? std::string("?") : c.transition_id(i); };
+  switch (static_cast<WarningKind>(e.code)) {
+    case WarningKind::kAlternatives: return "non-exclusive alternatives fired together";
+    case WarningKind::kWriteDropped: return e.detail;
+    case WarningKind::kTokenMerged:
+      return "step '" + step(e.element) + "' was already active when " + transition(e.other) +
+             " activated it" +
+             (e.seq > 0 ? " (activated by " + transition(static_cast<Index>(e.seq - 1)) +
+                              " in the same scan)"
+                        : std::string()) +
+             ": the tokens merged into one (unsafe chart)";
+    case WarningKind::kEmptyMarking:
+      return "no step is active" +
+             (e.element != kNone ? " (" + step(e.element) + " was switched off last)"
+                                 : std::string()) +
+             ": the run goes on but cannot evolve until a step is switched on";
+    case WarningKind::kFallbackEnd:
+      return "the run completed because no active step has an outgoing transition (" +
+             step(e.element) +
+             "), but the chart marks no final step: mark the end of the sequence with "
+             "final=\"true\"";
+  }
+  return "warning";
+}
+
 ordered_json EventToJson(const Instance& instance, const Event& e) {
   const auto& c = instance.chart();
   ordered_json j;
@@ -95,6 +123,7 @@ ordered_json EventToJson(const Instance& instance, const Event& e) {
       break;
     case EventType::kFired:
       j["transition"] = transition(e.element);
+      if (e.seq > 0) j["request"] = e.seq;  // the acknowledged request it answers and closes
       break;
     case EventType::kRequest:
       j["transition"] = transition(e.element);
@@ -102,6 +131,10 @@ ordered_json EventToJson(const Instance& instance, const Event& e) {
       j["description"] = instance.Describe(e.element);
       break;
     case EventType::kWithdrawn:
+      j["transition"] = transition(e.element);
+      j["request"] = e.seq;
+      j["reason"] = WithdrawReasonText(static_cast<WithdrawReason>(e.code));
+      break;
     case EventType::kAcknowledged:
       j["transition"] = transition(e.element);
       j["request"] = e.seq;
@@ -131,9 +164,44 @@ ordered_json EventToJson(const Instance& instance, const Event& e) {
       if (e.element != kNone) j["macro"] = step(e.element);
       break;
     case EventType::kWarning:
-      j["message"] = "non-exclusive alternatives fired together";
-      j["transitions"] = {transition(e.element), transition(e.other)};
+      j["message"] = WarningMessage(instance, e);
+      switch (static_cast<WarningKind>(e.code)) {
+        case WarningKind::kAlternatives:
+          j["transitions"] = {transition(e.element), transition(e.other)};
+          break;
+        case WarningKind::kWriteDropped:
+          j["tag"] = e.text;
+          break;
+        case WarningKind::kTokenMerged:
+          j["step"] = step(e.element);
+          if (e.seq > 0)
+            j["transitions"] = {transition(static_cast<Index>(e.seq - 1)), transition(e.other)};
+          else
+            j["transitions"] = {transition(e.other)};
+          break;
+        case WarningKind::kEmptyMarking:
+        case WarningKind::kFallbackEnd:
+          if (e.element != kNone) j["step"] = step(e.element);
+          break;
+      }
       break;
+    case EventType::kLapsed: {
+      const auto kind = static_cast<CommandKind>(e.seq);
+      j["command"] = CommandName(kind);
+      if (kind == CommandKind::kFire) {
+        j["transition"] = transition(e.element);
+      } else {
+        j["step"] = step(e.element);
+        j["on"] = e.value != 0;
+      }
+      std::string reason = LapseReasonText(static_cast<LapseReason>(e.code));
+      if (e.other != kNone) {
+        reason += ": " + transition(e.other);
+        j["by"] = transition(e.other);
+      }
+      j["reason"] = reason;
+      break;
+    }
     case EventType::kError:
       j["message"] = e.text;
       break;

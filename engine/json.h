@@ -13,6 +13,9 @@ namespace gradeflow::engine {
 /// One event as a JSON object: {"t", "scan", "type", ...element names...}.
 nlohmann::ordered_json EventToJson(const Instance& instance, const Event& e);
 
+/// The text of a warning event (its `message`), by its WarningKind.
+std::string WarningMessage(const Instance& instance, const Event& e);
+
 /// The complete instance state; numbers are printed so that they read back exactly.
 nlohmann::json StateToJson(const InstanceState& s);
 /// @throws std::invalid_argument naming the field that is missing or malformed.

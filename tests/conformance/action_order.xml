@@ -3,7 +3,7 @@
      periodic actions in document order; written values visible to the following actions).
      S0 (S: a = 1; b = a + 1) -T1[go]-> split (A, B); A (P: pa = pa + 1) -TA[go2]-> A2
      (S: flag = 1); B (P: pb = pa * 10) -TB[flag == 0 and go2]-> B2; join TJ: A2 B2 -> S3. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="action order">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="action order">
   <variable name="a"/>
   <variable name="b"/>
   <variable name="pa"/>
@@ -18,5 +18,5 @@
   <transition id="TB" from="B" to="B2" condition="flag == 0 and go2"/>
   <step id="B2"/>
   <transition id="TJ" from="A2 B2" to="S3"/>
-  <step id="S3"/>
+  <step id="S3" final="true"/>
 </chart>

@@ -78,7 +78,7 @@ std::string Short(double v) {
 const std::set<std::string> kEventWords{"activation", "deactivation", "abort", "firing",
                                         "request", "withdrawal", "acknowledgement", "alarm",
                                         "alarm-acknowledgement", "warning", "error", "run-state",
-                                        "refusal", "needs-confirmation"};
+                                        "refusal", "lapse", "needs-confirmation"};
 
 }  // namespace
 
@@ -284,12 +284,18 @@ std::shared_ptr<const charts::Chart> LoadSuiteChart(
       std::int64_t v = 0;
       if (!ParseInt(value, &v) || v < 1) errors->push_back("bad scan-multiple: " + value);
       else o.scan_multiple = static_cast<int>(v);
-    } else {
+    } else if (key != "max-markings") {  // a builder option, applied below
       errors->push_back("unknown policy '" + key + "'");
     }
   }
   charts::ChartBuilder::Options bo;
   bo.file = file;
+  for (const auto& [key, value] : policy)
+    if (key == "max-markings") {
+      std::int64_t v = 0;
+      if (!ParseInt(value, &v) || v < 1) errors->push_back("bad max-markings: " + value);
+      else bo.max_markings = static_cast<std::size_t>(v);
+    }
   auto chart = charts::ChartBuilder(std::move(*def)).Build(bo, &problems);
   if (!chart) report();
   return chart;
@@ -331,6 +337,16 @@ std::string NormaliseEvent(const Instance& in, const Event& e) {
     case EventType::kAlarmAcknowledged:
       return head + " " + std::to_string(e.seq) + " " + step(e.element);
     case EventType::kWarning: {
+      switch (static_cast<engine::WarningKind>(e.code)) {
+        case engine::WarningKind::kAlternatives: break;
+        case engine::WarningKind::kWriteDropped: return head + " dropped " + e.text;
+        case engine::WarningKind::kTokenMerged:
+          return head + " merged " + step(e.element) +
+                 (e.seq > 0 ? " " + tr(static_cast<charts::Index>(e.seq - 1)) : std::string()) +
+                 " " + tr(e.other);
+        case engine::WarningKind::kEmptyMarking: return head + " empty";
+        case engine::WarningKind::kFallbackEnd: return head + " no-final " + step(e.element);
+      }
       // The docs do not order the two transitions: print them in document order.
       charts::Index a = e.element, b = e.other;
       if (b != charts::kNone && (a == charts::kNone || b < a)) std::swap(a, b);
@@ -351,6 +367,11 @@ std::string NormaliseEvent(const Instance& in, const Event& e) {
       }
       return head + " " + cmd;
     }
+    case EventType::kLapsed:
+      return head + " " +
+             (static_cast<CommandKind>(e.seq) == CommandKind::kFire
+                  ? "fire " + tr(e.element)
+                  : std::string("step ") + step(e.element) + (e.value != 0 ? " on" : " off"));
     case EventType::kCommand:
     case EventType::kMode: return "";
   }
@@ -435,11 +456,23 @@ class Runner {
     if (next < c_.commands.size())
       r_->failures.push_back("line " + std::to_string(c_.commands[next].line) +
                              ": command after the end of the run (until " + Short(c_.until) + ")");
+    for (const auto& q : in_->state().requests) open_requests_.erase(q.seq);
+    for (std::int64_t seq : open_requests_)
+      r_->failures.push_back("request " + std::to_string(seq) +
+                             " is no longer pending but no event closed it");
   }
 
  private:
   void Drain() {
     for (const auto& e : in_->events()) {
+      // Every request ends with exactly one closing event (docs/semantics.md "Modes"): a
+      // withdrawal, or the firing that answers it. Checked in every case.
+      if (e.type == EventType::kRequest) open_requests_.insert(e.seq);
+      const bool closes = e.type == EventType::kWithdrawn || (e.type == EventType::kFired && e.seq > 0);
+      if (closes && !open_requests_.erase(e.seq))
+        r_->failures.push_back("scan " + std::to_string(e.scan) + ": request " +
+                               std::to_string(e.seq) + " closed by " +
+                               engine::EventTypeName(e.type) + " but it is not open");
       std::string s = NormaliseEvent(*in_, e);
       if (!s.empty()) r_->actual.push_back(std::move(s));
     }
@@ -560,6 +593,7 @@ class Runner {
   tags::TagTable table_;
   std::unique_ptr<Instance> in_;
   std::set<const Check*> done_;
+  std::set<std::int64_t> open_requests_;  ///< requests made and not yet closed by an event
 };
 
 }  // namespace

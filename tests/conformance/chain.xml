@@ -3,7 +3,7 @@
      by S1's own S action (so T2 is true as soon as S1 is active; under until-stable this also
      shows that assignments are visible to the next iteration). S1 counts its S, X and P actions
      and holds the N name n1. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="chain">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="chain">
   <variable name="v" type="int" initial="0"/>
   <variable name="s1" type="int" initial="0"/>
   <variable name="x1" type="int" initial="0"/>
@@ -17,5 +17,5 @@
     <action qualifier="N">n1</action>
   </step>
   <transition id="T2" from="S1" to="S2" condition="v &gt;= 1"/>
-  <step id="S2"/>
+  <step id="S2" final="true"/>
 </chart>

@@ -4,7 +4,7 @@
      copies x into seen (written first in the step), the body action Fill (u1 = 3 while active,
      0 in its final scan), the boolean tag pump, and First (x = x + 1). Named actions run before
      inline bodies, so seen sees this scan's x. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.1" name="iec final scan" actions="iec">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="iec final scan" actions="iec">
   <variable name="runs" type="int"/>
   <variable name="x" type="int"/>
   <variable name="seen" type="int" initial="-1"/>
@@ -22,5 +22,5 @@
     <action qualifier="N" action="First"/>
   </step>
   <transition id="T2" from="F" to="S2" condition="F.t &gt;= 0.3"/>
-  <step id="S2"/>
+  <step id="S2" final="true"/>
 </chart>

@@ -3,7 +3,7 @@
      sfc-semantics.md 2.4 scenario 9 ("if S and R-step active together R dominates").
      S0 -T1[a]-> parallel A, B. A sets lamp and Store (S); B resets them (R).
      B -T2[b]-> B2; A -T3[c]-> A2; B2 -T4[d]-> B3, which resets them again; A2 B3 -T5[e]-> End. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.1" name="iec reset" actions="iec">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="iec reset" actions="iec">
   <variable name="lamp" type="bool"/>
   <variable name="st" type="int"/>
   <variable name="st_final" type="int"/>
@@ -31,5 +31,5 @@
     <action qualifier="R" action="Store"/>
   </step>
   <transition id="T5" from="A2 B3" to="End" condition="e"/>
-  <step id="End"/>
+  <step id="End" final="true"/>
 </chart>

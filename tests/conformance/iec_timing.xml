@@ -5,7 +5,7 @@
      vSD (SD 0.2), vDS (DS 0.2), vSL (SL 0.2), vS (S), vP (P) show Q scan by scan; body actions
      count their executions: Nb (N) and Sb (S) with their final scans, P1b, P0b, Pb (P), and an
      inline N body (ni). S3 resets the stored ones (R). -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.1" name="iec timing" actions="iec">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="iec timing" actions="iec">
   <variable name="vN" type="bool"/>
   <variable name="vL" type="bool"/>
   <variable name="vD" type="bool"/>
@@ -61,7 +61,7 @@
   <transition id="T2" from="S" to="S2" condition="S.t &gt;= dwell"/>
   <step id="S2"/>
   <transition id="T3" from="S2" to="S3" condition="c"/>
-  <step id="S3">
+  <step id="S3" final="true">
     <action qualifier="R" action="vS"/>
     <action qualifier="R" action="vSD"/>
     <action qualifier="R" action="vDS"/>

@@ -3,7 +3,7 @@
      -Te[e1]-> I1 -Ti1[i1]-> I2 -Ti2[i2]-> X (exit); ordinary T_out[done] M -> S1; exception
      T_exc[alarm] M -> S2; S2 -Tback[back]-> S0. Steps record their S (s_), X (x_) and
      A (a_) actions in tags. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="macro exception">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="macro exception">
   <step id="S0" initial="true"/>
   <transition id="Tin" from="S0" to="M" condition="go"/>
   <macrostep id="M">
@@ -28,7 +28,7 @@
   </macrostep>
   <transition id="T_out" from="M" to="S1" condition="done"/>
   <transition id="T_exc" from="M" to="S2" exception="true" condition="alarm"/>
-  <step id="S1"/>
+  <step id="S1" final="true"/>
   <step id="S2"/>
   <transition id="Tback" from="S2" to="S0" condition="back"/>
 </chart>

@@ -5,7 +5,7 @@
      Middle: M_E (enter) -TM1-> Inner -TM2-> M_X (exit); exception TI_exc[exc_in] Inner -> M_X.
      Inner: I_E (enter) -TI1[fin]-> I_X (exit).
      Every step counts its X actions in x_<id> and A actions in a_<id>. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="macro nested">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="macro nested">
   <step id="S0" initial="true"/>
   <transition id="T0" from="S0" to="Outer" condition="go"/>
   <macrostep id="Outer">
@@ -40,6 +40,6 @@
   </macrostep>
   <transition id="T_done" from="Outer" to="S_done"/>
   <transition id="TO_exc" from="Outer" to="Recover" exception="true" condition="exc_out"/>
-  <step id="S_done"/>
-  <step id="Recover"/>
+  <step id="S_done" final="true"/>
+  <step id="Recover" final="true"/>
 </chart>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Conformance: docs/semantics.md "Modes" (manual). S0 (S: u = 1, v = 1; N lamp)
      -T1[a]-> C1 (stepchange w = 3) -T2[b]-> S2 (S: u = 5; X: xv += 1) -T3[c]-> S3. v and xv are chart variables. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="manual">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="manual">
   <variable name="v" type="int" initial="0"/>
   <variable name="xv" type="int" initial="0"/>
   <step id="S0" initial="true">
@@ -16,5 +16,5 @@
     <action qualifier="X">xv = xv + 1</action>
   </step>
   <transition id="T3" from="S2" to="S3" condition="c"/>
-  <step id="S3"/>
+  <step id="S3" final="true"/>
 </chart>

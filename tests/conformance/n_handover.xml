@@ -2,7 +2,7 @@
 <!-- Conformance: docs/semantics.md "N actions" (phase 8). S0 -T1[a]-> S1 -T2[b]-> S2 -T3[c]-> S3,
      and a parallel part: S3 -Tp-> (P1, P2) with Tp1[d]: P1 -> P1b, Tj: P1b P2 -> S4.
      S1, S2, P1 and P2 hold the N name lamp. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="N handover">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="N handover">
   <step id="S0" initial="true"/>
   <transition id="T1" from="S0" to="S1" condition="a"/>
   <step id="S1"><action qualifier="N">lamp</action></step>
@@ -16,5 +16,5 @@
   <step id="P1b"/>
   <step id="P2"><action qualifier="N">lamp</action></step>
   <transition id="Tj" from="P1b P2" to="S4" condition="e"/>
-  <step id="S4"/>
+  <step id="S4" final="true"/>
 </chart>

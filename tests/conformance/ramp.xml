@@ -2,7 +2,7 @@
 <!-- Conformance: docs/semantics.md "Grade-change elements" (ramp). S0 -T1[go]-> R (ramp of u to
      2.62 over 0.5 s) -T2[R.t >= 0.5 and not keep]-> S2; R -T3[early]-> S3;
      S0 -T0[zgo]-> RZ (ramp of w to 5 over 0 s) -T4[leave]-> S2. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="ramp">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="ramp">
   <step id="S0" initial="true"/>
   <transition id="T1" from="S0" to="R" condition="go"/>
   <transition id="T0" from="S0" to="RZ" condition="zgo"/>
@@ -11,6 +11,6 @@
   <transition id="T3" from="R" to="S3" condition="early"/>
   <ramp id="RZ" tag="w" target="5" duration="0"/>
   <transition id="T4" from="RZ" to="S2" condition="leave"/>
-  <step id="S2"/>
-  <step id="S3"/>
+  <step id="S2" final="true"/>
+  <step id="S3" final="true"/>
 </chart>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Conformance: docs/semantics.md "Modes" (semi: a request is withdrawn when its transition
      stops being enabled). S0 -T1[a]-> S1; S0 -T2[b] (confirm="false")-> S2; S1, S2 -> S3. -->
-<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="semi alternatives">
+<chart xmlns="urn:gradeflow:chart:1" version="1.2" name="semi alternatives">
   <step id="S0" initial="true"/>
   <transition id="T1" from="S0" to="S1" condition="a"/>
   <transition id="T2" from="S0" to="S2" condition="b" confirm="false"/>
@@ -9,5 +9,5 @@
   <step id="S2"/>
   <transition id="T3" from="S1" to="S3" condition="c"/>
   <transition id="T4" from="S2" to="S3" condition="c"/>
-  <step id="S3"/>
+  <step id="S3" final="true"/>
 </chart>
