@@ -273,7 +273,7 @@ py "run: --events is JSON lines with t, scan and type" '
 import json, sys
 types = {"activation", "deactivation", "abort", "firing", "request", "withdrawal",
          "acknowledgement", "alarm", "alarm-acknowledgement", "command", "refusal", "run-state",
-         "mode", "warning", "error"}
+         "mode", "warning", "error", "lapse"}
 events = []
 for n, line in enumerate(open("events.jsonl"), 1):
     try:
@@ -294,8 +294,11 @@ seq = [(e["type"], e.get("step") or e.get("transition") or e.get("state")) for e
        if e["type"] != "command"]
 want = [("run-state", "running"), ("activation", "S0"), ("firing", "T1"), ("deactivation", "S0"),
         ("activation", "S1"), ("firing", "T2"), ("deactivation", "S1"), ("activation", "S2"),
-        ("run-state", "complete")]
+        ("warning", "S2"), ("run-state", "complete")]
 if seq != want: sys.exit(f"events {seq}")
+# complete.xml marks no final step: the run completes by the structural rule and says so.
+fallback = [e for e in events if e["type"] == "warning"][0]
+if "marks no final step" not in fallback["message"]: sys.exit(f"fallback warning {fallback}")
 first = [e for e in events if e["type"] == "activation"][0]
 if (first["t"], first["scan"]) != (0, 1): sys.exit(f"first activation {first}")
 t1 = [e for e in events if e["type"] == "firing"][0]
