@@ -21,9 +21,10 @@ using engine::Command;
 using engine::CommandKind;
 using engine::Instance;
 
-std::shared_ptr<const charts::Chart> Build(const std::string& body) {
-  std::string xml = std::string("<chart xmlns=\"urn:gradeflow:chart:1\" version=\"1.0\" name=\"t\">") +
-                    body + "</chart>";
+std::shared_ptr<const charts::Chart> Build(const std::string& body,
+                                           const std::string& attributes = "") {
+  std::string xml = std::string("<chart xmlns=\"urn:gradeflow:chart:1\" version=\"1.0\" name=\"t\"") +
+                    attributes + ">" + body + "</chart>";
   std::vector<charts::Problem> problems;
   auto c = charts::LoadChartXml(xml, {}, &problems);
   EXPECT_TRUE(c) << (problems.empty() ? "" : problems[0].ToString());
@@ -213,6 +214,74 @@ TEST(Modes, LeavingManualShowsWhatWillBeWrittenFirst) {
 
 namespace gradeflow {
 namespace {
+
+// The JSON of the events that close requests and commands (docs/commands.md "Events").
+TEST(Events, ClosingEventsSayWhatEndedTheRequestOrTheCommand) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="Ta" from="S0" to="S1" condition="a"/>
+    <transition id="Tb" from="S0" to="S2" condition="b"/>
+    <step id="S1"/>
+    <transition id="T1" from="S1" to="S0" condition="go"/>
+    <step id="S2"/>
+    <transition id="T2" from="S2" to="S0"/>)",
+                     R"( alternatives="left-to-right")");
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  auto find = [&](const char* type) {
+    for (const auto& e : in.events()) {
+      auto j = engine::EventToJson(in, e);
+      if (j["type"] == type) return j;
+    }
+    return nlohmann::ordered_json();
+  };
+  // Semi-automatic: request 1, acknowledged; the firing carries the request it answers.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"mode","mode":"semi"})")).accepted());
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.Scan(0);
+  table.Write(*table.Find("a"), 1, 0, "test");
+  in.Scan(0.1);
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"acknowledge","request":1})")).accepted());
+  in.ClearEvents();
+  in.Scan(0.2);
+  auto firing = find("firing");
+  EXPECT_EQ(firing["transition"], "Ta");
+  EXPECT_EQ(firing["request"], 1);
+  // Request 2 for T1, then the mode goes to manual: withdrawn at the next scan, with the reason.
+  table.Write(*table.Find("go"), 1, 0, "test");
+  in.Scan(0.3);
+  ASSERT_EQ(in.state().requests.size(), 1u);
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"mode","mode":"manual"})")).accepted());
+  in.ClearEvents();
+  in.Scan(0.4);
+  auto withdrawal = find("withdrawal");
+  EXPECT_EQ(withdrawal["request"], 2);
+  EXPECT_EQ(withdrawal["reason"], "the transition is no longer semi-automatic");
+  EXPECT_TRUE(in.state().requests.empty());
+  // Manual: fire T1 twice (the second refused), then a lapse names the firing that won.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"T1"})")).accepted());
+  EXPECT_FALSE(in.Apply(Cmd(R"({"cmd":"fire","transition":"T1"})")).accepted());
+  in.Scan(0.5);
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"Tb"})")).accepted());
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"Ta"})")).accepted());
+  in.ClearEvents();
+  in.Scan(0.6);
+  auto lapse = find("lapse");
+  EXPECT_EQ(lapse["command"], "fire");
+  EXPECT_EQ(lapse["transition"], "Tb");
+  EXPECT_EQ(lapse["by"], "Ta");
+  EXPECT_EQ(lapse["reason"], "another firing took precedence: Ta");
+  // A queued step switch cancelled by leaving manual mode.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"step","step":"S2","on":true})")).accepted());
+  in.ClearEvents();
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"mode","mode":"auto","confirm":true})")).accepted());
+  lapse = find("lapse");
+  EXPECT_EQ(lapse["command"], "step");
+  EXPECT_EQ(lapse["step"], "S2");
+  EXPECT_EQ(lapse["on"], true);
+  EXPECT_EQ(lapse["reason"], "it left manual mode before the next scan");
+  EXPECT_TRUE(in.state().forced_step.empty());
+}
 
 TEST(Runtime, ChartRunsEveryNthBaseScan) {
   auto chart = Build(R"(<step id="S0" initial="true"/>)");
