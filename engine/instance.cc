@@ -938,6 +938,7 @@ ScanResult Instance::Scan(double now) noexcept {
       else
         ++k;
     }
+    const std::int64_t evolution_begin = stamp_;  // deactivations of this scan's firings: later
     const bool stable = chart_->options().evolution == charts::EvolutionPolicy::kUntilStable;
     int iterations = 0;
     for (;;) {
@@ -970,7 +971,9 @@ ScanResult Instance::Scan(double now) noexcept {
         Lapse(CommandKind::kStep, step, LapseReason::kAlreadyActive, kNone, on);
       } else if (on && parent != kNone && !s.active[U(parent)]) {
         Lapse(CommandKind::kStep, step, LapseReason::kMacroInactive, kNone, on);
-      } else if (!on && !s.active[U(step)]) {
+      } else if (!on && (!s.active[U(step)] || deactivated_[U(step)] > evolution_begin)) {
+        // Left by a firing of this scan (and possibly entered again): not the step the
+        // operator meant to switch off.
         Lapse(CommandKind::kStep, step, LapseReason::kNotActive, kNone, on);
       } else if (on) {
         Activate(step);
