@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_package(Threads REQUIRED)
-add_library(gradeflow_store store.cc users.cc recorder.cc)
+add_library(gradeflow_store store.cc users.cc recorder.cc utf8.cc)
 target_include_directories(gradeflow_store PUBLIC ${PROJECT_SOURCE_DIR})
 # gradeflow_sqlite3, gradeflow_sodium: the one copy of each in a process (the tests that open the
 # database themselves link the same one: two SQLite copies in one process break its file locks).

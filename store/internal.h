@@ -80,6 +80,9 @@ class Stmt {
   /// Resets for another execution (keeps bindings unless cleared).
   void Reset();
   std::string Text(int col) const;
+  /// Text(col) made valid UTF-8 (ToUtf8): for rows shown to users, which older versions or other
+  /// writers may have stored with any bytes.
+  std::string Utf8(int col) const;
   std::string Blob(int col) const;
   double Real(int col) const;
   std::int64_t Int(int col) const;

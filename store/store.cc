@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "store/internal.h"
+#include "store/utf8.h"
 
 namespace gradeflow::store {
 
@@ -37,9 +38,11 @@ std::string DumpJson(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+/// Stored JSON text as JSON; text that is not JSON (rows written by hand or by older versions)
+/// as a string, made valid UTF-8. Never throws.
 Json ParseJson(const std::string& text) {
   Json j = Json::parse(text, nullptr, false);
-  return j.is_discarded() ? Json(text) : j;
+  return j.is_discarded() ? Json(ToUtf8(text)) : j;
 }
 
 std::string FormatDouble(double v) {
@@ -275,22 +278,22 @@ void ReadAuditRow(const Stmt& st, EntryText* text, AuditEntry* entry) {
   t.result = st.Text(11);
   t.status = std::to_string(st.Int(12));
   t.message = st.Text(13);
-  if (entry) {
+  if (entry) {  // as valid UTF-8 (rows of older versions may hold any bytes); `text` as stored
     entry->seq = st.Int(0);
     entry->time = st.Real(1);
-    entry->user = t.user;
-    entry->role = t.role;
-    entry->client = t.client;
-    entry->action = t.action;
-    entry->target = t.target;
+    entry->user = ToUtf8(t.user);
+    entry->role = ToUtf8(t.role);
+    entry->client = ToUtf8(t.client);
+    entry->action = ToUtf8(t.action);
+    entry->target = ToUtf8(t.target);
     entry->what = ParseJson(t.what);
     entry->old_value = ParseJson(t.old_value);
     entry->new_value = ParseJson(t.new_value);
-    entry->reason = t.reason;
-    entry->result = t.result;
+    entry->reason = ToUtf8(t.reason);
+    entry->result = ToUtf8(t.result);
     entry->status = static_cast<int>(st.Int(12));
-    entry->message = t.message;
-    entry->mac = st.Text(14);
+    entry->message = ToUtf8(t.message);
+    entry->mac = ToUtf8(st.Text(14));
   }
   if (text) *text = std::move(t);
 }
@@ -302,27 +305,27 @@ std::string RunColumns() {
 
 RunRecord ReadRun(const Stmt& st) {
   RunRecord r;
-  r.id = st.Text(0);
-  r.chart_id = st.Text(1);
-  r.chart_hash = st.Text(2);
-  r.from_grade = st.Text(3);
-  r.to_grade = st.Text(4);
-  r.mode = st.Text(5);
-  r.user = st.Text(6);
+  r.id = st.Utf8(0);
+  r.chart_id = st.Utf8(1);
+  r.chart_hash = st.Utf8(2);
+  r.from_grade = st.Utf8(3);
+  r.to_grade = st.Utf8(4);
+  r.mode = st.Utf8(5);
+  r.user = st.Utf8(6);
   r.started = st.Real(7);
   r.ended = st.Real(8);
-  r.final_state = st.Text(9);
+  r.final_state = st.Utf8(9);
   r.plant_started = st.Real(10);
   return r;
 }
 
 Approval ReadApproval(const Stmt& st) {
   Approval a;
-  a.chart_hash = st.Text(0);
-  a.chart_id = st.Text(1);
-  a.user = st.Text(2);
+  a.chart_hash = st.Utf8(0);
+  a.chart_id = st.Utf8(1);
+  a.user = st.Utf8(2);
   a.time = st.Real(3);
-  a.meaning = st.Text(4);
+  a.meaning = st.Utf8(4);
   a.revoked = st.Int(5) != 0;
   return a;
 }
@@ -431,6 +434,7 @@ std::string Stmt::Text(int col) const {
   const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col))) : "";
 }
+std::string Stmt::Utf8(int col) const { return ToUtf8(Text(col)); }
 std::string Stmt::Blob(int col) const {
   const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, col));
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col))) : "";
@@ -645,6 +649,10 @@ bool AppendLocked(Store::Impl& s, AuditEntry* entries, std::size_t n, std::strin
   for (std::size_t i = 0; i < n; ++i) {
     AuditEntry& e = entries[i];
     e.seq = ++seq;
+    // What is stored is valid UTF-8 (requests may carry any bytes); the MAC covers it as stored.
+    for (std::string* f : {&e.user, &e.role, &e.client, &e.action, &e.target, &e.reason, &e.result,
+                           &e.message})
+      if (!IsUtf8(*f)) *f = ToUtf8(*f);
     if (e.time == 0) e.time = now;
     const EntryText t = ToText(e);
     e.mac = EntryMac(s.key, mac, t);
@@ -807,9 +815,11 @@ bool BeginRunLocked(Store::Impl& s, const RunRecord& r,
           "ended, final_state, plant_started, trend_columns) "
           "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
   if (!st.ok()) return Fail(error, st.Error("run begin"));
-  st.Bind(1, r.id).Bind(2, r.chart_id).Bind(3, r.chart_hash).Bind(4, r.from_grade);
-  st.Bind(5, r.to_grade).Bind(6, r.mode).Bind(7, r.user).Bind(8, r.started ? r.started : WallNow());
-  st.Bind(9, r.ended).Bind(10, r.final_state).Bind(11, r.plant_started);
+  // Stored as valid UTF-8 (a chart's id is its file name, which may hold any bytes).
+  st.Bind(1, r.id).Bind(2, ToUtf8(r.chart_id)).Bind(3, ToUtf8(r.chart_hash)).Bind(4, ToUtf8(r.from_grade));
+  st.Bind(5, ToUtf8(r.to_grade)).Bind(6, ToUtf8(r.mode)).Bind(7, ToUtf8(r.user));
+  st.Bind(8, r.started ? r.started : WallNow());
+  st.Bind(9, r.ended).Bind(10, ToUtf8(r.final_state)).Bind(11, r.plant_started);
   st.Bind(12, DumpJson(Json(trend_columns)));
   if (st.Step() != SQLITE_DONE) {
     if (sqlite3_extended_errcode(s.db) == SQLITE_CONSTRAINT_PRIMARYKEY)
@@ -935,7 +945,7 @@ std::vector<EventRecord> Store::Events(const std::string& run, std::int64_t afte
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
     EventRecord e;
-    e.run = st.Text(0);
+    e.run = st.Utf8(0);
     e.seq = st.Int(1);
     e.wall = st.Real(2);
     e.event = ParseJson(st.Text(3));

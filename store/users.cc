@@ -8,6 +8,7 @@
 
 #include "store/internal.h"
 #include "store/store.h"
+#include "store/utf8.h"
 
 namespace gradeflow::store {
 
@@ -26,7 +27,7 @@ bool ValidName(const std::string& name) {
 
 bool CheckName(const std::string& name, std::string* error) {
   if (ValidName(name)) return true;
-  return Fail(error, "invalid user name '" + name +
+  return Fail(error, "invalid user name '" + ToUtf8(name, 80) +
                          "': use 1 to 64 characters of a-z, 0-9, '_', '.' and '-'");
 }
 
@@ -52,7 +53,7 @@ bool HashPassword(const std::string& password, std::string* hash, std::string* e
 
 User ReadUser(const Stmt& st) {
   User u;
-  u.name = st.Text(0);
+  u.name = st.Utf8(0);
   u.role = ParseRole(st.Text(1)).value_or(Role::kViewer);
   u.created = st.Real(2);
   u.disabled = st.Int(3) != 0;
@@ -62,7 +63,7 @@ User ReadUser(const Stmt& st) {
 ApiKey ReadKey(const Stmt& st) {
   ApiKey k;
   k.id = st.Text(0);
-  k.name = st.Text(1);
+  k.name = st.Utf8(1);
   k.role = ParseRole(st.Text(2)).value_or(Role::kViewer);
   k.created = st.Real(3);
   k.revoked = st.Int(4) != 0;
@@ -283,7 +284,7 @@ std::optional<Session> Store::FindSession(const std::string& token, std::string*
   Session s;
   s.token = token;
   s.csrf = st.Text(0);
-  s.user = st.Text(1);
+  s.user = st.Utf8(1);
   s.role = ParseRole(st.Text(2)).value_or(Role::kViewer);
   s.created = st.Real(3);
   s.expires = st.Real(4);
@@ -322,6 +323,9 @@ std::optional<ApiKey> Store::CreateApiKey(const std::string& name, Role role, st
                                           std::string* error) {
   if (name.empty() || name.size() > 200)
     return Fail(error, "an API key needs a name of 1 to 200 characters"), std::nullopt;
+  if (std::size_t bad = 0; !IsUtf8(name, &bad))
+    return Fail(error, "the API key's name is not valid UTF-8 (byte " + std::to_string(bad) + ")"),
+           std::nullopt;
   ApiKey k;
   k.id = "k_" + RandomHex(8);
   k.name = name;

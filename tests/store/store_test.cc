@@ -16,6 +16,7 @@
 #include "store/internal.h"
 #include "store/recorder.h"
 #include "store/store.h"
+#include "store/utf8.h"
 
 namespace gradeflow::store {
 namespace {
@@ -655,6 +656,92 @@ TEST_F(StoreTest, ReopenKeepsEverything) {
   EXPECT_EQ(r.entries, 5);
   EXPECT_EQ(RawText("PRAGMA journal_mode"), "wal");
   EXPECT_EQ(RawText("SELECT version FROM schema_version"), "1");
+}
+
+TEST(Utf8Test, ChecksAndRepairs) {
+  std::size_t bad = 99;
+  EXPECT_TRUE(IsUtf8("plain ascii"));
+  EXPECT_TRUE(IsUtf8("gr\xC3\xBC\xC3\x9F \xE2\x82\xAC \xF0\x9F\x98\x80"));  // ü ß € 😀
+  EXPECT_FALSE(IsUtf8("ab\xFF", &bad));
+  EXPECT_EQ(bad, 2u);
+  EXPECT_FALSE(IsUtf8("\xC0\xAF", &bad));          // overlong '/'
+  EXPECT_EQ(bad, 0u);
+  EXPECT_FALSE(IsUtf8("x\xED\xA0\x80", &bad));     // a surrogate (U+D800)
+  EXPECT_EQ(bad, 1u);
+  EXPECT_FALSE(IsUtf8("\xF4\x90\x80\x80"));         // above U+10FFFF
+  EXPECT_FALSE(IsUtf8("\xE2\x82"));                 // cut short
+  EXPECT_EQ(ToUtf8("a\xFF" "b"), "a\xEF\xBF\xBD" "b");
+  EXPECT_EQ(ToUtf8("\xE2\x82"), "\xEF\xBF\xBD\xEF\xBF\xBD");
+  EXPECT_EQ(ToUtf8("gr\xC3\xBC\xC3\x9F"), "gr\xC3\xBC\xC3\x9F");
+  // Bounded: cut at a character boundary, with an ellipsis.
+  EXPECT_EQ(ToUtf8("abcdef", 4), "abcd\xE2\x80\xA6");
+  EXPECT_EQ(ToUtf8("ab\xC3\xBC", 3), "ab\xE2\x80\xA6");
+  EXPECT_EQ(ToUtf8("abc", 3), "abc");
+  EXPECT_TRUE(IsUtf8(ToUtf8(std::string("\x80\xBF\xF8\xFE\xFF\xC2", 6), 5)));
+}
+
+TEST_F(StoreTest, EntriesAreStoredAsValidUtf8) {
+  auto s = Open();
+  AuditEntry e = Entry("request", 0);
+  e.target = "POST /api/v1/\xFF";
+  e.user = "\xC3";
+  e.message = "bad \xFE byte";
+  e.what = Json{{"raw", std::string("\xFF\xFE")}};
+  std::string error;
+  ASSERT_TRUE(s->Append(&e, &error)) << error;
+  EXPECT_EQ(RawText("SELECT target FROM audit WHERE seq = 1"), "POST /api/v1/\xEF\xBF\xBD");
+  EXPECT_EQ(RawText("SELECT user FROM audit WHERE seq = 1"), "\xEF\xBF\xBD");
+  EXPECT_TRUE(IsUtf8(RawText("SELECT what FROM audit WHERE seq = 1")));
+  EXPECT_TRUE(s->Verify().ok) << s->Verify().message;  // the MAC covers what is stored
+  auto v = s->Audit({}, &error);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].target, "POST /api/v1/\xEF\xBF\xBD");
+  EXPECT_NO_THROW((void)v[0].what.dump());
+}
+
+TEST_F(StoreTest, BadBytesWrittenByOthersAreReadSanitized) {
+  { auto s = Open(); Append(s.get(), 2); }
+  // A row with raw 0xFF bytes, as older versions wrote them (INSERT is not refused by the
+  // triggers); its MAC is not right, which Verify reports.
+  ASSERT_EQ(RawSql("INSERT INTO audit(seq, time, user, role, client, action, target, what, "
+                   "old_value, new_value, reason, result, status, message, mac) VALUES(3, 1e9, "
+                   "CAST(X'61FF' AS TEXT), '', '127.0.0.1', 'request', "
+                   "CAST(X'504F5354202F6170692F76312FFF' AS TEXT), CAST(X'7B22FF' AS TEXT), "
+                   "'null', CAST(X'22FF22' AS TEXT), CAST(X'FF' AS TEXT), 'refused', 401, "
+                   "CAST(X'FE' AS TEXT), CAST(X'FF' AS TEXT))"),
+            "");
+  ASSERT_EQ(RawSql("INSERT INTO runs(id, chart_id, chart_hash, from_grade, to_grade, mode, user, "
+                   "started, ended, final_state, plant_started, trend_columns) VALUES('r9', "
+                   "CAST(X'63FF' AS TEXT), 'h', 'A', 'B', 'auto', CAST(X'FF' AS TEXT), 1, 0, "
+                   "CAST(X'FF' AS TEXT), 1, CAST(X'5B22FF225D' AS TEXT))"),
+            "");
+  auto s = Open();
+  std::string error;
+  std::vector<AuditEntry> v;
+  ASSERT_NO_THROW(v = s->Audit({}, &error));
+  EXPECT_EQ(error, "");
+  ASSERT_EQ(v.size(), 3u);
+  const AuditEntry& bad = v[2];
+  EXPECT_EQ(bad.target, "POST /api/v1/\xEF\xBF\xBD");
+  EXPECT_EQ(bad.user, "a\xEF\xBF\xBD");
+  for (const std::string* f : {&bad.user, &bad.target, &bad.reason, &bad.message, &bad.mac})
+    EXPECT_TRUE(IsUtf8(*f)) << *f;
+  // what: not JSON (a cut string), kept as text; new_value: a JSON string with a bad byte.
+  std::string dumped;
+  ASSERT_NO_THROW(dumped = bad.what.dump() + bad.old_value.dump() + bad.new_value.dump());
+  EXPECT_TRUE(IsUtf8(dumped)) << dumped;
+  const VerifyReport r = s->Verify();
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.first_bad, 3);
+  // Runs too.
+  auto run = s->FindRun("r9", &error);
+  ASSERT_TRUE(run) << error;
+  EXPECT_EQ(run->chart_id, "c\xEF\xBF\xBD");
+  EXPECT_TRUE(IsUtf8(run->user) && IsUtf8(run->final_state));
+  std::vector<std::string> columns;
+  ASSERT_TRUE(s->Trend("r9", 0, 1e300, &columns, nullptr, &error)) << error;
+  for (const auto& c : columns) EXPECT_TRUE(IsUtf8(c));
+  for (const auto& x : s->Runs({}, &error)) EXPECT_TRUE(IsUtf8(x.chart_id));
 }
 
 }  // namespace
