@@ -2,6 +2,7 @@
 #include "web/http_util.h"
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "engine/command.h"
+#include "store/utf8.h"
 #include "web/records_api.h"
 
 namespace gradeflow::web {
@@ -36,7 +38,7 @@ struct Query {
     const std::string& s = it->second;
     auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
     if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-      error = "query parameter '" + name + "': expected a non-negative integer, got '" + s + "'";
+      error = "query parameter '" + Echo(name) + "': expected a non-negative integer, got '" + Echo(s) + "'";
       field = name;
       return false;
     }
@@ -48,7 +50,7 @@ struct Query {
     const std::string& s = it->second;
     auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
     if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(*out)) {
-      error = "query parameter '" + name + "': expected a number, got '" + s + "'";
+      error = "query parameter '" + Echo(name) + "': expected a number, got '" + Echo(s) + "'";
       field = name;
       return false;
     }
@@ -69,7 +71,7 @@ std::shared_ptr<Answer> NoStoreAnswer(Answer done) {
 /// Runs `job` on the access control's workers and answers its result; 503 at once when their
 /// queue is full.
 void OnWorker(Auth& auth, const std::shared_ptr<Answer>& cb, std::function<HttpResponse()> job) {
-  if (!auth.Post([cb, job] { (*cb)(job()); })) {
+  if (!auth.Post([cb, job] { Guarded("a worker's job", *cb, [&] { (*cb)(job()); }); })) {
     HttpResponse r = Api::Error(503, "the server is busy; retry shortly");
     r.headers.push_back({"Retry-After", "1"});
     (*cb)(std::move(r));
@@ -171,6 +173,7 @@ Json WithoutSecrets(Json j) {
 
 Json BodyForAudit(const HttpRequest& r) {
   if (r.body.empty()) return nullptr;
+  if (JsonNesting(r.body) > kMaxJsonNesting) return Json{{"body_bytes", r.body.size()}};
   Json j = Json::parse(r.body, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return Json{{"body_bytes", r.body.size()}};
   return WithoutSecrets(std::move(j));
@@ -262,9 +265,11 @@ void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
   auto r = std::make_shared<HttpResponse>(std::move(resp));
   if (options_.recorder) {
     if (options_.recorder->Push(std::move(e), [cb, r](bool committed) {
-          if (!committed)
-            std::cerr << "gradeflow serve: an audit entry could not be written (status " << r->status << ")\n";
-          (*cb)(std::move(*r));
+          Guarded("the answer after its audit entry", *cb, [&] {
+            if (!committed)
+              std::cerr << "gradeflow serve: an audit entry could not be written (status " << r->status << ")\n";
+            (*cb)(std::move(*r));
+          });
         }))
       return;
     std::cerr << "gradeflow serve: the audit queue is full; an entry was dropped\n";
@@ -274,9 +279,11 @@ void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
   store::Store* st = options_.store;
   auto entry = std::make_shared<store::AuditEntry>(std::move(e));
   if (!auth_->Post([st, entry, cb, r] {
-        std::string error;
-        if (!st->Append(entry.get(), &error)) std::cerr << "gradeflow serve: audit: " << error << "\n";
-        (*cb)(std::move(*r));
+        Guarded("the audit entry", *cb, [&] {
+          std::string error;
+          if (!st->Append(entry.get(), &error)) std::cerr << "gradeflow serve: audit: " << error << "\n";
+          (*cb)(std::move(*r));
+        });
       })) {
     std::string error;
     if (!st->Append(entry.get(), &error)) std::cerr << "gradeflow serve: audit: " << error << "\n";
@@ -285,10 +292,11 @@ void Api::Audit(store::AuditEntry e, HttpResponse resp, Done done) {
 }
 
 HttpResponse Api::Error(int status, const std::string& message, const std::string& field) {
+  // Messages quote input: valid UTF-8 and bounded, whatever the input was.
   Json j;
   j["status"] = status;
-  j["error"] = message;
-  if (!field.empty()) j["field"] = field;
+  j["error"] = ToUtf8(message, 2000);
+  if (!field.empty()) j["field"] = ToUtf8(field, 200);
   return JsonResponse(status, j);
 }
 
@@ -363,15 +371,15 @@ bool Api::Allow(const std::string& client, bool write) {
 bool Api::AllowConnection(const std::string& client) { return Allow(client, false); }
 
 HttpResponse Api::Static(const HttpRequest& r) const {
-  if (options_.static_dir.empty()) return Error(404, "no such resource: " + r.target);
+  if (options_.static_dir.empty()) return Error(404, "no such resource: " + Echo(r.target));
   std::string path = r.target.substr(0, r.target.find('?'));
   bool ok = true;
   path = Decode(path, &ok);
   std::string file, why;
   if (!ok || !ResolveStaticPath(options_.static_dir, path, &file, &why))
-    return Error(ok ? 404 : 400, ok ? why : "bad percent-encoding in the path");
+    return Error(ok ? 404 : 400, ok ? why : "bad percent-encoding or invalid UTF-8 in the path");
   std::ifstream in(file, std::ios::binary);
-  if (!in) return Error(404, "no such file: " + path);
+  if (!in) return Error(404, "no such file: " + Echo(path));
   std::ostringstream ss;
   ss << in.rdbuf();
   HttpResponse resp;
@@ -384,6 +392,16 @@ HttpResponse Api::Static(const HttpRequest& r) const {
 }
 
 void Api::Handle(const HttpRequest& req, std::function<void(HttpResponse)> done) {
+  // One answer per request: after an exception's 500 (Guarded) a late answer is dropped.
+  auto answered = std::make_shared<std::atomic<bool>>(false);
+  Done once = [answered, inner = std::move(done)](HttpResponse r) {
+    if (answered->exchange(true)) return;
+    inner(std::move(r));
+  };
+  Guarded("the request", once, [&] { Start(req, once); });
+}
+
+void Api::Start(const HttpRequest& req, Done done) {
   const bool write = IsWrite(req.method);
   if (!Allow(req.client.empty() ? "-" : req.client, write)) {
     HttpResponse r = Error(429, std::string("too many ") + (write ? "state-changing requests" : "requests") +
@@ -402,7 +420,7 @@ void Api::Handle(const HttpRequest& req, std::function<void(HttpResponse)> done)
   if (!write && PublicStatic(path)) return done(Static(req));
   auth_->Authenticate(req.cookie, req.authorization, req.client,
                       [this, req, done = std::move(done)](AuthResult a) mutable {
-                        Continue(req, std::move(a), std::move(done));
+                        Guarded("the request", done, [&] { Continue(req, std::move(a), done); });
                       });
 }
 
@@ -461,9 +479,11 @@ void Api::Continue(const HttpRequest& req, AuthResult a, Done done) {
 void Api::Submit(Request r, Done done) {
   auto cb = std::make_shared<Done>(std::move(done));
   r.done = [cb](Reply rep) {
-    HttpResponse resp = FromReply(rep);
-    resp.headers.push_back({"Cache-Control", "no-store"});
-    (*cb)(std::move(resp));
+    Guarded("the control loop's reply", *cb, [&] {
+      HttpResponse resp = FromReply(rep);
+      resp.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(resp));
+    });
   };
   if (!host_->Submit(std::move(r))) {
     HttpResponse resp = Error(503, "the control loop's command queue is full; retry shortly");
@@ -505,7 +525,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   };
   if (raw_path.rfind("/api/", 0) != 0 && raw_path != "/api") {
     if (req.method != "GET" && req.method != "HEAD") {
-      HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + raw_path);
+      HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + Echo(raw_path));
       r.headers.push_back({"Allow", "GET, HEAD"});
       return done(std::move(r));
     }
@@ -516,7 +536,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   std::vector<std::string> seg;
   for (auto& s : Split(raw_path)) {
     seg.push_back(Decode(s, &ok));
-    if (!ok) return finish(Error(400, "bad percent-encoding in the path"));
+    if (!ok) return finish(Error(400, "bad percent-encoding or invalid UTF-8 in the path"));
   }
   Query q;
   if (auto qm = req.target.find('?'); qm != std::string::npos) {
@@ -528,7 +548,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
       auto eq = kv.find('=');
       const std::string k = Decode(kv.substr(0, eq), &ok);
       const std::string v = eq == std::string_view::npos ? "" : Decode(kv.substr(eq + 1), &ok);
-      if (!ok) return finish(Error(400, "bad percent-encoding in the query"));
+      if (!ok) return finish(Error(400, "bad percent-encoding or invalid UTF-8 in the query"));
       if (!k.empty()) q.values[k] = v;
       if (amp == std::string_view::npos) break;
       qs.remove_prefix(amp + 1);
@@ -556,10 +576,10 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     }
   }
   if (!route) {
-    if (allowed.empty()) return finish(Error(404, "no such resource: " + raw_path));
+    if (allowed.empty()) return finish(Error(404, "no such resource: " + Echo(raw_path)));
     std::string a;
     for (const auto& m : allowed) a += (a.empty() ? "" : ", ") + m;
-    HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + raw_path + " (allowed: " + a + ")");
+    HttpResponse r = Error(405, "method " + req.method + " is not allowed on " + Echo(raw_path) + " (allowed: " + a + ")");
     r.headers.push_back({"Allow", a});
     return finish(std::move(r));
   }
@@ -570,7 +590,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   if (pat == "/api/v1/runs/{id}/trend" || pat == "/api/v1/trend") accepted = {"since", "until"};
   for (const auto& [k, v] : q.values)
     if (std::find(accepted.begin(), accepted.end(), k) == accepted.end())
-      return finish(Error(400, "unknown query parameter '" + k + "'", k));
+      return finish(Error(400, "unknown query parameter '" + Echo(k) + "'", k));
 
   // Access control: the role matrix (web/auth.cc).
   const std::string perm = RoutePermission(pat, req.method);
@@ -647,7 +667,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   }
   if (pat == "/api/v1/tags/{name}") {
     auto i = h.FindTag(params["name"]);
-    if (!i) return finish(Error(404, "no tag '" + params["name"] + "'"));
+    if (!i) return finish(Error(404, "no tag '" + Echo(params["name"]) + "'"));
     if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, TagJson(h, *snap, *i)));
     JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) ||
@@ -676,10 +696,12 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
     host::Host* hp = host_;
     r.done = [cb, hp, idx](Reply rep) {
-      if (rep.status == 200) rep.body = TagJson(*hp, *hp->snapshot(), idx);
-      HttpResponse resp = FromReply(rep);
-      resp.headers.push_back({"Cache-Control", "no-store"});
-      (*cb)(std::move(resp));
+      Guarded("the control loop's reply", *cb, [&] {
+        if (rep.status == 200) rep.body = TagJson(*hp, *hp->snapshot(), idx);
+        HttpResponse resp = FromReply(rep);
+        resp.headers.push_back({"Cache-Control", "no-store"});
+        (*cb)(std::move(resp));
+      });
     };
     if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
     return;
@@ -693,7 +715,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     std::optional<std::size_t> k;
     for (std::size_t i = 0; i < h.dcs().loops.size(); ++i)
       if (h.dcs().loops[i].name == params["name"]) k = i;
-    if (!k) return finish(Error(404, "no loop '" + params["name"] + "'"));
+    if (!k) return finish(Error(404, "no loop '" + Echo(params["name"]) + "'"));
     if (req.method == "GET" || req.method == "HEAD") return finish(JsonResponse(200, LoopJson(h, *snap, *k)));
     JsonBody b;
     if (!b.Parse(req, options_.body_limit, &err) ||
@@ -706,7 +728,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     if (!b.String("mode", &mode, &err)) return finish(err);
     if (b.Has("mode")) {
       if (mode != "auto" && mode != "manual")
-        return finish(Error(400, "field 'mode': expected \"auto\" or \"manual\", got \"" + mode + "\"", "mode"));
+        return finish(Error(400, "field 'mode': expected \"auto\" or \"manual\", got \"" + Echo(mode) + "\"", "mode"));
     }
     double out = 0;
     for (const char* f : {"sp", "ff", "out"}) {
@@ -755,10 +777,12 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
     host::Host* hp = host_;
     r.done = [cb, hp, loop](Reply rep) {
-      if (rep.status == 200) rep.body = LoopJson(*hp, *hp->snapshot(), loop);
-      HttpResponse resp = FromReply(rep);
-      resp.headers.push_back({"Cache-Control", "no-store"});
-      (*cb)(std::move(resp));
+      Guarded("the control loop's reply", *cb, [&] {
+        if (rep.status == 200) rep.body = LoopJson(*hp, *hp->snapshot(), loop);
+        HttpResponse resp = FromReply(rep);
+        resp.headers.push_back({"Cache-Control", "no-store"});
+        (*cb)(std::move(resp));
+      });
     };
     if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
     return;
@@ -772,7 +796,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   }
   if (pat.rfind("/api/v1/library/{id}", 0) == 0) {
     const host::LibraryChart* c = h.library().Find(params["id"]);
-    if (!c) return finish(Error(404, "no chart '" + params["id"] + "' in the library"));
+    if (!c) return finish(Error(404, "no chart '" + Echo(params["id"]) + "' in the library"));
     if (pat == "/api/v1/library/{id}") return finish(JsonResponse(200, c->info));
     if (pat == "/api/v1/library/{id}/xml") {
       HttpResponse r;
@@ -806,23 +830,25 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     ctx->entry.target = r.chart;
     ctx->entry.reason = r.reason;
     auto m = charts::ParseMode(mode);
-    if (!m) return finish(Error(400, "field 'mode': expected auto, semi or manual, got \"" + mode + "\"", "mode"));
+    if (!m) return finish(Error(400, "field 'mode': expected auto, semi or manual, got \"" + Echo(mode) + "\"", "mode"));
     r.mode = *m;
     if (!h.library().Find(r.chart))
       return finish(Error(404, "field 'chart': no chart '" + r.chart + "' in the library", "chart"));
     auto cb = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
     r.done = [cb](Reply rep) {
-      HttpResponse resp = FromReply(rep);
-      if (rep.status == 201) resp.headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
-      resp.headers.push_back({"Cache-Control", "no-store"});
-      (*cb)(std::move(resp));
+      Guarded("the control loop's reply", *cb, [&] {
+        HttpResponse resp = FromReply(rep);
+        if (rep.status == 201) resp.headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
+        resp.headers.push_back({"Cache-Control", "no-store"});
+        (*cb)(std::move(resp));
+      });
     };
     if (!host_->Submit(std::move(r))) (*cb)(Error(503, "the control loop's command queue is full; retry shortly"));
     return;
   }
   if (pat.rfind("/api/v1/runs/{id}", 0) == 0) {
     const Json* run = FindRunJson(*snap, params["id"]);
-    if (!run) return finish(Error(404, "no run '" + params["id"] + "'"));
+    if (!run) return finish(Error(404, "no run '" + Echo(params["id"]) + "'"));
     if (pat == "/api/v1/runs/{id}") return finish(JsonResponse(200, *run));
     if (pat == "/api/v1/runs/{id}/commands") {
       JsonBody b;
@@ -872,11 +898,13 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
         auto rq = std::make_shared<Request>(std::move(r));
         auth_->CheckSignature(principal.user, password, req.client,
                               [this, cb, rq](int status, std::string error, double retry) {
-                                if (status == 200) return Submit(std::move(*rq), std::move(*cb));
-                                HttpResponse resp = Error(status, error, status == 403 ? "password" : "");
-                                if (retry > 0) resp.headers.push_back({"Retry-After", std::to_string(static_cast<long>(retry))});
-                                resp.headers.push_back({"Cache-Control", "no-store"});
-                                (*cb)(std::move(resp));
+                                Guarded("the signed command", *cb, [&] {
+                                  if (status == 200) return Submit(std::move(*rq), *cb);
+                                  HttpResponse resp = Error(status, error, status == 403 ? "password" : "");
+                                  if (retry > 0) resp.headers.push_back({"Retry-After", std::to_string(static_cast<long>(retry))});
+                                  resp.headers.push_back({"Cache-Control", "no-store"});
+                                  (*cb)(std::move(resp));
+                                });
                               });
         return;
       }
@@ -924,7 +952,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
     const std::string& s = params["id"];
     auto rr = std::from_chars(s.data(), s.data() + s.size(), id);
     if (s.empty() || rr.ec != std::errc() || rr.ptr != s.data() + s.size())
-      return finish(Error(400, "alarm id '" + s + "': expected a positive integer"));
+      return finish(Error(400, "alarm id '" + Echo(s) + "': expected a positive integer"));
     JsonBody b;
     Request r;
     r.op = Request::Op::kAlarm;
@@ -952,7 +980,7 @@ void Api::Dispatch(const HttpRequest& req, const AuthResult& who, Done done) {
   }
   if (pat == "/api/v1/ws")
     return finish(Error(426, "this route is a WebSocket: send an upgrade request"));
-  finish(Error(404, "no such resource: " + raw_path));
+  finish(Error(404, "no such resource: " + Echo(raw_path)));
 }
 
 // ---- sessions, users, API keys ----
@@ -1036,21 +1064,23 @@ void Api::Session(const HttpRequest& req, const AuthResult& a, const std::shared
   auto cb = std::make_shared<Done>(std::move(done));
   const bool secure = req.secure;
   auth_->Login(user, password, req.client, [cb, ctx, secure](LoginResult lr) {
-    HttpResponse r;
-    if (lr.status == 200) {
-      ctx->entry.user = lr.session.user;
-      ctx->entry.role = lr.role;
-      Json j{{"user", lr.session.user}, {"role", lr.role}, {"csrf", lr.session.csrf},
-             {"expires", lr.session.expires}};
-      r = JsonResponse(200, j);
-      r.headers.push_back({"Set-Cookie", SetCookie(lr.session.token, secure, false)});
-    } else {
-      r = Error(lr.status, lr.error);
-      if (lr.retry_after > 0) r.headers.push_back({"Retry-After", std::to_string(static_cast<long>(lr.retry_after))});
-      if (lr.status == 503) r.headers.push_back({"Retry-After", "1"});
-    }
-    r.headers.push_back({"Cache-Control", "no-store"});
-    (*cb)(std::move(r));
+    Guarded("the login", *cb, [&] {
+      HttpResponse r;
+      if (lr.status == 200) {
+        ctx->entry.user = lr.session.user;
+        ctx->entry.role = lr.role;
+        Json j{{"user", lr.session.user}, {"role", lr.role}, {"csrf", lr.session.csrf},
+               {"expires", lr.session.expires}};
+        r = JsonResponse(200, j);
+        r.headers.push_back({"Set-Cookie", SetCookie(lr.session.token, secure, false)});
+      } else {
+        r = Error(lr.status, lr.error);
+        if (lr.retry_after > 0) r.headers.push_back({"Retry-After", std::to_string(static_cast<long>(lr.retry_after))});
+        if (lr.status == 503) r.headers.push_back({"Retry-After", "1"});
+      }
+      r.headers.push_back({"Cache-Control", "no-store"});
+      (*cb)(std::move(r));
+    });
   });
 }
 
@@ -1090,7 +1120,7 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
   if (b.Has("role")) {
     role = store::ParseRole(role_s);
     if (!role)
-      return (*cb)(Error(400, "field 'role': expected viewer, operator, engineer or admin, got \"" + role_s + "\"", "role"));
+      return (*cb)(Error(400, "field 'role': expected viewer, operator, engineer or admin, got \"" + Echo(role_s) + "\"", "role"));
   }
   if (add) {
     if (user.empty()) return (*cb)(Error(400, "field 'name' is required", "name"));
@@ -1108,42 +1138,44 @@ void Api::Users(const HttpRequest& req, const AuthResult& a, const std::string& 
   auth_->CheckSignature(p.user, password, req.client,
       [cb, ctx, st, auth, add, user, role, disabled, has_disabled = b.Has("disabled"),
        has_password = b.Has("new_password"), new_password](int status, std::string error, double retry) {
-        if (status != 200) {
-          HttpResponse r = Error(status, error, status == 403 ? "password" : "");
-          if (retry > 0) r.headers.push_back({"Retry-After", std::to_string(static_cast<long>(retry))});
-          return (*cb)(std::move(r));
-        }
-        // On a worker thread now (the password was checked there).
-        std::string e;
-        auto present = st->FindUser(user, &e);
-        if (add) {
-          if (present) return (*cb)(Error(409, "user '" + user + "' exists already"));
-          if (!st->AddUser(user, *role, new_password, &e)) return (*cb)(Error(400, e));
-          ctx->entry.new_value = Json{{"role", store::RoleName(*role)}};
+        Guarded("the user change", *cb, [&] {
+          if (status != 200) {
+            HttpResponse r = Error(status, error, status == 403 ? "password" : "");
+            if (retry > 0) r.headers.push_back({"Retry-After", std::to_string(static_cast<long>(retry))});
+            return (*cb)(std::move(r));
+          }
+          // On a worker thread now (the password was checked there).
+          std::string e;
+          auto present = st->FindUser(user, &e);
+          if (add) {
+            if (present) return (*cb)(Error(409, "user '" + Echo(user) + "' exists already"));
+            if (!st->AddUser(user, *role, new_password, &e)) return (*cb)(Error(400, e));
+            ctx->entry.new_value = Json{{"role", store::RoleName(*role)}};
+            auto u = st->FindUser(user, &e);
+            return (*cb)(JsonResponse(201, u ? UserJson(*u) : Json{{"name", user}}));
+          }
+          if (!present) return (*cb)(Error(404, "no user '" + Echo(user) + "'"));
+          ctx->entry.old_value = Json{{"role", store::RoleName(present->role)}, {"disabled", present->disabled}};
+          Json after = Json::object();
+          if (role) after["role"] = store::RoleName(*role);
+          if (has_disabled) after["disabled"] = disabled;
+          if (has_password) after["password"] = "(changed)";
+          ctx->entry.new_value = after;
+          // Never leave the plant without an enabled admin.
+          const bool demoted = (role && *role != store::Role::kAdmin) || (has_disabled && disabled);
+          if (present->role == store::Role::kAdmin && !present->disabled && demoted) {
+            int admins = 0;
+            for (const auto& u : st->Users(&e)) admins += u.role == store::Role::kAdmin && !u.disabled;
+            if (admins <= 1)
+              return (*cb)(Error(409, "user '" + Echo(user) + "' is the last enabled admin; add another admin first"));
+          }
+          if (has_password && !st->SetPassword(user, new_password, &e)) return (*cb)(Error(400, e, "new_password"));
+          if (role && !st->SetRole(user, *role, &e)) return (*cb)(Error(400, e, "role"));
+          if (has_disabled && !st->SetDisabled(user, disabled, &e)) return (*cb)(Error(400, e, "disabled"));
+          auth->ForgetUser(user);  // its sessions read the new role, or end
           auto u = st->FindUser(user, &e);
-          return (*cb)(JsonResponse(201, u ? UserJson(*u) : Json{{"name", user}}));
-        }
-        if (!present) return (*cb)(Error(404, "no user '" + user + "'"));
-        ctx->entry.old_value = Json{{"role", store::RoleName(present->role)}, {"disabled", present->disabled}};
-        Json after = Json::object();
-        if (role) after["role"] = store::RoleName(*role);
-        if (has_disabled) after["disabled"] = disabled;
-        if (has_password) after["password"] = "(changed)";
-        ctx->entry.new_value = after;
-        // Never leave the plant without an enabled admin.
-        const bool demoted = (role && *role != store::Role::kAdmin) || (has_disabled && disabled);
-        if (present->role == store::Role::kAdmin && !present->disabled && demoted) {
-          int admins = 0;
-          for (const auto& u : st->Users(&e)) admins += u.role == store::Role::kAdmin && !u.disabled;
-          if (admins <= 1)
-            return (*cb)(Error(409, "user '" + user + "' is the last enabled admin; add another admin first"));
-        }
-        if (has_password && !st->SetPassword(user, new_password, &e)) return (*cb)(Error(400, e, "new_password"));
-        if (role && !st->SetRole(user, *role, &e)) return (*cb)(Error(400, e, "role"));
-        if (has_disabled && !st->SetDisabled(user, disabled, &e)) return (*cb)(Error(400, e, "disabled"));
-        auth->ForgetUser(user);  // its sessions read the new role, or end
-        auto u = st->FindUser(user, &e);
-        return (*cb)(JsonResponse(200, u ? UserJson(*u) : Json{{"name", user}}));
+          return (*cb)(JsonResponse(200, u ? UserJson(*u) : Json{{"name", user}}));
+        });
       });
 }
 
@@ -1173,8 +1205,8 @@ void Api::Keys(const HttpRequest& req, const AuthResult& /*a*/, const std::strin
       std::string e;
       const auto keys = st->ApiKeys(&e);
       auto it = std::find_if(keys.begin(), keys.end(), [&](const store::ApiKey& k) { return k.id == id; });
-      if (it == keys.end()) return Error(404, "no API key '" + id + "'");
-      if (!st->RevokeApiKey(id, &e)) return Error(500, "cannot revoke API key '" + id + "': " + e);
+      if (it == keys.end()) return Error(404, "no API key '" + Echo(id) + "'");
+      if (!st->RevokeApiKey(id, &e)) return Error(500, "cannot revoke API key '" + Echo(id) + "': " + e);
       auth->ForgetKey(id);
       store::ApiKey k = *it;
       k.revoked = true;
@@ -1187,7 +1219,7 @@ void Api::Keys(const HttpRequest& req, const AuthResult& /*a*/, const std::strin
   if (name.empty()) return (*cb)(Error(400, "field 'name' is required (what system uses the key)", "name"));
   auto role = store::ParseRole(role_s);
   if (!role)
-    return (*cb)(Error(400, "field 'role': expected viewer, operator, engineer or admin, got \"" + role_s + "\"", "role"));
+    return (*cb)(Error(400, "field 'role': expected viewer, operator, engineer or admin, got \"" + Echo(role_s) + "\"", "role"));
   ctx->entry.target = name;
   on_worker([st, ctx, name, role] {
     std::string e, secret;
@@ -1226,7 +1258,7 @@ std::string Api::SnapshotMessage(const host::Snapshot& s, std::optional<std::uin
   j["current_grade"] = s.current_grade;
   j["plant_error"] = s.plant_error.empty() ? Json(nullptr) : Json(s.plant_error);
   j["loop"] = LoopStats(s, *host_);
-  return j.dump();
+  return Dump(j);
 }
 
 std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot& s) const {
@@ -1253,7 +1285,7 @@ std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot&
   if (prev.current_grade != s.current_grade) j["current_grade"] = s.current_grade;
   if (prev.plant_error != s.plant_error) j["plant_error"] = s.plant_error;
   j["loop"] = LoopStats(s, *host_);
-  return j.dump();
+  return Dump(j);
 }
 
 }  // namespace gradeflow::web

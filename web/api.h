@@ -113,6 +113,8 @@ class Api {
   struct AuditContext;
   using Done = std::function<void(HttpResponse)>;
   bool Allow(const std::string& client, bool write);
+  /// Handle without its last-resort catch.
+  void Start(const HttpRequest& r, Done done);
   HttpResponse Static(const HttpRequest& r) const;
   void Continue(const HttpRequest& r, AuthResult a, Done done);
   void Dispatch(const HttpRequest& r, const AuthResult& a, Done done);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iostream>
 
 namespace gradeflow::web {
@@ -77,7 +78,13 @@ WorkerPool::WorkerPool(int threads, std::size_t capacity) : capacity_(capacity) 
           job = std::move(jobs_.front());
           jobs_.pop_front();
         }
-        job();
+        try {  // the jobs answer their own errors; this is the thread's last resort
+          job();
+        } catch (const std::exception& e) {
+          std::cerr << "gradeflow serve: internal error in a worker: " << e.what() << "\n";
+        } catch (...) {
+          std::cerr << "gradeflow serve: internal error in a worker\n";
+        }
       }
     });
 }

@@ -4,7 +4,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
 #include <system_error>
+
+#include "store/utf8.h"
 
 namespace gradeflow::web {
 
@@ -30,6 +35,7 @@ std::string Decode(std::string_view s, bool* ok) {
       out += s[i];
     }
   }
+  if (!IsUtf8(out)) *ok = false;
   return out;
 }
 
@@ -49,8 +55,51 @@ std::vector<std::string> Split(std::string_view path) {
 HttpResponse JsonResponse(int status, const Json& body) {
   HttpResponse r;
   r.status = status;
-  r.body = body.dump();
+  r.body = Dump(body);
   return r;
+}
+
+std::string Dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
+std::string Echo(std::string_view input) { return ToUtf8(input, 200); }
+
+std::size_t JsonNesting(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+void Guarded(const char* where, const std::function<void(HttpResponse)>& answer,
+             const std::function<void()>& body) noexcept {
+  std::string what;
+  try {
+    body();
+    return;
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+    what = "unknown exception";
+  }
+  try {
+    std::cerr << "gradeflow serve: internal error in " << where << ": " << ToUtf8(what, 500) << "\n";
+    answer(Api::Error(500, std::string("internal error in ") + where + ": " + what +
+                               " (the server goes on; see its log)"));
+  } catch (...) {
+    std::cerr << "gradeflow serve: internal error in " << where << ": the 500 answer failed too\n";
+  }
 }
 
 bool JsonBody::Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err) {
@@ -68,7 +117,19 @@ bool JsonBody::Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err)
   std::transform(ct.begin(), ct.end(), ct.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ct != "application/json") {
     *err = Api::Error(415, "the body must be JSON (Content-Type: application/json), not '" +
-                               r.content_type + "'");
+                               Echo(r.content_type) + "'");
+    return false;
+  }
+  // JSON text is UTF-8 (RFC 8259); the parser's own message would quote the bad bytes.
+  if (std::size_t bad = 0; !IsUtf8(r.body, &bad)) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(r.body[bad]));
+    *err = Api::Error(400, "the body is not valid UTF-8: byte " + std::string(hex) + " at offset " +
+                               std::to_string(bad));
+    return false;
+  }
+  if (JsonNesting(r.body) > kMaxJsonNesting) {
+    *err = Api::Error(400, "the body is nested deeper than " + std::to_string(kMaxJsonNesting) + " levels");
     return false;
   }
   try {
@@ -91,7 +152,7 @@ bool JsonBody::Only(std::initializer_list<const char*> allowed, HttpResponse* er
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      *err = Api::Error(400, "unknown field '" + k + "' (accepted: " + list + ")", k);
+      *err = Api::Error(400, "unknown field '" + Echo(k) + "' (accepted: " + list + ")", k);
       return false;
     }
   }
@@ -134,7 +195,7 @@ bool JsonBody::Bool(const char* k, bool* out, HttpResponse* err) const {
 
 bool JsonBody::Wrong(const char* k, const char* what, HttpResponse* err) const {
   *err = Api::Error(400, std::string("field '") + k + "': expected " + what + ", got " +
-                             j_[k].type_name() + " " + j_[k].dump(),
+                             j_[k].type_name() + " " + Echo(Dump(j_[k])),
                     k);
   return false;
 }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <exception>
+#include <iostream>
 #include <initializer_list>
 #include <map>
 #include <memory>
@@ -14,6 +16,8 @@
 #include <system_error>
 #include <thread>
 #include <utility>
+
+#include "store/utf8.h"
 
 namespace gradeflow::web {
 
@@ -50,14 +54,14 @@ class Query {
       const std::string k = Decode(kv.substr(0, eq), &ok);
       const std::string v = eq == std::string_view::npos ? "" : Decode(kv.substr(eq + 1), &ok);
       if (!ok) {
-        *err = Api::Error(400, "bad percent-encoding in the query");
+        *err = Api::Error(400, "bad percent-encoding or invalid UTF-8 in the query");
         return false;
       }
       if (!k.empty()) {
         if (std::find(accepted.begin(), accepted.end(), k) == accepted.end()) {
           std::string list;
           for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
-          *err = Api::Error(400, "unknown query parameter '" + k + "' (accepted: " +
+          *err = Api::Error(400, "unknown query parameter '" + Echo(k) + "' (accepted: " +
                                      (list.empty() ? "none" : list) + ")",
                             k);
           return false;
@@ -82,7 +86,7 @@ class Query {
     auto r = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || v < min) {
       *err = Api::Error(400, "query parameter '" + name + "': expected an integer of at least " +
-                                 std::to_string(min) + ", got '" + s + "'",
+                                 std::to_string(min) + ", got '" + Echo(s) + "'",
                         name);
       return false;
     }
@@ -96,7 +100,7 @@ class Query {
     double v = 0;
     auto r = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
-      *err = Api::Error(400, "query parameter '" + name + "': expected a number, got '" + s + "'", name);
+      *err = Api::Error(400, "query parameter '" + name + "': expected a number, got '" + Echo(s) + "'", name);
       return false;
     }
     *out = v;
@@ -123,7 +127,7 @@ class Query {
       list += (list.empty() ? "" : ", ") + std::string(a);
     }
     *err = Api::Error(400, "query parameter '" + name + "': expected one of " + list + ", got '" +
-                               it->second + "'",
+                               Echo(it->second) + "'",
                       name);
     return false;
   }
@@ -190,7 +194,7 @@ std::string CsvJson(const Json& j) {
   if (j.is_null()) return "";
   if (j.is_string()) return CsvText(j.get<std::string>());
   if (j.is_number()) return CsvField(j.dump());
-  return CsvText(j.dump());
+  return CsvText(Dump(j));
 }
 
 std::string CsvNumber(double v) { return std::isfinite(v) ? Json(v).dump() : ""; }
@@ -249,7 +253,13 @@ bool RunAside(std::function<void()> job) {
   }
   try {
     std::thread([job = std::move(job)] {
-      job();
+      try {  // a thread of its own: nothing may escape it
+        job();
+      } catch (const std::exception& e) {
+        std::cerr << "gradeflow serve: internal error in a records job: " << ToUtf8(e.what(), 500) << "\n";
+      } catch (...) {
+        std::cerr << "gradeflow serve: internal error in a records job\n";
+      }
       g_aside.fetch_sub(1);
     }).detach();
   } catch (const std::system_error&) {
@@ -286,7 +296,8 @@ void AuditThenAnswer(const RecordsContext& ctx, store::AuditEntry entry, HttpRes
   if (ctx.recorder) {
     auto r = std::make_shared<HttpResponse>(std::move(resp));
     auto cb = [r, done, fail](bool committed) {
-      Answer(done, committed ? std::move(*r) : fail("its transaction failed"));
+      Guarded("the answer after its audit entry", *done,
+              [&] { Answer(done, committed ? std::move(*r) : fail("its transaction failed")); });
     };
     store::AuditEntry copy = entry;
     if (ctx.recorder->Push(std::move(copy), cb)) return;
@@ -494,13 +505,15 @@ void Verify(const HttpRequest& r, const Principal& who, const RecordsContext& ct
   if (!Allowed(who, Role::kEngineer, "checking the audit chain", &err)) return RefuseRead(r, who, ctx, err, done);
   store::Store* s = ctx.store;
   if (!Aside(ctx, [s, done] {
-        const store::VerifyReport v = s->Verify();
-        Json j;
-        j["ok"] = v.ok;
-        j["entries"] = v.entries;
-        j["first_bad"] = v.first_bad;
-        j["message"] = v.message;
-        Answer(done, JsonResponse(200, j));
+        Guarded("the audit chain check", *done, [&] {
+          const store::VerifyReport v = s->Verify();
+          Json j;
+          j["ok"] = v.ok;
+          j["entries"] = v.entries;
+          j["first_bad"] = v.first_bad;
+          j["message"] = v.message;
+          Answer(done, JsonResponse(200, j));
+        });
       }))
     Answer(done, Busy());
 }
@@ -527,7 +540,7 @@ void RunRoutes(const RouteSpec& spec, const std::string& id, const RecordsContex
   auto run = ctx.store->FindRun(id, &error);
   if (!run) {  // not recorded (the store says so in *error), or the query failed
     if (error.empty() || error.find("is recorded") != std::string::npos)
-      return Answer(done, Api::Error(404, "no recorded run '" + id + "'"));
+      return Answer(done, Api::Error(404, "no recorded run '" + Echo(id) + "'"));
     return Answer(done, StoreError("run '" + id + "'", error));
   }
   error.clear();
@@ -549,7 +562,7 @@ void RunRoutes(const RouteSpec& spec, const std::string& id, const RecordsContex
         const Json& ev = e.event;
         const double t = ev.contains("t") && ev["t"].is_number() ? ev["t"].get<double>() : NAN;
         out += std::to_string(e.seq) + ',' + IsoTime(e.wall) + ',' + CsvNumber(e.wall) + ',' +
-               CsvNumber(t) + ',' + CsvJson(ev.is_object() ? ev.value("type", Json("")) : Json("")) + ',' + CsvText(ev.dump()) + "\r\n";
+               CsvNumber(t) + ',' + CsvJson(ev.is_object() ? ev.value("type", Json("")) : Json("")) + ',' + CsvText(Dump(ev)) + "\r\n";
       }
       return Answer(done, CsvResponse(std::move(out), "run-" + id + "-events.csv"));
     }
@@ -659,7 +672,7 @@ void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
   if (who.via == "api-key")
     return refuse(Api::Error(403, "an API key cannot sign: approvals are signed by a user with their password"));
   const host::LibraryChart* c = ctx.host ? ctx.host->library().Find(id) : nullptr;
-  if (!c) return refuse(Api::Error(404, "no chart '" + id + "' in the library"));
+  if (!c) return refuse(Api::Error(404, "no chart '" + Echo(id) + "' in the library"));
   const std::string hash = ChartHash(*c);
   e.what["hash"] = hash;
 
@@ -669,51 +682,53 @@ void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
   const host::LibraryChart chart = *c;
   const std::string user = who.user;
   auto signed_ = [=](int status, const std::string& why, double retry_after) {
-    auto refuse_aside = [&](HttpResponse resp) {
+    Guarded("the signature", *done, [&] {
+      auto refuse_aside = [&](HttpResponse resp) {
+        store::AuditEntry x = e;
+        x.result = "refused";
+        x.status = resp.status;
+        x.message = Json::parse(resp.body).value("error", "");
+        AuditThenAnswer(rc, std::move(x), std::move(resp), done);
+      };
+      if (status != 200) {
+        HttpResponse resp = Api::Error(status, "the signature was refused: " + why + "; chart '" + id +
+                                                   "' was not " + (approve ? "approved" : "revoked"));
+        if (retry_after > 0)
+          resp.headers.push_back({"Retry-After", std::to_string(static_cast<long>(std::ceil(retry_after)))});
+        return refuse_aside(std::move(resp));
+      }
+      std::string error;
+      auto current = s->FindApproval(hash, &error);
+      if (!error.empty()) return refuse_aside(StoreError("the approval of chart '" + id + "'", error));
       store::AuditEntry x = e;
-      x.result = "refused";
-      x.status = resp.status;
-      x.message = Json::parse(resp.body).value("error", "");
-      AuditThenAnswer(rc, std::move(x), std::move(resp), done);
-    };
-    if (status != 200) {
-      HttpResponse resp = Api::Error(status, "the signature was refused: " + why + "; chart '" + id +
-                                                 "' was not " + (approve ? "approved" : "revoked"));
-      if (retry_after > 0)
-        resp.headers.push_back({"Retry-After", std::to_string(static_cast<long>(std::ceil(retry_after)))});
-      return refuse_aside(std::move(resp));
-    }
-    std::string error;
-    auto current = s->FindApproval(hash, &error);
-    if (!error.empty()) return refuse_aside(StoreError("the approval of chart '" + id + "'", error));
-    store::AuditEntry x = e;
-    x.result = "accepted";
-    x.status = 200;
-    if (approve) {
-      if (current)
-        return refuse_aside(Api::Error(409, "chart '" + id + "' is already approved (by " + current->user + ", " +
-                                                IsoTime(current->time) + ", \"" + current->meaning + "\")"));
-      store::Approval a;
-      a.chart_hash = hash;
-      a.chart_id = id;
-      a.user = user;
-      a.time = store::WallNow();
-      a.meaning = meaning;
-      if (!s->Approve(a, &error)) return refuse_aside(StoreError("approving chart '" + id + "'", error));
-      x.new_value = ApprovalJson(a);
-      x.message = "chart '" + id + "' approved";
-      AuditThenAnswer(rc, std::move(x), JsonResponse(200, ChartApprovalJson(chart, hash, a)), done);
-    } else {
-      if (!current) return refuse_aside(Api::Error(409, "chart '" + id + "' has no approval in force to revoke"));
-      if (!s->Revoke(hash, user, &error)) return refuse_aside(StoreError("revoking chart '" + id + "'", error));
-      x.old_value = ApprovalJson(*current);
-      x.message = "approval of chart '" + id + "' revoked";
-      Json j = ChartApprovalJson(chart, hash, std::nullopt);
-      store::Approval was = *current;
-      was.revoked = true;
-      j["revoked"] = ApprovalJson(was);
-      AuditThenAnswer(rc, std::move(x), JsonResponse(200, j), done);
-    }
+      x.result = "accepted";
+      x.status = 200;
+      if (approve) {
+        if (current)
+          return refuse_aside(Api::Error(409, "chart '" + id + "' is already approved (by " + current->user + ", " +
+                                                  IsoTime(current->time) + ", \"" + current->meaning + "\")"));
+        store::Approval a;
+        a.chart_hash = hash;
+        a.chart_id = id;
+        a.user = user;
+        a.time = store::WallNow();
+        a.meaning = meaning;
+        if (!s->Approve(a, &error)) return refuse_aside(StoreError("approving chart '" + id + "'", error));
+        x.new_value = ApprovalJson(a);
+        x.message = "chart '" + id + "' approved";
+        AuditThenAnswer(rc, std::move(x), JsonResponse(200, ChartApprovalJson(chart, hash, a)), done);
+      } else {
+        if (!current) return refuse_aside(Api::Error(409, "chart '" + id + "' has no approval in force to revoke"));
+        if (!s->Revoke(hash, user, &error)) return refuse_aside(StoreError("revoking chart '" + id + "'", error));
+        x.old_value = ApprovalJson(*current);
+        x.message = "approval of chart '" + id + "' revoked";
+        Json j = ChartApprovalJson(chart, hash, std::nullopt);
+        store::Approval was = *current;
+        was.revoked = true;
+        j["revoked"] = ApprovalJson(was);
+        AuditThenAnswer(rc, std::move(x), JsonResponse(200, j), done);
+      }
+    });
   };
   if (ctx.auth) return ctx.auth->CheckSignature(user, password, e.client, signed_);
   const bool ok = RunAside([s, user, password, signed_] {
@@ -853,16 +868,18 @@ bool HandleRecords(const HttpRequest& r, const Principal& who, const RecordsCont
     return true;
   }
   auto job = [r, who, ctx, spec, id = params["id"], d] {
-    Query q;
-    HttpResponse err;
-    if (!q.Parse(r.target, spec->query, &err)) return Answer(d, err);
-    const std::string& pat = spec->pattern;
-    if (pat == "/api/v1/audit" || pat == "/api/v1/audit.csv") Audit(r, who, ctx, q, pat.ends_with(".csv"), d);
-    else if (pat == "/api/v1/audit/verify") Verify(r, who, ctx, d);
-    else if (pat == "/api/v1/records/runs") Runs(ctx, q, d);
-    else if (pat.rfind("/api/v1/records/runs/{id}", 0) == 0) RunRoutes(*spec, id, ctx, q, d);
-    else if (pat == "/api/v1/library/approvals") Approvals(ctx, d);
-    else Sign(r, who, ctx, id, pat.ends_with("/approve"), d);
+    Guarded("the records request", *d, [&] {
+      Query q;
+      HttpResponse err;
+      if (!q.Parse(r.target, spec->query, &err)) return Answer(d, err);
+      const std::string& pat = spec->pattern;
+      if (pat == "/api/v1/audit" || pat == "/api/v1/audit.csv") Audit(r, who, ctx, q, pat.ends_with(".csv"), d);
+      else if (pat == "/api/v1/audit/verify") Verify(r, who, ctx, d);
+      else if (pat == "/api/v1/records/runs") Runs(ctx, q, d);
+      else if (pat.rfind("/api/v1/records/runs/{id}", 0) == 0) RunRoutes(*spec, id, ctx, q, d);
+      else if (pat == "/api/v1/library/approvals") Approvals(ctx, d);
+      else Sign(r, who, ctx, id, pat.ends_with("/approve"), d);
+    });
   };
   // With the access control, every store call runs on its workers (never on an I/O thread).
   if (!ctx.auth) job();

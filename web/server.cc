@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
+#include <exception>
+#include <iostream>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
@@ -71,6 +73,26 @@ struct ConnectionToken {
   ConnectionToken& operator=(const ConnectionToken&) = delete;
 };
 
+/// Runs one handler of a session: an exception escaping it is written to stderr and handed
+/// to `fail` (which closes or answers the connection); nothing escapes to the I/O thread.
+template <class F, class Fail>
+void Guard(const char* where, F&& f, Fail&& fail) noexcept {
+  std::string what = "unknown exception";
+  try {
+    f();
+    return;
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+  }
+  try {
+    std::cerr << "gradeflow serve: internal error in " << where << ": " << what << "\n";
+    fail(what);
+  } catch (...) {
+    std::cerr << "gradeflow serve: internal error in " << where << ": closing the connection failed too\n";
+  }
+}
+
 std::string ClientOf(const tcp::socket& s) {
   boost::system::error_code ec;
   auto ep = s.remote_endpoint(ec);
@@ -118,7 +140,7 @@ class WsSession : public WsBase, public std::enable_shared_from_this<WsSession<S
     ws_.set_option(websocket::stream_base::decorator(
         [](websocket::response_type& res) { res.set(http::field::server, "gradeflow"); }));
     ws_.read_message_max(kWsMessageLimit);
-    ws_.async_accept(req, beast::bind_front_handler(&WsSession::OnAccept, shared_from_this()));
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::OnAcceptGuarded, shared_from_this()));
   }
 
   /// Queues a message (on the session's strand).
@@ -140,6 +162,13 @@ class WsSession : public WsBase, public std::enable_shared_from_this<WsSession<S
   }
 
  private:
+  void OnAcceptGuarded(beast::error_code ec) {
+    Guard("a WebSocket", [&] { OnAccept(ec); }, [this](const std::string&) {
+      closed_ = true;
+      beast::get_lowest_layer(ws_).close();
+    });
+  }
+
   void OnAccept(beast::error_code ec) {
     if (ec) return;
     std::shared_ptr<const std::string> first;
@@ -237,7 +266,24 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     parser_->header_limit(kHeaderLimit);
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_->options.idle_seconds));
     http::async_read(stream_, buffer_, *parser_,
-                     beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
+                     beast::bind_front_handler(&HttpSession::OnReadGuarded, shared_from_this()));
+  }
+
+  /// OnRead, answering 500 (and closing) when it throws.
+  void OnReadGuarded(beast::error_code ec, std::size_t n) {
+    Guard("an HTTP request", [&] { OnRead(ec, n); }, [this](const std::string& what) { Fail(what); });
+  }
+
+  /// The last resort: 500 and close, unless the connection became a WebSocket already.
+  void Fail(const std::string& what) {
+    if (upgraded_) return;
+    if (response_) {  // an answer is being written: no second one, just close
+      beast::error_code ec;
+      beast::get_lowest_layer(stream_).socket().close(ec);
+      return;
+    }
+    head_ = false;
+    SendError(500, "internal error: " + what + " (the server goes on; see its log)", false);
   }
 
   void OnRead(beast::error_code ec, std::size_t) {
@@ -273,16 +319,19 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
       auto self = shared_from_this();
       shared_->api->AuthenticateSocket(hr, [self, upgrade](AuthResult a) {
         net::post(self->stream_.get_executor(), [self, upgrade, a = std::move(a)]() mutable {
-          if (a.status != 200) {
-            self->keep_alive_ = false;
-            HttpResponse r = Api::Error(a.status, a.error);
-            if (a.status == 401) r.headers.push_back({"WWW-Authenticate", "Bearer realm=\"gradeflow\""});
-            return self->Send(std::move(r));
-          }
-          beast::get_lowest_layer(self->stream_).expires_never();
-          std::make_shared<WsSession<Stream>>(std::move(self->stream_), self->shared_, std::move(self->token_),
-                                              std::move(a.principal), std::move(a.session_token))
-              ->Run(std::move(*upgrade));
+          Guard("a WebSocket upgrade", [&] {
+            if (a.status != 200) {
+              self->keep_alive_ = false;
+              HttpResponse r = Api::Error(a.status, a.error);
+              if (a.status == 401) r.headers.push_back({"WWW-Authenticate", "Bearer realm=\"gradeflow\""});
+              return self->Send(std::move(r));
+            }
+            beast::get_lowest_layer(self->stream_).expires_never();
+            self->upgraded_ = true;
+            std::make_shared<WsSession<Stream>>(std::move(self->stream_), self->shared_, std::move(self->token_),
+                                                std::move(a.principal), std::move(a.session_token))
+                ->Run(std::move(*upgrade));
+          }, [&self](const std::string& what) { self->Fail(what); });
         });
       });
       return;
@@ -303,7 +352,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     auto self = shared_from_this();
     shared_->api->Handle(r, [self](HttpResponse resp) {
       net::post(self->stream_.get_executor(), [self, resp = std::move(resp)]() mutable {
-        self->Send(std::move(resp));
+        Guard("an HTTP answer", [&] { self->Send(std::move(resp)); },
+              [&self](const std::string& what) { self->Fail(what); });
       });
     });
   }
@@ -358,6 +408,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   std::string client_;
   bool keep_alive_{false};
   bool head_{false};
+  bool upgraded_{false};  ///< the stream went to a WebSocket session
   unsigned version_{11};
 };
 
@@ -530,9 +581,24 @@ bool Server::Start(std::string* error) {
   m.work.emplace(m.ioc.get_executor());
   Impl* impl = impl_.get();
   m.host->SetPublishCallback([impl] {
-    if (!impl->shared->pending.exchange(true)) net::post(impl->ioc, [impl] { impl->Broadcast(); });
+    if (!impl->shared->pending.exchange(true))
+      net::post(impl->ioc, [impl] { Guard("the broadcaster", [impl] { impl->Broadcast(); }, [](const std::string&) {}); });
   });
-  for (int i = 0; i < std::max(1, m.options.threads); ++i) m.threads.emplace_back([impl] { impl->ioc.run(); });
+  // The handlers guard themselves; should anything still escape one, the thread logs it and
+  // runs on (an I/O thread never ends the process).
+  for (int i = 0; i < std::max(1, m.options.threads); ++i)
+    m.threads.emplace_back([impl] {
+      for (;;) {
+        try {
+          impl->ioc.run();
+          return;
+        } catch (const std::exception& e) {
+          std::cerr << "gradeflow serve: internal error on an I/O thread: " << e.what() << "\n";
+        } catch (...) {
+          std::cerr << "gradeflow serve: internal error on an I/O thread\n";
+        }
+      }
+    });
   return true;
 }
 

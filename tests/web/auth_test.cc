@@ -12,6 +12,7 @@
 
 #include "store/recorder.h"
 #include "store/store.h"
+#include "store/utf8.h"
 #include "web/auth.h"
 #include "web_test_util.h"
 
@@ -656,6 +657,78 @@ TEST_F(AuthTest, MalformedAndOversizedStillRefused) {
   // The chain of all of it verifies.
   recorder_->Flush();
   EXPECT_TRUE(store_->Verify().ok) << store_->Verify().message;
+}
+
+/// An answer that is JSON, valid UTF-8, with an error naming what was wrong (issue: a byte that
+/// is not UTF-8 stopped the server, its message could not be serialized).
+void ExpectCleanRefusal(const HttpResponse& r, int status, const std::string& says) {
+  EXPECT_EQ(r.status, status) << r.body;
+  EXPECT_TRUE(IsUtf8(r.body)) << r.body;
+  Json j = Json::parse(r.body, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.body;
+  EXPECT_NE(j.value("error", "").find(says), std::string::npos) << r.body;
+}
+
+TEST_F(AuthTest, BytesThatAreNotUtf8AreRefusedNotFatal) {
+  Who anon;
+  // The login body and its Content-Type, without credentials.
+  ExpectCleanRefusal(As(anon, "POST", "/api/v1/session", "{\"user\": \"\xFF\", \"password\": \"x\"}"), 400,
+                     "not valid UTF-8: byte 0xFF at offset 10");
+  {
+    HttpRequest r;
+    r.method = "POST";
+    r.target = "/api/v1/session";
+    r.content_type = "application/\xFF\xFE";
+    r.body = R"({"user": "ada", "password": "x"})";
+    r.client = "127.0.0.1";
+    auto p = std::make_shared<std::promise<HttpResponse>>();
+    auto f = p->get_future();
+    secure_->Handle(r, [p](HttpResponse resp) { p->set_value(std::move(resp)); });
+    ASSERT_EQ(f.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+    ExpectCleanRefusal(f.get(), 415, "not 'application/\xEF\xBF\xBD\xEF\xBF\xBD'");
+  }
+  // A state-changing request to a raw 0xFF path, without credentials: refused and audited...
+  ExpectCleanRefusal(As(anon, "POST", "/api/v1/\xFF"), 401, "log in");
+  // ... and every read of the audit trail answers, through every records route.
+  Who eng = Login("erin");
+  for (const char* t : {"/api/v1/audit", "/api/v1/audit?order=desc&limit=5", "/api/v1/audit.csv",
+                        "/api/v1/audit/verify"}) {
+    auto r = As(eng, "GET", t);
+    EXPECT_EQ(r.status, 200) << t << ": " << r.body;
+    EXPECT_TRUE(IsUtf8(r.body)) << t;
+  }
+  auto trail = As(eng, "GET", "/api/v1/audit?action=request");
+  bool found = false;
+  for (const auto& e : Field(trail, "entries")) found = found || e["target"] == "POST /api/v1/\xEF\xBF\xBD";
+  EXPECT_TRUE(found) << trail.body;
+  EXPECT_EQ(Body(As(eng, "GET", "/api/v1/audit/verify"))["ok"], true);
+  // Logged in: a tag path, a query key and value, a JSON string, raw and percent-encoded.
+  Who op = Login("otto");
+  ExpectCleanRefusal(As(op, "GET", "/api/v1/tags/%ff"), 400, "invalid UTF-8 in the path");
+  ExpectCleanRefusal(As(op, "GET", "/api/v1/tags/\xFF"), 400, "invalid UTF-8 in the path");
+  ExpectCleanRefusal(As(op, "GET", "/api/v1/events?%ff=1"), 400, "invalid UTF-8 in the query");
+  ExpectCleanRefusal(As(op, "GET", "/api/v1/events?since=\xFF"), 400, "invalid UTF-8 in the query");
+  ExpectCleanRefusal(As(eng, "GET", "/api/v1/audit?user=%ff"), 400, "invalid UTF-8 in the query");
+  ExpectCleanRefusal(As(op, "PUT", "/api/v1/tags/LC1.sp", "{\"value\": 7, \"reason\": \"x\xC3\"}"), 400,
+                     "byte 0xC3 at offset 25");
+  ExpectCleanRefusal(As(op, "POST", "/api/v1/runs", "{\"chart\": \"\xF0\x9F\"}"), 400, "not valid UTF-8");
+  ExpectCleanRefusal(As(op, "PUT", "/api/v1/tags/LC1.sp", "{\"v\xFF\": 1}"), 400, "not valid UTF-8");
+  // Deeply nested JSON: refused before it is parsed; audited by its size only.
+  const std::string deep = "{\"a\": " + std::string(30000, '[') + std::string(30000, ']') + "}";
+  ExpectCleanRefusal(As(op, "PUT", "/api/v1/tags/LC1.sp", deep), 400, "nested deeper than 64 levels");
+  ExpectCleanRefusal(As(anon, "PUT", "/api/v1/tags/LC1.sp", deep), 401, "log in");
+  // Long input is echoed cut short.
+  auto longer = As(op, "GET", "/api/v1/tags/" + std::string(5000, 'x'));
+  EXPECT_EQ(longer.status, 404);
+  EXPECT_LT(Body(longer)["error"].get<std::string>().size(), 300u) << longer.body;
+  // Everything stored is valid UTF-8, and the chain verifies.
+  for (const auto& e : Audit()) {
+    EXPECT_TRUE(IsUtf8(e.target) && IsUtf8(e.message)) << e.seq;
+    EXPECT_NO_THROW((void)e.what.dump()) << e.seq;
+  }
+  recorder_->Flush();
+  EXPECT_TRUE(store_->Verify().ok) << store_->Verify().message;
+  EXPECT_EQ(As(op, "GET", "/api/v1/tags/LC1.sp").status, 200);
 }
 
 TEST_F(AuthTest, OpenModeActsAsAdmin) {

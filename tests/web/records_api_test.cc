@@ -8,6 +8,7 @@
 #include <set>
 
 #include "charts/text.h"
+#include "store/utf8.h"
 #include "web/records_api.h"
 #include "web_test_util.h"
 
@@ -739,6 +740,36 @@ TEST_F(RecordsTest, ThroughTheApiWithAccessControl) {
   EXPECT_EQ(wrong.status, 405);
   EXPECT_EQ(Header(wrong, "Allow"), "GET");
   api.Shutdown();
+}
+
+TEST_F(RecordsTest, ABadRowWrittenBeforeIsReadNotFatal) {
+  AppendAudit(3);
+  // A row with raw 0xFF bytes, as an older version stored an unauthenticated request to
+  // "/api/v1/\xFF" (INSERT is not refused by the triggers; its MAC is not right).
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "records.db").string().c_str(), &db), SQLITE_OK);
+  char* msg = nullptr;
+  const int rc = sqlite3_exec(
+      db,
+      "INSERT INTO audit(seq, time, user, role, client, action, target, what, old_value, new_value, "
+      "reason, result, status, message, mac) VALUES(4, 1000000004, '', '', '127.0.0.1', 'request', "
+      "CAST(X'504F5354202F6170692F76312FFF' AS TEXT), CAST(X'7B22FF' AS TEXT), 'null', 'null', "
+      "CAST(X'FF2C3D' AS TEXT), 'refused', 401, CAST(X'FE' AS TEXT), 'x')",
+      nullptr, nullptr, &msg);
+  EXPECT_EQ(rc, SQLITE_OK) << (msg ? msg : "");
+  sqlite3_free(msg);
+  sqlite3_close(db);
+  for (const char* t : {"/api/v1/audit", "/api/v1/audit?order=desc", "/api/v1/audit.csv",
+                        "/api/v1/audit?action=request"}) {
+    auto r = Eng("GET", t);
+    EXPECT_EQ(r.status, 200) << t << ": " << r.body;
+    EXPECT_TRUE(IsUtf8(r.body)) << t;
+    EXPECT_NE(r.body.find("POST /api/v1/\xEF\xBF\xBD"), std::string::npos) << t << ": " << r.body;
+  }
+  auto v = Eng("GET", "/api/v1/audit/verify");
+  ASSERT_EQ(v.status, 200) << v.body;
+  EXPECT_EQ(Body(v)["ok"], false);
+  EXPECT_EQ(Body(v)["first_bad"], 4);
 }
 
 TEST_F(RecordsTest, OpenApiPathsAreTheRoutes) {

@@ -52,6 +52,34 @@ else:
     raise SystemExit("the grade change did not progress: %s" % run)
 s, b, _ = call("POST", "/api/v1/runs/r1/commands", {"cmd": "resume"})
 assert s == 409 and "hold" in json.loads(b)["valid_commands"], b
+# Bytes that are not UTF-8, raw over a socket, in every part of a request: each is answered
+# with a JSON error (valid UTF-8), and the process goes on.
+import socket
+def raw(data):
+    with socket.create_connection(("127.0.0.1", int(sys.argv[1])), timeout=10) as c:
+        c.sendall(data)
+        c.shutdown(socket.SHUT_WR)
+        got = b""
+        while chunk := c.recv(65536):
+            got += chunk
+    return got
+def post(target, ct, body):
+    return (b"POST " + target + b" HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + ct +
+            b"\r\nContent-Length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+ws = b"Connection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+for what, data, status in [
+        ("tag path", b"GET /api/v1/tags/%ff HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", b"400"),
+        ("query key", b"GET /api/v1/events?%ff=1 HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", b"400"),
+        ("raw path", post(b"/api/v1/\xff", b"application/json", b"{}"), b"400"),
+        ("JSON string", post(b"/api/v1/runs", b"application/json", b'{"chart": "\xff"}'), b"400"),
+        ("Content-Type", post(b"/api/v1/runs", b"application/\xff", b"{}"), b"415"),
+        ("WebSocket Origin", b"GET /api/v1/ws HTTP/1.1\r\nHost: 127.0.0.1\r\nOrigin: http://\xff\r\n" + ws + b"\r\n", b"403"),
+        ("WebSocket path", b"GET /api/v1/\xffws HTTP/1.1\r\nHost: 127.0.0.1\r\n" + ws + b"\r\n", b"404")]:
+    got = raw(data)
+    assert got.startswith(b"HTTP/1.1 " + status), (what, got[:300])
+    json.loads(got.split(b"\r\n\r\n", 1)[1].decode("utf-8"))  # valid UTF-8 JSON
+s, b, _ = call("GET", "/api/v1/plant")
+assert s == 200, (s, b)
 print("serve answers on port", sys.argv[1])
 PY
 kill -TERM "$pid"

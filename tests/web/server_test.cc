@@ -2,6 +2,7 @@
 // seq, resynchronization after a reconnect, Origin check.
 
 #include <boost/asio/connect.hpp>
+#include <boost/asio/write.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -12,6 +13,7 @@
 
 #include "store/recorder.h"
 #include "store/store.h"
+#include "store/utf8.h"
 #include "web/server.h"
 #include "web_test_util.h"
 
@@ -391,6 +393,75 @@ TEST_F(SecureServerTest, WebSocketNeedsCredentialsAndClosesOnLogout) {
   WsClient k;
   k.Connect(port_, "/api/v1/ws", "", "", secret);
   EXPECT_EQ(k.Next()["type"], "snapshot");
+}
+
+/// Sends `bytes` as they are and reads the answer: its status and body (0 and "" when the
+/// server closed without one).
+std::pair<unsigned, std::string> RawExchange(unsigned short port, const std::string& bytes) {
+  net::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  stream.expires_after(std::chrono::seconds(20));
+  net::write(stream, net::buffer(bytes));
+  beast::flat_buffer buf;
+  http::response<http::string_body> res;
+  beast::error_code ec;
+  http::read(stream, buf, res, ec);
+  if (ec) return {0u, ""};
+  return {res.result_int(), res.body()};
+}
+
+TEST_F(SecureServerTest, NoByteSequenceStopsTheServer) {
+  std::string why;
+  ASSERT_TRUE(store_->AddUser("erin", store::Role::kEngineer, "erin-password", &why)) << why;
+  const std::string host = "Host: 127.0.0.1\r\n";
+  auto post = [&](const std::string& target, const std::string& ct, const std::string& body) {
+    return "POST " + target + " HTTP/1.1\r\n" + host + "Content-Type: " + ct + "\r\nContent-Length: " +
+           std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+  };
+  const std::string upgrade_tail = "Connection: Upgrade\r\nUpgrade: websocket\r\nSec-WebSocket-Version: 13\r\n"
+                                   "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+  struct Case {
+    const char* what;
+    std::string bytes;
+    unsigned status;
+  };
+  const std::vector<Case> cases = {
+      {"login body", post("/api/v1/session", "application/json", "{\"user\": \"\xFF\", \"password\": \"x\"}"), 400},
+      {"login Content-Type", post("/api/v1/session", "application/\xFF", R"({"user": "otto", "password": "x"})"), 415},
+      {"WebSocket Origin", "GET /api/v1/ws HTTP/1.1\r\n" + host + "Origin: http://\xFF\xFE\r\n" + upgrade_tail + "\r\n", 403},
+      {"WebSocket path", "GET /api/v1/\xFFws HTTP/1.1\r\n" + host + upgrade_tail + "\r\n", 404},
+      {"raw path", post("/api/v1/\xFF", "application/json", "{}"), 401},
+  };
+  for (const auto& c : cases) {
+    auto [status, body] = RawExchange(port_, c.bytes);
+    EXPECT_EQ(status, c.status) << c.what << ": " << body;
+    EXPECT_TRUE(IsUtf8(body)) << c.what;
+    EXPECT_TRUE(Json::parse(body, nullptr, false).is_object()) << c.what << ": " << body;
+  }
+  // Still serving: the audit trail with the raw path's entry reads (it stopped the server).
+  auto login = Request(http::verb::post, "/api/v1/session", R"({"user": "erin", "password": "erin-password"})");
+  ASSERT_EQ(login.result_int(), 200u) << login.body();
+  const std::string set = std::string(login[http::field::set_cookie]);
+  const std::string cookie = set.substr(0, set.find(';'));
+  recorder_->Flush();
+  auto audit = Request(http::verb::get, "/api/v1/audit?action=request", "", cookie);
+  ASSERT_EQ(audit.result_int(), 200u) << audit.body();
+  EXPECT_NE(audit.body().find("POST /api/v1/\xEF\xBF\xBD"), std::string::npos) << audit.body();
+  EXPECT_EQ(Request(http::verb::get, "/api/v1/audit.csv", "", cookie).result_int(), 200u);
+  EXPECT_EQ(Request(http::verb::get, "/api/v1/tags/%ff", "", cookie).result_int(), 400u);
+  EXPECT_EQ(Request(http::verb::get, "/api/v1/tags?%ff=1", "", cookie).result_int(), 400u);
+  // Frames after an upgrade: a text frame that is not UTF-8 closes that socket, nothing else.
+  WsClient ws;
+  ws.Connect(port_, "/api/v1/ws", "", cookie);
+  EXPECT_EQ(ws.Next()["type"], "snapshot");
+  ws.ws.binary(false);
+  beast::error_code ec;
+  // Beast's client checks its own text frames, so the bad frame goes out as raw bytes: FIN,
+  // opcode text, masked, 1 byte payload 0xFF (mask 0).
+  net::write(ws.ws.next_layer(), net::buffer(std::string("\x81\x81\x00\x00\x00\x00\xFF", 7)), ec);
+  EXPECT_FALSE(ec) << ec.message();
+  EXPECT_EQ(Request(http::verb::get, "/api/v1/session", "", cookie).result_int(), 200u);
 }
 
 /// HTTPS and WSS on one port, with a self-signed certificate made for the test by the openssl
