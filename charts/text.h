@@ -21,7 +21,10 @@ bool ParseNumber(std::string_view s, double* out);
 /// "a, b, c": names in messages.
 std::string JoinNames(const std::vector<std::string>& names);
 
-/// Reads a whole file. @returns false when it cannot be opened or read.
-bool ReadTextFile(const std::string& path, std::string* out);
+/// Reads a whole file. @returns false when it cannot be opened or read, or is not a regular
+/// file (a directory, a FIFO, a device: refused without blocking or reading from it); *why
+/// (when given) then says why, to follow "PATH: ", e.g. "is a directory", "permission denied",
+/// "no such file or directory".
+bool ReadTextFile(const std::string& path, std::string* out, std::string* why = nullptr);
 
 }  // namespace gradeflow

@@ -843,8 +843,8 @@ std::shared_ptr<const Chart> LoadChartFile(const std::string& path, ChartBuilder
                                            std::vector<Problem>* problems) {
   if (options.file.empty()) options.file = path;
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    problems->push_back({Problem::Severity::kError, path, 0, "", "cannot open file"});
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    problems->push_back({Problem::Severity::kError, path, 0, "", why});
     return nullptr;
   }
   // Parse, then let the text go before the chart is built: the peak memory of a large chart is

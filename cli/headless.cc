@@ -48,8 +48,9 @@ bool ParseScript(const std::string& text, const std::string& file, std::vector<C
 bool LoadScript(const std::string& path, std::vector<Command>* out,
                 std::vector<std::string>* errors) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    errors->push_back(path + ": cannot open file");
+  std::string why;
+  if (!ReadTextFile(path, &text, &why)) {
+    errors->push_back(path + ": " + why);
     return false;
   }
   return ParseScript(text, path, out, errors);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "charts/plcopen.h"
+#include "charts/text.h"
 #include "charts/xml.h"
 #include "cli/headless.h"
 
@@ -15,14 +16,11 @@ namespace gradeflow::cli {
 namespace {
 
 bool ReadFile(const std::string& path, std::string* text, std::ostream& err) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    err << path << ": cannot read\n";
+  std::string why;
+  if (!ReadTextFile(path, text, &why)) {
+    err << path << ": " << why << "\n";
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *text = ss.str();
   return true;
 }
 

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "charts/text.h"
 #include "charts/xml.h"
 #include "store/store.h"
 
@@ -88,12 +89,12 @@ bool ParseTime(const std::string& s, double* t) {
 bool ReadPassword(const std::string& file, const std::string& prompt, bool confirm,
                   std::string* password, std::string* error) {
   if (!file.empty()) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) {
-      *error = "cannot read password file " + file;
+    std::string text, why;
+    if (!ReadTextFile(file, &text, &why)) {
+      *error = "cannot read password file " + file + ": " + why;
       return false;
     }
-    std::getline(in, *password);
+    *password = text.substr(0, text.find('\n'));
     if (!password->empty() && password->back() == '\r') password->pop_back();
     return true;
   }
@@ -545,13 +546,11 @@ int ApproveCommand(const RecordsArgs& a, std::ostream& out, std::ostream& err) {
   // Read and check every chart before anything is recorded: all or nothing.
   std::vector<ChartFile> charts;
   for (const auto& p : paths) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream bytes;
-    if (!in || !(bytes << in.rdbuf())) {
-      err << "gradeflow approve: cannot read chart " << p << "\n";
+    std::string text, why;
+    if (!ReadTextFile(p, &text, &why)) {
+      err << "gradeflow approve: cannot read chart " << p << ": " << why << "\n";
       return kRefused;
     }
-    const std::string text = bytes.str();
     if (!a.revoke) {
       std::vector<charts::Problem> problems;
       if (!charts::LoadChartXml(text, {}, &problems)) {

@@ -151,8 +151,8 @@ LibrarySource LibrarySource::Load(const std::string& dir, const std::vector<std:
       warnings->push_back(path + ": a chart with id '" + c.id + "' is loaded already; skipped");
       continue;
     }
-    if (!ReadTextFile(path, &c.xml)) {
-      warnings->push_back(path + ": cannot read");
+    if (std::string why; !ReadTextFile(path, &c.xml, &why)) {
+      warnings->push_back(path + ": " + why);
       continue;
     }
     c.hash = store::ContentHash(c.xml);

@@ -91,8 +91,8 @@ std::string NowUtc() {
 
 bool LoadHorizons(const std::string& path, BuildSpec* spec, std::string* error) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    *error = path + ": cannot read";
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    *error = path + ": " + why;
     return false;
   }
   Json j = Json::parse(text, nullptr, false);
@@ -330,8 +330,8 @@ bool JobFromJson(const Json& j, const std::string& file, Job* job, std::string* 
 
 bool ReadJobFile(const std::string& path, Job* job, std::string* error) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    *error = path + ": cannot read the job file";
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    *error = path + ": cannot read the job file: " + why;
     return false;
   }
   Json j = Json::parse(text, nullptr, false);
@@ -399,8 +399,8 @@ bool MergeResults(const std::string& jobs_dir, const std::string& library_dir,
   const std::size_t before = errors->size();
   for (const auto& f : files) {
     std::string text;
-    if (!ReadTextFile(f.string(), &text)) {
-      errors->push_back(f.string() + ": cannot read");
+    if (std::string why; !ReadTextFile(f.string(), &text, &why)) {
+      errors->push_back(f.string() + ": " + why);
       continue;
     }
     Json j = Json::parse(text, nullptr, false);
@@ -430,10 +430,10 @@ bool MergeResults(const std::string& jobs_dir, const std::string& library_dir,
   if (errors->size() != before) return false;
   for (auto& [key, v] : latest) {
     auto& [e, chart] = v;
-    std::string text, error;
-    if (!ReadTextFile(chart.string(), &text) ||
+    std::string text, error, why;
+    if (!ReadTextFile(chart.string(), &text, &why) ||
         !WriteFileAtomic(fs::path(library_dir) / e.file, text, &error)) {
-      errors->push_back(error.empty() ? chart.string() + ": cannot read" : error);
+      errors->push_back(error.empty() ? chart.string() + ": " + why : error);
       return false;
     }
     if (index.plant.empty() || index.plant == "?") {

@@ -173,8 +173,8 @@ bool ParseIndex(std::string_view text, const std::string& file, Index* out,
 bool LoadIndex(const std::string& dir, Index* out, std::vector<std::string>* errors) {
   const std::string path = (fs::path(dir) / kIndexFile).string();
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    errors->push_back(path + ": cannot read the library index (no such file?)");
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    errors->push_back(path + ": cannot read the library index: " + why);
     return false;
   }
   return ParseIndex(text, path, out, errors);

@@ -305,8 +305,8 @@ bool ProblemFromJson(const json& j, Problem* out, std::string* error) {
 
 bool LoadProblemFile(const std::string& path, Problem* out, std::string* error) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    *error = path + ": cannot read the file";
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    *error = path + ": " + why;
     return false;
   }
   json j;

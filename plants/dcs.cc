@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -191,8 +192,8 @@ bool ParseDcsConfig(std::string_view text, const std::string& file, DcsConfig* o
 
 bool LoadDcsConfig(const std::string& path, DcsConfig* out, std::vector<std::string>* errors) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    errors->push_back(path + ": cannot open file");
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    errors->push_back(path + ": " + why);
     return false;
   }
   out->name = BaseName(path);
@@ -222,8 +223,8 @@ bool FindDcsConfig(const std::string& name_or_path, DcsConfig* out,
       out->name = name_or_path;
       return ParseDcsConfig(*text, "plants/config/" + name_or_path + ".json", out, errors);
     }
-    std::ifstream probe(name_or_path);
-    if (!probe) {
+    std::error_code ec;  // a probe that opens nothing (opening a FIFO would wait for a writer)
+    if (!std::filesystem::exists(name_or_path, ec)) {
       std::string known;
       for (const auto& n : BuiltinDcsConfigNames()) known += (known.empty() ? "" : ", ") + n;
       errors->push_back("unknown DCS configuration '" + name_or_path + "' (built in: " +

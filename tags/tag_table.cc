@@ -208,8 +208,8 @@ bool ParseTagJson(std::string_view json, const std::string& file, TagTable* tabl
 
 bool LoadTagFile(const std::string& path, TagTable* table, std::vector<std::string>* errors) {
   std::string text;
-  if (!ReadTextFile(path, &text)) {
-    errors->push_back(path + ": cannot open file");
+  if (std::string why; !ReadTextFile(path, &text, &why)) {
+    errors->push_back(path + ": " + why);
     return false;
   }
   return ParseTagJson(text, path, table, errors);

@@ -1143,7 +1143,7 @@ TEST(Loader, MissingFile) {
   EXPECT_FALSE(c);
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_EQ(problems[0].file, "/nonexistent/dir/chart.xml");
-  EXPECT_NE(problems[0].message.find("cannot open"), std::string::npos);
+  EXPECT_EQ(problems[0].message, "no such file or directory");
 }
 
 }  // namespace

@@ -344,4 +344,46 @@ import csv, sys
 rows = list(csv.reader(open("trend4.csv")))
 sys.exit(0 if [r[0] for r in rows] == ["t", "0"] else f"rows {rows}")'
 
+# ---- files that are not files: a directory, a FIFO, an unreadable file -------------------------
+
+# Every command that reads a file answers at once with "PATH: is a directory" (etc.) and a
+# non-zero exit; a FIFO is not opened for reading (that would wait for a writer forever).
+mkdir -p adir
+mkfifo afifo.xml afifo.json
+printf 'x' >unreadable.xml
+chmod 000 unreadable.xml
+refuse_path() {  # refuse_path NAME TEXT ARGS...: exits non-zero within 20 s, saying TEXT
+  local what="$1" text="$2"
+  shift 2
+  timeout 20 "$bin" "$@" >out 2>err </dev/null
+  local rc=$?
+  if [[ "$rc" == 124 ]]; then bad "$what: still running after 20 s"
+  elif [[ "$rc" == 0 ]]; then bad "$what: exit 0"
+  elif grep -qF -- "$text" err out; then ok "$what (exit $rc)"
+  else bad "$what: '$text' not said"; fi
+}
+refuse_path "validate: a directory" "adir: error: is a directory" validate adir
+refuse_path "validate: a FIFO" "afifo.xml: error: is a FIFO" validate afifo.xml
+refuse_path "validate --tags: a directory" "adir: is a directory" validate complete.xml --tags adir
+refuse_path "run: a directory" "adir: error: is a directory" run adir
+refuse_path "run: a FIFO" "afifo.xml: error: is a FIFO" run afifo.xml
+refuse_path "run --script: a directory" "adir: is a directory" run complete.xml --script adir
+refuse_path "run --script: a FIFO" "afifo.json: is a FIFO" run complete.xml --script afifo.json
+refuse_path "run --tags: a FIFO" "afifo.json: is a FIFO" run complete.xml --tags afifo.json
+refuse_path "simulate --script: a directory" "adir: is a directory" simulate --plant quadtank --until 1 --script adir
+refuse_path "simulate --dcs: a FIFO" "afifo.json: is a FIFO" simulate --plant quadtank --until 1 --dcs afifo.json
+refuse_path "optimize --problem: a directory" "adir: is a directory" optimize --problem adir
+refuse_path "optimize --problem: a FIFO" "afifo.json: is a FIFO" optimize --problem afifo.json
+refuse_path "export plcopen: a FIFO" "afifo.xml: is a FIFO" export plcopen afifo.xml -o out.xml
+mkdir -p lib/index.json
+refuse_path "library list: a directory as the index" "lib/index.json: cannot read the library index: is a directory" \
+  library list --dir lib
+if [[ "$(id -u)" != 0 ]]; then
+  refuse_path "validate: an unreadable file" "unreadable.xml: error: permission denied" validate unreadable.xml
+  refuse_path "run: an unreadable file" "unreadable.xml: error: permission denied" run unreadable.xml
+else
+  ok "unreadable files: not checked as root (root reads every file)"
+fi
+chmod 600 unreadable.xml
+
 checks_done

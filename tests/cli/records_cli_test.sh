@@ -70,6 +70,16 @@ check "enable" "$GF" users enable op --store "$DB"
 refuse "list of a missing database" 3 "no database" "$GF" users list --store "$T/none.db"
 [ ! -e "$T/none.db" ] || { echo "FAIL: a missing database was created"; fail=1; }
 
+# Password files and charts that are not files: refused at once (a FIFO is not opened).
+mkdir -p "$T/adir"
+mkfifo "$T/afifo"
+refuse "password file: a directory" 2 "cannot read password file $T/adir: is a directory" \
+  timeout 20 "$GF" users add x --role viewer --store "$DB" --password-file "$T/adir"
+refuse "password file: a FIFO" 2 "cannot read password file $T/afifo: is a FIFO" \
+  timeout 20 "$GF" users add x --role viewer --store "$DB" --password-file "$T/afifo"
+refuse "approve: a FIFO as the chart" 1 "cannot read chart $T/afifo: is a FIFO" \
+  timeout 20 "$GF" approve --store "$DB" --user eng --password-file "$T/eng.pw" "$T/afifo"
+
 # 2. API keys: the full key alone on stdout, once.
 check "key add" "$GF" users key add --name historian --role operator --store "$DB"
 KEY=$(cat "$T/out")

@@ -112,7 +112,7 @@ TEST(LibraryIndex, ErrorsNameTheFileAndTheEntry) {
   std::vector<std::string> errors;
   EXPECT_FALSE(LoadIndex("no/such/folder", &idx, &errors));
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_EQ(errors[0], "no/such/folder/index.json: cannot read the library index (no such file?)");
+  EXPECT_EQ(errors[0], "no/such/folder/index.json: cannot read the library index: no such file or directory");
 
   errors.clear();
   EXPECT_FALSE(ParseIndex("{", "i.json", &idx, &errors));
