@@ -22,7 +22,7 @@ if [[ -f tests/fuzz/run_fuzzers.sh ]]; then
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DGRADEFLOW_FUZZ=ON -DGRADEFLOW_BENCH=OFF -DGRADEFLOW_TESTS=ON \
     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
-  cmake --build build-fuzz -j "$jobs" --target fuzz_loader fuzz_expression
+  cmake --build build-fuzz -j "$jobs" --target fuzz_loader fuzz_expression fuzz_request fuzz_ws
   tests/fuzz/run_fuzzers.sh build-fuzz "$fuzz_seconds"
 fi
 

@@ -4,7 +4,7 @@
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DGRADEFLOW_FUZZ=ON \
 #     -DGRADEFLOW_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 #     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"
-#   ninja -C build-fuzz fuzz_loader fuzz_expression
+#   ninja -C build-fuzz fuzz_loader fuzz_expression fuzz_request fuzz_ws
 #   tests/fuzz/run_fuzzers.sh build-fuzz 60
 #
 # (see tests/fuzz/run_fuzzers.sh).
@@ -29,3 +29,10 @@ endfunction()
 
 gradeflow_fuzzer(fuzz_loader gradeflow_charts)
 gradeflow_fuzzer(fuzz_expression gradeflow_charts)
+
+# The server (tests/fuzz/server_harness.h): the whole request path, and WebSocket frames.
+gradeflow_fuzzer(fuzz_request gradeflow_web)
+gradeflow_fuzzer(fuzz_ws gradeflow_web)
+foreach(t fuzz_request fuzz_ws)
+  target_compile_definitions(${t} PRIVATE GRADEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -8,13 +8,13 @@
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DGRADEFLOW_FUZZ=ON \
 #     -DGRADEFLOW_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 #     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"
-#   ninja -C build-fuzz fuzz_loader fuzz_expression
+#   ninja -C build-fuzz fuzz_loader fuzz_expression fuzz_request fuzz_ws
 #   tests/fuzz/run_fuzzers.sh build-fuzz 60
 #
 # (-fsanitize=fuzzer-no-link gives the libraries coverage instrumentation without a second main;
 # the fuzz targets themselves link with -fsanitize=fuzzer,address,undefined.)
 #
-# TARGETs default to fuzz_loader and fuzz_expression. Each runs SECONDS seconds
+# TARGETs default to fuzz_loader, fuzz_expression, fuzz_request and fuzz_ws. Each runs SECONDS s
 # (-max_total_time) with -timeout=10 -rss_limit_mb=2048 -detect_leaks=1, on a copy of
 # tests/fuzz/corpus/<name> (the seed corpus is not modified), with tests/fuzz/<name>.dict.
 # UBSan reports abort (halt_on_error). Crash, leak, timeout and OOM inputs are kept in
@@ -34,7 +34,7 @@ build="$(cd "$1" && pwd)" || exit 2
 seconds="$2"
 shift 2
 targets=("$@")
-((${#targets[@]})) || targets=(fuzz_loader fuzz_expression)
+((${#targets[@]})) || targets=(fuzz_loader fuzz_expression fuzz_request fuzz_ws)
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:symbolize=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:print_stacktrace=1}"
