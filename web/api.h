@@ -133,6 +133,8 @@ class Api {
   /// Appends an entry without an answer waiting for it.
   void PushAudit(store::AuditEntry e);
   bool Allow(const std::string& client, bool write);
+  /// Handle without its last-resort catch.
+  void Start(const HttpRequest& r, Done done);
   HttpResponse Static(const HttpRequest& r) const;
   void Continue(const HttpRequest& r, AuthResult a, Done done);
   void Dispatch(const HttpRequest& r, const AuthResult& a, Done done);
