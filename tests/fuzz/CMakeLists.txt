@@ -7,7 +7,9 @@
 #   ninja -C build-fuzz fuzz_loader fuzz_expression fuzz_request fuzz_ws
 #   tests/fuzz/run_fuzzers.sh build-fuzz 60
 #
-# (see tests/fuzz/run_fuzzers.sh).
+# (see tests/fuzz/run_fuzzers.sh). scripts/test.sh builds them in its sanitizer build instead
+# (build-asan: clang, -fsanitize=fuzzer-no-link with GRADEFLOW_SANITIZE=address;undefined),
+# where the tests run too.
 
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GRADEFLOW_FUZZ=ON needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")

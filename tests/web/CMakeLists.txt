@@ -10,4 +10,6 @@ add_test(NAME web_serve_process
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
 # GCC 12 with the sanitizers reports a false maybe-uninitialized inside Beast's response parser
 # (boost::optional in basic_parser::content_length_unchecked).
-target_compile_options(web_server_test PRIVATE -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(web_server_test PRIVATE -Wno-maybe-uninitialized)
+endif()
