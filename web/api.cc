@@ -180,7 +180,7 @@ Json BodyForAudit(const HttpRequest& r) {
 }
 
 /// At most `n` bytes of s as valid UTF-8 ("…" when cut).
-std::string Bounded(const std::string& s, std::size_t n) { return store::ToUtf8(s, n); }
+std::string Bounded(const std::string& s, std::size_t n) { return ToUtf8(s, n); }
 
 /// What the audit trail keeps of a refused request: its size and type, never its body.
 Json RequestSummary(const HttpRequest& r) {
