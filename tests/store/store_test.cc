@@ -1010,7 +1010,10 @@ TEST_F(StoreTest, BadBytesWrittenByOthersAreReadSanitized) {
                    "CAST(X'63FF' AS TEXT), 'h', 'A', 'B', 'auto', CAST(X'FF' AS TEXT), 1, 0, "
                    "CAST(X'FF' AS TEXT), 1, CAST(X'5B22FF225D' AS TEXT))"),
             "");
-  auto s = Open();
+  // Appended behind the store's back, the row does not match the keyed head: a normal open
+  // refuses the store, examining it (audit verify / export) reads every row.
+  EXPECT_NE(Refusal({}).find("does not match its recorded head"), std::string::npos);
+  auto s = Inspect();
   std::string error;
   std::vector<AuditEntry> v;
   ASSERT_NO_THROW(v = s->Audit({}, &error));
