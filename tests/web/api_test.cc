@@ -668,7 +668,7 @@ TEST_F(ApiTest, RateLimit) {
   ApiOptions ao;
   ao.write_rate = 5;
   ao.write_burst = 5;
-  ao.read_rate = 1000;
+  ao.read_rate = 1;  // slow refill: the 40 reads are over the burst however slow each one is
   ao.read_burst = 20;
   Api limited(host_.get(), ao);
   int ok = 0, limited_count = 0;

@@ -513,7 +513,23 @@ TEST_F(HostFixture, ConnectionsArePerAddressAndIdleOnesTimeOut) {
 
 // Out of file descriptors, the listener neither spins nor stops: it backs off, and serves again
 // once descriptors are free.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST_F(HostFixture, AcceptBacksOffWhenOutOfFileDescriptors) {
+  // The sanitizers' runtime needs descriptors of its own (UBSan's check of a vptr probes memory
+  // through a pipe, the symbolizer through a socket): out of descriptors it reports errors of
+  // its own making. The release build runs this test.
+  if (kSanitized) GTEST_SKIP() << "needs file descriptors the sanitizer runtime would lack";
   ServerOptions so;
   so.port = 0;
   Server server(host_.get(), so);
