@@ -1091,6 +1091,24 @@ std::optional<RunRecord> Store::FindRun(const std::string& id, std::string* erro
   return std::nullopt;
 }
 
+namespace {
+
+/// Reads the rows (run, seq, wall, event) of an events query into *out.
+void ReadEventRows(Stmt& st, std::vector<EventRecord>* out, std::string* error) {
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    EventRecord e;
+    e.run = st.Utf8(0);
+    e.seq = st.Int(1);
+    e.wall = st.Real(2);
+    e.event = ParseJson(st.Text(3));
+    out->push_back(std::move(e));
+  }
+  if (rc != SQLITE_DONE) Fail(error, st.Error("events query"));
+}
+
+}  // namespace
+
 std::vector<EventRecord> Store::Events(const std::string& run, std::int64_t after_seq,
                                        std::size_t limit, std::string* error) const {
   std::vector<EventRecord> out;
@@ -1101,16 +1119,7 @@ std::vector<EventRecord> Store::Events(const std::string& run, std::int64_t afte
   if (!st.ok()) return Fail(error, st.Error("events query")), out;
   st.Bind(1, run).Bind(2, after_seq);
   st.Bind(3, static_cast<std::int64_t>(std::min<std::size_t>(limit, INT64_MAX)));
-  int rc;
-  while ((rc = st.Step()) == SQLITE_ROW) {
-    EventRecord e;
-    e.run = st.Utf8(0);
-    e.seq = st.Int(1);
-    e.wall = st.Real(2);
-    e.event = ParseJson(st.Text(3));
-    out.push_back(std::move(e));
-  }
-  if (rc != SQLITE_DONE) Fail(error, st.Error("events query"));
+  ReadEventRows(st, &out, error);
   return out;
 }
 
@@ -1125,16 +1134,7 @@ std::vector<EventRecord> Store::EventsAfter(std::int64_t after_seq, std::size_t 
   if (!st.ok()) return Fail(error, st.Error("events query")), out;
   st.Bind(1, after_seq);
   st.Bind(2, static_cast<std::int64_t>(std::min<std::size_t>(limit, INT64_MAX)));
-  int rc;
-  while ((rc = st.Step()) == SQLITE_ROW) {
-    EventRecord e;
-    e.run = st.Text(0);
-    e.seq = st.Int(1);
-    e.wall = st.Real(2);
-    e.event = ParseJson(st.Text(3));
-    out.push_back(std::move(e));
-  }
-  if (rc != SQLITE_DONE) Fail(error, st.Error("events query"));
+  ReadEventRows(st, &out, error);
   return out;
 }
 

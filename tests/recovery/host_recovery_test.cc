@@ -183,6 +183,16 @@ Json RunUntilTheSecondRequest(Host& h) {
   return RunOf(h, "r1");
 }
 
+/// With the library approved, runs A-B up to its second request and stops the host, so that
+/// the store holds the run unfinished in its journal.
+void LeaveAJournaledRun(Records& rec) {
+  auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
+  rec.Approve(h->library());
+  h->Start();
+  RunUntilTheSecondRequest(*h);
+  ASSERT_TRUE(rec.recorder->Flush());
+}
+
 TEST(HostRecovery, AChartStartsOnlyWithAnApprovalInForce) {
   const fs::path dir = TempDir("approval");
   Records rec(dir);
@@ -305,13 +315,7 @@ TEST(HostRecovery, ARestoredRunIsHeldWhereItWasAndCompletesAfterResume) {
 TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
   const fs::path dir = TempDir("refuse");
   Records rec(dir);
-  {
-    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
-    rec.Approve(h->library());
-    h->Start();
-    RunUntilTheSecondRequest(*h);
-    ASSERT_TRUE(rec.recorder->Flush());
-  }
+  LeaveAJournaledRun(rec);
   // The same library, with A-B changed by one comment.
   const fs::path lib = dir / "library";
   fs::copy(GRADEFLOW_SOURCE_DIR "/library/quadtank", lib);
@@ -527,12 +531,8 @@ std::string RawSql(const fs::path& db_path, const std::string& sql) {
 TEST(HostRecovery, AnUnreadableJournalIsRefusedOrDiscarded) {
   const fs::path dir = TempDir("unreadable");
   {
-    Records rec(dir);
-    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
-    rec.Approve(h->library());
-    h->Start();
-    RunUntilTheSecondRequest(*h);
-    ASSERT_TRUE(rec.recorder->Flush());
+    Records first(dir);
+    LeaveAJournaledRun(first);
   }
   ASSERT_EQ(RawSql(dir / "records.db", "UPDATE journal SET doc = '{\"format\": \"gradeflow-jour'"), "");
   Records rec(dir);
@@ -564,13 +564,7 @@ TEST(HostRecovery, AnUnreadableJournalIsRefusedOrDiscarded) {
 TEST(HostRecovery, AJournalWithAnImpossiblePlantStateIsRefused) {
   const fs::path dir = TempDir("impossible");
   Records rec(dir);
-  {
-    auto h = MakeHost(rec, GRADEFLOW_SOURCE_DIR "/library/quadtank");
-    rec.Approve(h->library());
-    h->Start();
-    RunUntilTheSecondRequest(*h);
-    ASSERT_TRUE(rec.recorder->Flush());
-  }
+  LeaveAJournaledRun(rec);
   std::string error;
   const auto saved = rec.store->LoadJournal(&error);
   ASSERT_TRUE(saved.has_value()) << error;
