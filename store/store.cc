@@ -567,7 +567,7 @@ std::unique_ptr<Store::Impl> OpenImpl(const StoreOptions& options, std::string* 
 
   // A new database is created 0600 (whatever the umask): it holds the users' password hashes
   // and the audit trail. SQLite gives its -wal and -shm files the mode of the database file.
-  if (struct stat sb {}; ::stat(path.c_str(), &sb) != 0 && errno == ENOENT) {
+  if (!db_present) {
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd < 0 && errno != EEXIST)
       return Fail(error, "cannot create database " + path + ": " + std::strerror(errno)), nullptr;

@@ -288,18 +288,18 @@ bool Api::AuditRefusal(const std::string& client) {
   bool individually = false;
   {
     std::lock_guard<std::mutex> lock(refusal_mutex_);
-    auto close = [&](const std::string& who, const RefusalWindow& w) {
-      if (w.suppressed == 0) return;
-      summaries.push_back(FloodEntry(who, w, now));
-    };
-    // Windows that have ended are closed as they are noticed (any request notices all).
-    for (auto it = refusals_.begin(); it != refusals_.end();) {
-      if (it->second.minute < minute || refusals_.size() > kRefusalClients) {
-        close(it->first, it->second);
-        it = refusals_.erase(it);
-      } else {
-        ++it;
+    // Windows that have ended are closed by the first request of a new minute (each window
+    // kept is of the minute of the last sweep), or all at once when there are too many.
+    if (minute != refusals_minute_ || refusals_.size() >= kRefusalClients) {
+      for (auto it = refusals_.begin(); it != refusals_.end();) {
+        if (it->second.minute < minute || refusals_.size() >= kRefusalClients) {
+          if (it->second.suppressed > 0) summaries.push_back(FloodEntry(it->first, it->second, now));
+          it = refusals_.erase(it);
+        } else {
+          ++it;
+        }
       }
+      refusals_minute_ = minute;
     }
     RefusalWindow& w = refusals_[client];
     if (w.minute != minute) w = RefusalWindow{minute, 0, 0};

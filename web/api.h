@@ -155,6 +155,7 @@ class Api {
   std::map<std::string, std::pair<Bucket, Bucket>> buckets_;
   std::mutex refusal_mutex_;
   std::map<std::string, RefusalWindow> refusals_;
+  double refusals_minute_{0};  ///< the minute of the last sweep of ended windows
 };
 
 /// The OpenAPI 3 description of the API (served at /api/v1/openapi.json).

@@ -82,8 +82,8 @@ std::size_t JsonNesting(std::string_view text) {
   return deepest;
 }
 
-void Guarded(const char* where, const std::function<void(HttpResponse)>& answer,
-             const std::function<void()>& body) noexcept {
+void Guard(const char* where, const std::function<void()>& body,
+           const std::function<void(const std::string& what)>& fail) noexcept {
   std::string what;
   try {
     body();
@@ -95,11 +95,18 @@ void Guarded(const char* where, const std::function<void(HttpResponse)>& answer,
   }
   try {
     std::cerr << "gradeflow serve: internal error in " << where << ": " << ToUtf8(what, 500) << "\n";
+    fail(what);
+  } catch (...) {
+    std::cerr << "gradeflow serve: internal error in " << where << ": handling it failed too\n";
+  }
+}
+
+void Guarded(const char* where, const std::function<void(HttpResponse)>& answer,
+             const std::function<void()>& body) noexcept {
+  Guard(where, body, [&](const std::string& what) {
     answer(Api::Error(500, std::string("internal error in ") + where + ": " + what +
                                " (the server goes on; see its log)"));
-  } catch (...) {
-    std::cerr << "gradeflow serve: internal error in " << where << ": the 500 answer failed too\n";
-  }
+  });
 }
 
 bool JsonBody::Parse(const HttpRequest& r, std::size_t limit, HttpResponse* err) {

@@ -39,6 +39,11 @@ constexpr std::size_t kMaxJsonNesting = 64;
 /// answered already (Api::Handle's answer does). Never throws.
 void Guarded(const char* where, const std::function<void(HttpResponse)>& answer,
              const std::function<void()>& body) noexcept;
+/// The same last resort for handlers that do not answer with an HttpResponse (the server's
+/// session handlers): an exception escaping `body` is written to stderr and its message handed
+/// to `fail` (which answers or closes the connection). Never throws.
+void Guard(const char* where, const std::function<void()>& body,
+           const std::function<void(const std::string& what)>& fail) noexcept;
 
 /// A JSON request body, checked field by field. Every check answers false with the refusal
 /// in *err (a 4xx naming the field); a field that is absent is left as it was.

@@ -3,6 +3,7 @@
 // includes Beast.
 
 #include "web/server.h"
+#include "web/http_util.h"
 
 #include <algorithm>
 #include <atomic>
@@ -91,26 +92,6 @@ struct ConnectionToken {
   ConnectionToken(const ConnectionToken&) = delete;
   ConnectionToken& operator=(const ConnectionToken&) = delete;
 };
-
-/// Runs one handler of a session: an exception escaping it is written to stderr and handed
-/// to `fail` (which closes or answers the connection); nothing escapes to the I/O thread.
-template <class F, class Fail>
-void Guard(const char* where, F&& f, Fail&& fail) noexcept {
-  std::string what = "unknown exception";
-  try {
-    f();
-    return;
-  } catch (const std::exception& e) {
-    what = e.what();
-  } catch (...) {
-  }
-  try {
-    std::cerr << "gradeflow serve: internal error in " << where << ": " << what << "\n";
-    fail(what);
-  } catch (...) {
-    std::cerr << "gradeflow serve: internal error in " << where << ": closing the connection failed too\n";
-  }
-}
 
 std::string ClientOf(const tcp::socket& s) {
   boost::system::error_code ec;
