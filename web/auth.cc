@@ -267,15 +267,15 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = sessions_.find(token);
-    if (it != sessions_.end()) {
+    if (ended_sessions_.count(token)) {
+      fail.error = "the session has ended; log in again";
+      known = fail;
+    } else if (it != sessions_.end()) {
       CachedSession& c = it->second;
       if (now > c.absolute || now > c.last_seen + options_.idle_timeout) {
         const bool idle = now <= c.absolute;
-        sessions_.erase(it);
-        pool_.Post([this, token] {
-          std::string e;
-          store_->DeleteSession(token, &e);
-        });
+        EndSessionLocked(token);
+        it = sessions_.end();
         fail.error = idle ? "the session has ended after " +
                                 std::to_string(static_cast<int>(options_.idle_timeout / 60)) +
                                 " min without a request; log in again"
@@ -344,13 +344,19 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
       return done(std::move(fail));
     }
     AuthResult r = FromSession(c, client);
+    bool ended = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (sessions_.size() > 10000) {  // bounded: drop the expired ones
+      ended = ended_sessions_.count(token) > 0;  // logged out while the store was read
+      if (!ended && sessions_.size() > 10000) {  // bounded: drop the expired ones
         for (auto it = sessions_.begin(); it != sessions_.end();)
           it = t > it->second.last_seen + options_.idle_timeout ? sessions_.erase(it) : std::next(it);
       }
-      sessions_[token] = c;
+      if (!ended) sessions_[token] = c;
+    }
+    if (ended) {
+      fail.error = "the session has ended; log in again";
+      return done(std::move(fail));
     }
     done(std::move(r));
   };
@@ -482,17 +488,25 @@ void Auth::Login(const std::string& user, const std::string& password, const std
 }
 
 void Auth::Logout(const std::string& token) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sessions_.erase(token);
+  std::lock_guard<std::mutex> lock(mutex_);
+  EndSessionLocked(token);
+}
+
+void Auth::EndSessionLocked(const std::string& token) {
+  // Refused from memory from now on: a request whose read of the store began before the
+  // deletion would otherwise find the session there, or put it back in the cache.
+  sessions_.erase(token);
+  const double now = store::WallNow();
+  if (ended_sessions_.size() > 1000) {  // bounded: a read of the store ends well within this
+    for (auto it = ended_sessions_.begin(); it != ended_sessions_.end();)
+      it = now - it->second > kEndedMemory ? ended_sessions_.erase(it) : std::next(it);
   }
-  if (!pool_.Post([this, token] {
-        std::string e;
-        store_->DeleteSession(token, &e);
-      })) {
+  ended_sessions_[token] = now;
+  auto job = [this, token] {
     std::string e;
     store_->DeleteSession(token, &e);
-  }
+  };
+  if (!pool_.Post(job)) job();  // the store has its own lock; mutex_ is not needed for it
 }
 
 void Auth::CheckSignature(const std::string& user, const std::string& password,

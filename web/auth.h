@@ -192,6 +192,9 @@ class Auth {
   };
 
   AuthResult FromSession(const CachedSession& c, const std::string& client) const;
+  /// Forgets a session and deletes it from the store on a worker; it is refused from memory
+  /// meanwhile and after. The caller holds mutex_.
+  void EndSessionLocked(const std::string& token);
   /// Counts a password check of `user` from `client` as it arrives (as failed until it is
   /// known otherwise), or refuses it while one of its counters backs off.
   Admission Admit(const std::string& user, const std::string& client);
@@ -209,6 +212,10 @@ class Auth {
   std::unordered_map<std::string, CachedSession> sessions_;
   std::unordered_map<std::string, CachedKey> keys_;
   std::set<std::string> revoked_keys_;
+  /// Sessions ended (logout, time-out) and when: refused from memory for kEndedMemory seconds,
+  /// so that neither a queued deletion nor a read of the store begun before it lets one in.
+  std::unordered_map<std::string, double> ended_sessions_;
+  static constexpr double kEndedMemory = 600;
   std::int64_t refreshed_revision_{-1};  ///< Refresh() has brought the caches up to this one
   bool refreshing_{false};               ///< a Refresh() is queued or running
   /// "p:ADDRESS NAME" (pair), "c:ADDRESS" and "u:NAME"

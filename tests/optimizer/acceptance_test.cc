@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <iterator>
 #include <string>
@@ -108,15 +107,15 @@ TEST(Table33, Pwl4FreeSegmentsConvergesBelowEqualSegmentsAndThesis) {
     const Row& r = kRows[i];
     SCOPED_TRACE(Name(r));
     const Problem p = MakeProblem(r, 1, 4, Times::kFree);  // 1000 evaluations, the default
-    const auto t0 = std::chrono::steady_clock::now();
     const auto s = SolveOk(p);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_LE(s.kkt_residual, 1e-6) << s.message;
     EXPECT_NEAR(s.cost, kFreePwl4[i], 1e-8);
     EXPECT_LT(s.cost, r.ref_pwl4 - 1e-5);  // the free lengths are worth something
     EXPECT_LT(s.cost, r.thesis_pwl4);
     EXPECT_GE(s.cost, r.ref_riots - 1e-6);  // never below the continuous optimum
-    EXPECT_LT(seconds, 10.0) << "free-length PWL-4 solve time";
+    // The work, not the wall time (which depends on the machine and the build): 663–717
+    // simulations over the horizon for the three changes.
+    EXPECT_LE(s.integrations, 800) << "free-length PWL-4 simulations";
   }
 }
 
