@@ -1,6 +1,6 @@
 add_library(gradeflow_headless headless.cc)
 target_include_directories(gradeflow_headless PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gradeflow_headless PUBLIC gradeflow_engine)
+target_link_libraries(gradeflow_headless PUBLIC gradeflow_engine gradeflow_live)
 gradeflow_target(gradeflow_headless)
 
 add_executable(gradeflow main.cc plant_cli.cc serve_cli.cc optimize_cli.cc library_cli.cc records.cc interop.cc)

@@ -132,14 +132,10 @@ void PacedClock::WaitForScan(std::int64_t k) {
 
 HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const HeadlessSinks& sinks) {
   HeadlessResult res;
-  std::unique_ptr<engine::Clock> clock;
-  if (o.speedup > 0) {
-    clock = std::make_unique<PacedClock>(o.period, o.speedup);
-  } else {
-    clock = std::make_unique<engine::SimulatedClock>(o.period);
-  }
-  engine::Runtime rt(std::move(clock), o.period);
-  rt.Add(in);
+  std::optional<PacedClock> pacer;
+  if (o.speedup > 0) pacer.emplace(o.period, o.speedup);
+  live::Stepper stepper(o.period, sinks.process, 0);
+  stepper.AddChart(in);
   auto drain = [&] {
     for (const auto& e : in->events()) {
       if (sinks.event) sinks.event(*in, e);
@@ -147,19 +143,10 @@ HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const Headles
     }
     in->ClearEvents();
   };
-  if (in->state().mode != o.mode) {
-    Command m;
-    m.kind = CommandKind::kMode;
-    m.mode = o.mode;
-    m.confirm = true;
-    in->Apply(m);
-  }
-  if (o.start) {
-    Command s;
-    s.kind = CommandKind::kStart;
-    s.at = 0.0;
-    in->Apply(s);
-  }
+  live::ChartStart how;
+  how.mode = o.mode;
+  how.start = o.start;
+  live::StartChart(in, how, 0.0);
   drain();
   std::size_t next_cmd = 0;
   const double end = o.until ? *o.until : o.limit;
@@ -167,30 +154,28 @@ HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const Headles
   std::int64_t next_sample = 0;
   double last_sample = -1;
   const double half = o.period / 2;
-  std::string plant_error;
-  auto plant_failed = [&](double t) {
-    res.exit_code = kExitRuntimeError;
-    res.reason = "plant: " + plant_error;
-    res.end_time = t;
-  };
-  for (;;) {
-    const double now = rt.now();
+  for (std::int64_t k = 0;; ++k) {
+    const double now = stepper.TimeOfScan(k);
     if (now > end + half) break;
-    // The plant moves from the previous scan to this one: its measurements are stamped now.
-    if (sinks.advance && rt.scan() > 0 && !sinks.advance(now - o.period, now, &plant_error)) {
-      plant_failed(now - o.period);
+    if (pacer) pacer->WaitForScan(k);
+    // 1. The process moves from the previous scan to this one: its measurements are stamped now.
+    if (!stepper.Begin(k)) {
+      res.exit_code = kExitRuntimeError;
+      res.reason = std::string("plant: ") + stepper.failure();
+      res.end_time = now - o.period;
       break;
     }
+    // 2. The script's commands of this scan.
     while (next_cmd < o.script.size() && *o.script[next_cmd].at <= now + half) {
       in->Apply(o.script[next_cmd], now);
       ++next_cmd;
     }
-    rt.Step();
+    // 3. The chart, 4. the DCS.
+    stepper.ScanCharts();
+    ++res.base_scans;
     drain();
-    if (sinks.control && !sinks.control(now, &plant_error)) {
-      plant_failed(now);
-      break;
-    }
+    stepper.End();
+    if (sinks.scanned) sinks.scanned(now);
     if (sinks.trend && o.trend_every &&
         now + half >= static_cast<double>(next_sample) * *o.trend_every) {
       sinks.trend(now, in->table());
@@ -216,7 +201,6 @@ HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const Headles
       }
     }
   }
-  res.base_scans = rt.scan();
   if (res.reason.empty()) {
     if (o.until) {
       res.reason = "reached --until";

@@ -14,6 +14,7 @@
 #include "engine/command.h"
 #include "engine/instance.h"
 #include "engine/runtime.h"
+#include "live/stepper.h"
 
 namespace gradeflow::cli {
 
@@ -53,13 +54,13 @@ struct HeadlessSinks {
   std::function<void(const engine::Instance&, const engine::Event&)> event;
   /// Called at t = 0, every trend period and at the end.
   std::function<void(double t, const tags::TagTable&)> trend;
-  /// A simulated plant behind the tag table (plants::Simulator), if any. In each base scan at
-  /// time `now`: the chart scans, then `control(now)` (the DCS loops read what the chart wrote),
-  /// then the trend is sampled; before the next scan, `advance(now, next)` integrates the plant
-  /// and writes its measurements stamped `next`. A false return ends the run as a runtime
-  /// error with the message in *error.
-  std::function<bool(double now, std::string* error)> control;
-  std::function<bool(double now, double next, std::string* error)> advance;
+  /// The process behind the tag table (live::SimulatedProcess: a plant and its DCS), if any,
+  /// not owned. Each base scan is the live core's (live/stepper.h): the process moves to the
+  /// scan's time, the script's commands apply, the chart scans, the DCS executes. A failure of
+  /// the process ends the run as a runtime error.
+  live::Process* process{nullptr};
+  /// Called at the end of every base scan (after the DCS), before the trend sample.
+  std::function<void(double now)> scanned;
 };
 
 /// Wall-clock pacing with a speed-up: scan k happens at k · period simulated seconds and is

@@ -220,17 +220,10 @@ int Run(const RunArgs& a) {
       trend_out << "\n";
     };
   }
+  std::optional<live::SimulatedProcess> process;
   if (with_plant) {
-    plants::Simulator* sim = plant.sim.get();
-    sinks.control = [sim](double, std::string*) {
-      sim->Control();
-      return true;
-    };
-    sinks.advance = [sim](double, double next, std::string* error) {
-      const auto st = sim->Advance(next);
-      if (!st.ok) *error = st.message;
-      return st.ok;
-    };
+    process.emplace(plant.sim.get());
+    sinks.process = &*process;
   }
   auto result = cli::RunHeadless(instance.get(), ho, sinks);
 

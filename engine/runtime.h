@@ -1,14 +1,13 @@
 #pragma once
 /// @file
-/// Clocks and the runtime: one base scan period for all instances; each chart runs every
-/// n-th base scan (its scan-multiple).
+/// Clocks: when base scan k happens. The scan itself (charts every n-th base scan, the process
+/// before them, the DCS after) is the live core's, live/stepper.h.
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
-#include "engine/instance.h"
 
 namespace gradeflow::engine {
 
@@ -43,29 +42,6 @@ class WallClock final : public Clock {
  private:
   double period_;
   std::chrono::steady_clock::time_point start_;
-};
-
-/// Runs instances on one base period.
-class Runtime {
- public:
-  /// @param period base scan period in seconds (default 10 ms).
-  Runtime(std::unique_ptr<Clock> clock, double period);
-
-  /// Adds an instance (not owned; must outlive the runtime's use of it).
-  void Add(Instance* instance);
-
-  /// Runs base scan number scan(): every instance whose scan-multiple divides it.
-  void Step();
-
-  std::int64_t scan() const { return scan_; }
-  double now() const { return clock_->TimeOfScan(scan_); }
-  double period() const { return period_; }
-
- private:
-  std::unique_ptr<Clock> clock_;
-  double period_;
-  std::int64_t scan_{0};
-  std::vector<Instance*> instances_;
 };
 
 }  // namespace gradeflow::engine

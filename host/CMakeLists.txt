@@ -4,6 +4,6 @@ add_library(gradeflow_host host.cc journal.cc library_source.cc plant_setup.cc)
 target_include_directories(gradeflow_host PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gradeflow_host
-  PUBLIC gradeflow_engine gradeflow_plants gradeflow_store nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC gradeflow_engine gradeflow_live gradeflow_plants gradeflow_store nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE gradeflow_library tinyxml2::tinyxml2)
 gradeflow_target(gradeflow_host)

@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -208,6 +209,8 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
   std::unique_ptr<Host> h(new Host(options));
   if (!BuildPlant(options.plant, true, &h->table_, &h->setup_, errors)) return nullptr;
   for (const auto& w : h->setup_.warnings) errors->push_back(w);
+  h->process_ = std::make_unique<live::SimulatedProcess>(h->setup_.sim.get());
+  h->stepper_ = std::make_unique<live::Stepper>(options.period, h->process_.get(), 0);
   h->catalog_ = h->table_.Catalog();
   for (std::size_t i = 0; i < h->table_.size(); ++i) {
     h->tag_info_.push_back(h->table_.info(i));
@@ -279,9 +282,10 @@ std::optional<std::size_t> Host::FindTag(const std::string& name) const {
 void Host::Start() {
   if (thread_.joinable()) return;
   stop_ = false;
-  // Plant time and scan count continue from where they are (0, or the restored journal).
+  // Plant time and scan count continue from where they are: scan 0 comes first (its trend
+  // sample too), or the scan after a restored journal's.
   next_trend_ = now_;
-  SampleTrend();
+  if (next_scan_ > 0) SampleTrend();
   EvaluateAlarms();
   Publish();
   if (options_.recorder) {
@@ -289,6 +293,20 @@ void Host::Start() {
     journal_thread_ = std::thread([this] { JournalWriter(); });
   }
   thread_ = std::thread([this] { Loop(); });
+}
+
+void Host::RunScans(std::int64_t n) {
+  if (thread_.joinable()) throw std::logic_error("Host::RunScans: the loop thread is running");
+  if (options_.recorder) throw std::logic_error("Host::RunScans: not with a recorder");
+  if (!stepped_) {
+    stepped_ = true;
+    next_trend_ = now_;
+    if (next_scan_ > 0) SampleTrend();
+    EvaluateAlarms();
+    Publish();
+  }
+  for (std::int64_t i = 0; i < n; ++i) ScanOnce(next_scan_);
+  Publish();
 }
 
 void Host::Stop() {
@@ -365,8 +383,8 @@ void Host::Loop() {
   }
   const double wall_period_ns = options_.period / options_.speed * 1e9;
   const std::int64_t start = SteadyNs();
-  const std::int64_t k0 = scan_;  // 0, or the scan of a restored journal
-  for (std::int64_t k = k0 + 1; !stop_; ++k) {
+  const std::int64_t k0 = next_scan_;  // 0, or the one after a restored journal's
+  for (std::int64_t k = k0; !stop_; ++k) {
     const std::int64_t deadline =
         start + static_cast<std::int64_t>(static_cast<double>(k - k0) * wall_period_ns);
     SleepUntilNs(deadline);
@@ -378,45 +396,42 @@ void Host::Loop() {
 }
 
 void Host::ScanOnce(std::int64_t k) {
-  const double t = static_cast<double>(k) * options_.period;
-  // 2. The plant, from the previous scan to this one.
-  if (plant_error_.empty()) {
-    const auto st = setup_.sim->Advance(t);
-    if (!st.ok) {
-      plant_error_ = std::string("plant simulation failed at t = ") + Fmt(t, "%.6g") + " s: " + st.message;
-      AddEvent(Json{{"t", t}, {"type", "error"}, {"message", plant_error_}}, "");
-    }
+  // The live core's scan (live/stepper.h), the same as `gradeflow run`'s.
+  const double t = stepper_->TimeOfScan(k);
+  // 1. The plant, from the previous scan to this one.
+  if (!stepper_->Begin(k)) {
+    plant_error_ = std::string("plant simulation failed at t = ") + Fmt(t, "%.6g") + " s: " +
+                   stepper_->failure();
+    AddEvent(Json{{"t", t}, {"type", "error"}, {"message", plant_error_}}, "");
   }
   scan_ = k;
   now_ = t;
-  // 3. Requests.
+  next_scan_ = k + 1;
+  // 2. Requests.
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     work_.swap(queue_);
   }
   for (auto& r : work_) Handle(r);
   work_.clear();
-  // 4. The chart of the current run.
-  if (Run* run = CurrentRun()) {
-    const int multiple = std::max(1, run->instance->chart().options().scan_multiple);
-    if (k % multiple == 0) {
-      const RunState before = run->instance->state().run_state;
-      run->instance->Scan(t);
-      DrainEvents(*run);
-      const RunState after = run->instance->state().run_state;
-      if (!Terminal(before) && Terminal(after)) {
-        run->ended = t;
-        NoteEnded(*run);
-      }
-      run->dirty = true;
+  // 3. The chart of the current run.
+  Run* current = CurrentRun();
+  stepper_->SetChart(current ? current->instance.get() : nullptr);
+  stepper_->ScanCharts([&](engine::Instance&, RunState before) {
+    DrainEvents(*current);
+    const RunState after = current->instance->state().run_state;
+    if (!Terminal(before) && Terminal(after)) {
+      current->ended = t;
+      NoteEnded(*current);
     }
-  }
-  // 5. DCS and plant inputs.
-  if (plant_error_.empty()) setup_.sim->Control();
-  // 6. Trend, alarms, publication.
+    current->dirty = true;
+  });
+  // 4. DCS and plant inputs.
+  stepper_->End();
+  // 5. Trend, alarms, publication.
   if (t + options_.period / 2 >= next_trend_) SampleTrend();
   if (k % 10 == 0) EvaluateAlarms();
-  // 7. Durable records: the journal, then the answers to the requests it covers.
+  // 6. Durable records: the journal, then the answers to the requests it covers.
   if (options_.recorder) {
     UpdateJournal();
     if (!replies_.empty()) {
@@ -521,22 +536,16 @@ Reply Host::StartRun(const Request& r) {
     return {409, Error(409, std::string("chart '") + lc->id + "' does not fit the plant: " + e.what(), "chart")};
   }
   run->started = now_;
-  engine::Command mode;
-  mode.kind = CommandKind::kMode;
-  mode.mode = r.mode;
-  mode.user = r.user;
-  run->instance->Apply(mode, now_);
-  if (r.start) {
-    engine::Command start;
-    start.kind = CommandKind::kStart;
-    start.user = r.user;
-    start.reason = r.reason;
-    const auto res = run->instance->Apply(start, now_);
-    if (!res.accepted()) {
-      Json e = Error(409, "start refused: " + res.message);
-      e["valid_commands"] = res.valid;
-      return {409, e};
-    }
+  live::ChartStart how;
+  how.mode = r.mode;
+  how.start = r.start;
+  how.user = r.user;
+  how.reason = r.reason;
+  const auto res = live::StartChart(run->instance.get(), how, now_);
+  if (r.start && !res.accepted()) {
+    Json e = Error(409, "start refused: " + res.message);
+    e["valid_commands"] = res.valid;
+    return {409, e};
   }
   Run& ref = *run;
   runs_.push_back(std::move(run));
@@ -1401,8 +1410,11 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     next_alarm_ = next_alarm;
     next_run_ = std::max(next_run_, next_run);
     scan_ = scan;
+    next_scan_ = scan + 1;
     now_ = time;
     plant_error_ = plant_error;
+    stepper_->Rebase(scan);
+    stepper_->SetProcessFailed(!plant_error.empty());
     // The events of the restored runs, from the store, so that the API lists them as before.
     std::uint64_t last_seq = static_cast<std::uint64_t>(event_seq);
     std::vector<std::pair<std::string, Json>> old;

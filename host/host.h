@@ -8,11 +8,14 @@
 ///
 /// Per base scan k (simulated time t_k = k · period, due at wall time start + t_k / speed):
 ///  1. wait for the absolute deadline of scan k; record the lateness (wake-up time − deadline);
+///  then the live core's scan (live/stepper.h), the same as `gradeflow run`'s:
 ///  2. integrate the plant from t_{k−1} to t_k (plants::Simulator::Advance);
 ///  3. apply the queued requests (run start, operator commands, tag writes, alarm actions);
 ///  4. scan the chart instance of the current run (every scan-multiple-th base scan);
 ///  5. the DCS loops and the plant inputs (plants::Simulator::Control);
+///  and after it:
 ///  6. trend sampling, alarm evaluation, and, every publish period, a new snapshot.
+/// RunScans() runs the same scans without the thread and the wall clock.
 ///
 /// One grade change runs per plant unit at a time: a run can be started only when no other run
 /// is idle, running or held.
@@ -42,6 +45,7 @@
 #include "engine/instance.h"
 #include "host/library_source.h"
 #include "host/plant_setup.h"
+#include "live/stepper.h"
 #include "store/recorder.h"
 #include "store/store.h"
 #include "tags/tag_table.h"
@@ -167,6 +171,11 @@ class Host {
 
   /// Starts the loop thread (publishes the first snapshot before returning).
   void Start();
+  /// Without the loop thread (instead of Start(), and without a recorder): runs the next n base
+  /// scans at once, on simulated time — the live core driven headless, as a test or a tool
+  /// does. Requests submitted before are handled at the first of them; then a snapshot is
+  /// published. @throws std::logic_error while the loop thread runs, or with a recorder.
+  void RunScans(std::int64_t n);
   /// Stops the loop thread; pending requests are answered with 503.
   void Stop();
 
@@ -252,10 +261,14 @@ class Host {
   std::vector<plants::Grade> grades_;
 
   // Loop state (loop thread only, after Start).
+  std::unique_ptr<live::SimulatedProcess> process_;
+  std::unique_ptr<live::Stepper> stepper_;  ///< the scan, shared with `gradeflow run`
+  bool stepped_{false};                     ///< RunScans has begun
   std::vector<std::unique_ptr<Run>> runs_;
   std::vector<std::unique_ptr<HostAlarm>> alarms_;
   std::int64_t next_alarm_{1};
   std::int64_t scan_{0};
+  std::int64_t next_scan_{0};  ///< 0 at a fresh start (scan 0 runs at t = 0), else scan_ + 1
   double now_{0};
   std::string plant_error_;
   std::unique_ptr<Lateness> lateness_;

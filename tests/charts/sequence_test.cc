@@ -373,8 +373,9 @@ ClosedLoop RunClosedLoop(const Fixture& f, host::PlantArgs args, charts::Mode mo
       for (const char* t : {"LC2.ff", "LC1.ff", "LC1.sp", "LC2.sp"})
         r.tags_at_abort.push_back(table.value(*table.Find(t)));
   };
-  sinks.control = [&](double now, std::string*) {
-    sim->Control();
+  live::SimulatedProcess process(sim);
+  sinks.process = &process;
+  sinks.scanned = [&](double now) {
     if (r.change_start >= 0) {
       const double tau = now - r.change_start;
       const Eigen::VectorXd& x = sim->state();
@@ -398,12 +399,6 @@ ClosedLoop RunClosedLoop(const Fixture& f, host::PlantArgs args, charts::Mode mo
         if (rel > 0.01) r.settled = tau;
       }
     }
-    return true;
-  };
-  sinks.advance = [sim](double, double next, std::string* error) {
-    const auto st = sim->Advance(next);
-    if (!st.ok) *error = st.message;
-    return st.ok;
   };
   auto res = cli::RunHeadless(&instance, ho, sinks);
   r.exit_code = res.exit_code;

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "charts/xml.h"
-#include "engine/runtime.h"
+#include "live/stepper.h"
 
 namespace gradeflow::conformance {
 
@@ -396,8 +396,8 @@ class Runner {
     Instance::Options io;
     io.name = "conformance";
     in_ = std::make_unique<Instance>(chart_, &table_, io);
-    engine::Runtime rt(std::make_unique<engine::SimulatedClock>(c_.period), c_.period);
-    rt.Add(in_.get());
+    live::Stepper stepper(c_.period, nullptr, 0);  // the live core's scan, without a process
+    stepper.AddChart(in_.get());
     if (c_.mode) {
       Command m;
       m.kind = CommandKind::kMode;
@@ -415,9 +415,10 @@ class Runner {
     std::size_t next = 0;
     const double half = c_.period / 2;
     bool first = true;
-    for (;;) {
-      const double now = rt.now();
+    for (std::int64_t k = 0;; ++k) {
+      const double now = stepper.TimeOfScan(k);
       if (now > c_.until + half) break;
+      stepper.Begin(k);
       while (next < c_.commands.size() && c_.commands[next].at <= now + half) {
         if (!c_.commands[next].poke_tag.empty()) {
           auto idx = table_.Find(c_.commands[next].poke_tag);
@@ -444,7 +445,8 @@ class Runner {
         first = false;
       }
       const std::int64_t before = in_->state().scan;
-      rt.Step();
+      stepper.ScanCharts();
+      stepper.End();
       Drain();
       if (in_->state().scan != before) RunChecks(in_->state().scan);
     }

@@ -283,36 +283,13 @@ TEST(Events, ClosingEventsSayWhatEndedTheRequestOrTheCommand) {
   EXPECT_TRUE(in.state().forced_step.empty());
 }
 
-TEST(Runtime, ChartRunsEveryNthBaseScan) {
-  auto chart = Build(R"(<step id="S0" initial="true"/>)");
-  std::vector<charts::Problem> problems;
-  auto def = chart->def();
-  def.options.scan_multiple = 3;
-  charts::ChartBuilder b(def);
-  auto every3 = b.Build({}, &problems);
-  ASSERT_TRUE(every3);
-  tags::TagTable t1, t2;
-  Instance a(chart, &t1, {}), c(every3, &t2, {});
-  engine::Runtime rt(std::make_unique<engine::SimulatedClock>(0.01), 0.01);
-  rt.Add(&a);
-  rt.Add(&c);
-  for (int k = 0; k < 10; ++k) rt.Step();  // base scans 0..9
-  EXPECT_EQ(a.state().scan, 10);
-  EXPECT_EQ(c.state().scan, 4);  // base scans 0, 3, 6, 9
-  EXPECT_DOUBLE_EQ(c.state().clock, 0.09);
-}
-
-TEST(Runtime, WallClockKeepsThePeriod) {
-  auto chart = Build(R"(<step id="S0" initial="true"/>)");
-  tags::TagTable t;
-  Instance a(chart, &t, {});
-  engine::Runtime rt(std::make_unique<engine::WallClock>(0.01), 0.01);
-  rt.Add(&a);
+TEST(Clock, WallClockKeepsThePeriod) {
+  engine::WallClock clock(0.01);
   auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < 6; ++k) rt.Step();  // scan 5 is due at 50 ms
+  for (int k = 0; k < 6; ++k) clock.WaitForScan(k);  // scan 5 is due at 50 ms
   double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(elapsed, 0.045);
-  EXPECT_EQ(a.state().scan, 6);
+  EXPECT_DOUBLE_EQ(clock.TimeOfScan(5), 0.05);
 }
 
 }  // namespace
