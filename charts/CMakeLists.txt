@@ -1,5 +1,6 @@
 add_library(gradeflow_charts
   chart.cc
+  provenance.cc
   text.cc
   expression.cc
   xml.cc

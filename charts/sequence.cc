@@ -174,12 +174,6 @@ std::vector<Problem> CheckSequence(const Sequence& s) {
     if (!IsTagName(v.tag)) ck.Error(Where("abort.set", i, v.tag), "tag '" + v.tag + "' is not a tag name");
     if (!std::isfinite(v.value)) ck.Error(Where("abort.set", i, v.tag), "the value is not finite");
   }
-  for (std::size_t i = 0; i < s.properties.size(); ++i)
-    if (!IsIdentifier(s.properties[i].first) || s.properties[i].first.rfind("xml", 0) == 0 ||
-        s.properties[i].first == "grades")
-      ck.Error(Where("properties", i, s.properties[i].first),
-               "a property name must be an identifier, not starting with 'xml', and not 'grades' "
-               "(written from the sequence itself)");
   return problems;
 }
 
@@ -194,20 +188,6 @@ std::optional<std::string> CanonicalMetadata(const std::string& inner) {
   for (const tinyxml2::XMLNode* n = doc.RootElement()->FirstChild(); n; n = n->NextSibling())
     n->Accept(&printer);
   return std::string(printer.CStr());
-}
-
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
 }
 
 std::string ModeTag(const ExpectedMode& m) { return m.loop + ".mode"; }
@@ -286,21 +266,16 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
   def.options.alternatives = AlternativePolicy::kPriority;  // the start check, then refusals
 
   // ---- Metadata: provenance ----
-  // <generator>, <plant> and <horizon> come from the sequence unless a property of that name
-  // replaces them; <grades> always does.
-  auto has = [&](const char* key) {
-    for (const auto& kv : s.properties)
-      if (kv.first == key) return true;
-    return false;
-  };
-  std::string md;
-  if (!has("generator")) md += "<generator>gradeflow sequence</generator>";
-  md += "<grades from=\"" + Escape(s.from_grade) + "\" to=\"" + Escape(s.to_grade) + "\"/>";
-  if (!s.plant.empty() && !has("plant"))
-    md += "<plant name=\"" + Escape(s.plant) + "\" config=\"" + Escape(s.plant_config) + "\"/>";
-  if (!has("horizon")) md += "<horizon>" + Exact(s.horizon) + "</horizon>";
-  for (const auto& [k, v] : s.properties) md += "<" + k + ">" + Escape(v) + "</" + k + ">";
-  md += s.metadata_xml;
+  Provenance prov = s.provenance;
+  prov.from_grade = s.from_grade;
+  prov.to_grade = s.to_grade;
+  if (prov.generator.empty()) prov.generator = "gradeflow sequence";
+  if (prov.plant.empty()) {
+    prov.plant = s.plant;
+    prov.plant_config = s.plant_config;
+  }
+  if (!prov.horizon) prov.horizon = s.horizon;
+  const std::string md = ProvenanceXml(prov) + s.metadata_xml;
   auto canon = CanonicalMetadata(md);
   if (!canon) {
     Problem p;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "charts/chart.h"
+#include "charts/provenance.h"
 
 namespace gradeflow::charts {
 
@@ -119,11 +120,11 @@ struct Sequence {
   StartCheck start_check;
   HandOver hand_over;
   AbortBehaviour abort;
-  /// Provenance, written into <metadata> as <key>value</key> (e.g. cost, parameterization,
-  /// made, problem_hash). <grades from= to=/> is always written from the sequence; <generator>,
-  /// <plant name= config=/> and <horizon> too, unless a property of that name replaces them.
-  std::vector<std::pair<std::string, std::string>> properties;
-  /// Free, well-formed XML appended to <metadata> (e.g. the optimization problem).
+  /// How the change was made, written into <metadata> (charts/provenance.h). Its grades are
+  /// always the sequence's; its generator ("gradeflow sequence"), plant, plant configuration
+  /// and horizon default to the sequence's when empty.
+  Provenance provenance;
+  /// Free, well-formed XML appended to <metadata> after the provenance.
   std::string metadata_xml;
   bool operator==(const Sequence&) const = default;
 };

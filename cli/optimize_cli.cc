@@ -137,26 +137,18 @@ bool WriteChart(const OptimizeArgs& a, const optimizer::Problem& p, const optimi
     }
     dcs = plants::DcsConfig();  // no loops: the chart drives the inputs themselves
   }
-  charts::Sequence seq;
   std::string error;
-  if (!optimizer::ToSequence(p, s, *plant, dcs, &seq, &error)) {
-    err << "gradeflow optimize: --output: " << error << "\n";
-    return false;
-  }
   std::vector<charts::Problem> problems;
-  auto def = charts::SequenceToChartDef(seq, {}, &problems);
-  if (def) {
-    // Check it as the loader would, before writing.
-    charts::ChartBuilder::Options bo;
-    if (!charts::BuildSequenceChart(seq, bo, &problems)) def.reset();
-  }
-  if (!def) {
-    err << "gradeflow optimize: --output: the chart could not be built:\n";
+  optimizer::SolutionChartOptions co;
+  co.file = a.output;
+  auto chart = optimizer::SolutionToChart(p, s, *plant, dcs, co, &problems, &error);
+  if (!chart) {
+    err << "gradeflow optimize: --output: " << error << (problems.empty() ? "\n" : ":\n");
     for (const auto& pr : problems) err << "  " << pr.ToString() << "\n";
     return false;
   }
   std::ofstream f(a.output);
-  f << charts::WriteChartXml(*def);
+  f << charts::WriteChartXml(chart->def());
   f.close();
   if (!f) {
     err << "gradeflow optimize: " << a.output << ": cannot write\n";

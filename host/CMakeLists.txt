@@ -5,5 +5,5 @@ target_include_directories(gradeflow_host PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gradeflow_host
   PUBLIC gradeflow_engine gradeflow_live gradeflow_plants gradeflow_store nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE gradeflow_library tinyxml2::tinyxml2)
+  PRIVATE gradeflow_library)
 gradeflow_target(gradeflow_host)

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <tinyxml2.h>
 
 #include "charts/layout.h"
+#include "charts/provenance.h"
 #include "charts/text.h"
 #include "charts/xml.h"
 #include "store/store.h"
@@ -16,107 +16,28 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json ElementToJson(const tinyxml2::XMLElement* e) {
-  const bool has_children = e->FirstChildElement() != nullptr;
-  const bool has_attrs = e->FirstAttribute() != nullptr;
-  const char* text = e->GetText();
-  if (!has_children && !has_attrs) return text ? Json(std::string(text)) : Json(nullptr);
-  Json j = Json::object();
-  for (const auto* a = e->FirstAttribute(); a; a = a->Next()) j[a->Name()] = a->Value();
-  if (text && !has_children) j["text"] = text;
-  std::vector<std::string> lists;  // names that occur more than once: arrays
-  for (const auto* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-    Json v = ElementToJson(c);
-    const std::string name = c->Name();
-    if (!j.contains(name)) {
-      j[name] = std::move(v);
-    } else if (std::find(lists.begin(), lists.end(), name) != lists.end()) {
-      j[name].push_back(std::move(v));
-    } else {
-      Json arr = Json::array();
-      arr.push_back(std::move(j[name]));
-      arr.push_back(std::move(v));
-      j[name] = std::move(arr);
-      lists.push_back(name);
-    }
-  }
-  return j;
-}
-
-/// A number from a metadata value: a number, or a string that reads as one.
-Json NumberOrNull(const Json& v) {
-  if (v.is_number()) return v;
-  if (v.is_string()) {
-    try {
-      std::size_t used = 0;
-      const std::string s = v.get<std::string>();
-      const double d = std::stod(s, &used);
-      if (used == s.size()) return d;
-    } catch (const std::exception&) {
-    }
-  }
-  if (v.is_object() && v.contains("value")) return NumberOrNull(v["value"]);
-  if (v.is_object() && v.contains("text")) return NumberOrNull(v["text"]);
-  return nullptr;
-}
-
-Json StringOrNull(const Json& v) {
-  if (v.is_string()) return v;
-  if (v.is_number()) return v.dump();
-  if (v.is_object() && v.contains("name")) return StringOrNull(v["name"]);
-  if (v.is_object() && v.contains("text")) return StringOrNull(v["text"]);
-  return nullptr;
-}
-
-const Json* FirstOf(const Json& m, std::initializer_list<const char*> keys) {
-  for (const char* k : keys)
-    if (m.is_object() && m.contains(k)) return &m[k];
-  return nullptr;
-}
-
 Json Info(const LibraryChart& c) {
-  const Json meta = MetadataToJson(c.chart->def().metadata);
+  const std::string& md = c.chart->def().metadata;
+  const charts::Provenance p = charts::ReadProvenance(md);
+  auto text = [](const std::string& v) { return v.empty() ? Json(nullptr) : Json(v); };
+  auto number = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
   Json j;
   j["id"] = c.id;
   j["name"] = c.chart->name();
   j["file"] = c.file;
-  Json from = nullptr, to = nullptr;
-  if (const Json* g = FirstOf(meta, {"grades"}); g && g->is_object()) {
-    if (g->contains("from")) from = StringOrNull((*g)["from"]);
-    if (g->contains("to")) to = StringOrNull((*g)["to"]);
-  }
-  if (from.is_null())
-    if (const Json* f = FirstOf(meta, {"from", "from_grade"})) from = StringOrNull(*f);
-  if (to.is_null())
-    if (const Json* t = FirstOf(meta, {"to", "to_grade"})) to = StringOrNull(*t);
-  j["from"] = from;
-  j["to"] = to;
+  j["from"] = text(p.from_grade);
+  j["to"] = text(p.to_grade);
   j["steps"] = c.chart->num_steps();
   j["transitions"] = c.chart->num_transitions();
-  const Json* p = FirstOf(meta, {"parameterization", "parametrization"});
-  j["parameterization"] = p ? StringOrNull(*p) : Json(nullptr);
-  const Json* cost = FirstOf(meta, {"cost", "objective"});
-  j["cost"] = cost ? NumberOrNull(*cost) : Json(nullptr);
-  const Json* h = FirstOf(meta, {"horizon", "tf", "duration"});
-  j["horizon"] = h ? NumberOrNull(*h) : Json(nullptr);
-  const Json* made = FirstOf(meta, {"made", "created", "date", "generated"});
-  j["made"] = made ? StringOrNull(*made) : Json(nullptr);
-  j["metadata"] = meta;
+  j["parameterization"] = text(p.parameterization);
+  j["cost"] = number(p.cost);
+  j["horizon"] = number(p.horizon);
+  j["made"] = text(p.made);
+  j["metadata"] = charts::MetadataToJson(md);
   return j;
 }
 
 }  // namespace
-
-Json MetadataToJson(const std::string& xml) {
-  if (xml.empty()) return Json::object();
-  tinyxml2::XMLDocument doc;
-  const std::string wrapped = "<metadata>" + xml + "</metadata>";
-  if (doc.Parse(wrapped.c_str(), wrapped.size()) != tinyxml2::XML_SUCCESS || !doc.RootElement())
-    return Json{{"text", xml}};
-  Json j = ElementToJson(doc.RootElement());
-  if (!j.is_object()) return Json{{"text", xml}};
-  return j;
-}
 
 LibrarySource LibrarySource::Load(const std::string& dir, const std::vector<std::string>& files,
                                   const charts::TagCatalog& catalog,

@@ -53,9 +53,4 @@ class LibrarySource {
   std::vector<LibraryChart> charts_;
 };
 
-/// The <metadata> inner XML of a chart as JSON: each element is a key; its value is its text,
-/// or an object of its attributes (and "text"), or an object of its children; repeated
-/// elements become arrays. Malformed metadata gives {"text": the raw text}.
-nlohmann::ordered_json MetadataToJson(const std::string& metadata_xml);
-
 }  // namespace gradeflow::host

@@ -80,15 +80,6 @@ OJson EntryJson(const Entry& e) {
 
 }  // namespace
 
-std::string NowUtc() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
 bool LoadHorizons(const std::string& path, BuildSpec* spec, std::string* error) {
   std::string text;
   if (std::string why; !ReadTextFile(path, &text, &why)) {
@@ -231,27 +222,15 @@ bool RunJob(const Job& job, JobResult* result, std::string* error) {
   }
   optimizer::Problem resolved = job.problem;
   optimizer::ResolveControls(*plant, &resolved, &why);
-  charts::Sequence seq;
-  if (!optimizer::ToSequence(job.problem, sol, *plant, dcs, &seq, &why, job.start_tolerance)) {
-    *error = id + ": " + why;
-    return false;
-  }
   const std::string made = NowUtc();
-  seq.properties.push_back({"parameterization", ParameterizationName(resolved)});
-  seq.properties.push_back({"made", made});
-  // The chart is checked against the tags the plant and its DCS have.
-  tags::TagTable table;
-  plants::SimulatorOptions sim_options;
-  sim_options.integrator = dcs.integrator;
-  plants::Simulator sim(*plant, dcs, sim_options, &table);
-  const charts::TagCatalog catalog = table.Catalog();
-  charts::ChartBuilder::Options opt;
-  opt.catalog = &catalog;
-  opt.file = id + ".xml";
+  optimizer::SolutionChartOptions co;
+  co.start_tolerance = job.start_tolerance;
+  co.made = made;
+  co.file = id + ".xml";
   std::vector<charts::Problem> problems;
-  auto chart = charts::BuildSequenceChart(seq, opt, &problems);
+  auto chart = optimizer::SolutionToChart(job.problem, sol, *plant, dcs, co, &problems, &why);
   if (!chart) {
-    *error = id + ": the generated chart does not build:";
+    *error = id + ": " + why;
     for (const auto& p : problems) *error += "\n  " + p.ToString();
     return false;
   }

@@ -17,6 +17,7 @@
 
 #include "library/library.h"
 #include "optimizer/problem.h"
+#include "optimizer/sequence.h"
 
 namespace gradeflow::library {
 
@@ -104,6 +105,6 @@ bool Build(const std::vector<Job>& jobs, const std::string& dir, int threads, bo
            BuildReport* report, const std::function<void(const std::string&)>& progress = {});
 
 /// Now, ISO 8601 UTC (2026-12-13T03:00:00Z).
-std::string NowUtc();
+using optimizer::NowUtc;
 
 }  // namespace gradeflow::library

@@ -3,29 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <memory>
+#include <stdexcept>
+
+#include "plants/simulator.h"
+#include "tags/tag_table.h"
 
 namespace gradeflow::optimizer {
 
 namespace {
 
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
 
-std::string Num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
 
 }  // namespace
 
@@ -128,18 +117,60 @@ bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& 
   }
   for (const auto& c : q.controls)
     if (c.tag == c.name) q.abort.hold.push_back(c.tag);
-  q.properties = {{"generator", OptimizerVersion()},
-                  {"problem_hash", s.problem_hash},
-                  {"status", StatusName(s.status)},
-                  {"cost", Num(s.cost)},
-                  {"max_terminal_residual", Num(s.max_residual)},
-                  {"horizon", Num(problem.horizon)},
-                  {"plant", plant.name()},
-                  {"plant_config", plant.config()},
-                  {"dcs", dcs.name}};
-  q.metadata_xml = "<problem format=\"json\">" + Escape(ProblemToJson(problem).dump()) + "</problem>";
+  charts::Provenance& pv = q.provenance;
+  pv.generator = OptimizerVersion();
+  pv.problem_hash = s.problem_hash;
+  pv.status = StatusName(s.status);
+  pv.cost = s.cost;
+  pv.max_terminal_residual = s.max_residual;
+  pv.horizon = problem.horizon;
+  pv.plant = plant.name();
+  pv.plant_config = plant.config();
+  pv.dcs = dcs.name;
+  pv.problem_json = ProblemToJson(problem).dump();
   *out = std::move(q);
   return true;
+}
+
+std::string NowUtc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+std::shared_ptr<const charts::Chart> SolutionToChart(const Problem& problem, const Solution& solution,
+                                                     const plants::Plant& plant,
+                                                     const plants::DcsConfig& dcs,
+                                                     const SolutionChartOptions& options,
+                                                     std::vector<charts::Problem>* problems,
+                                                     std::string* error) {
+  charts::Sequence seq;
+  if (!ToSequence(problem, solution, plant, dcs, &seq, error, options.start_tolerance)) return nullptr;
+  Problem resolved = problem;
+  std::string why;
+  if (ResolveControls(plant, &resolved, &why)) seq.provenance.parameterization = ParameterizationName(resolved);
+  seq.provenance.made = options.made.empty() ? NowUtc() : options.made;
+  // Checked against the tags of the plant and its DCS, as the server will load it.
+  tags::TagTable table;
+  plants::SimulatorOptions sim_options;
+  sim_options.integrator = dcs.integrator;
+  std::unique_ptr<plants::Simulator> sim;
+  try {
+    sim = std::make_unique<plants::Simulator>(plant, dcs, sim_options, &table);
+  } catch (const std::invalid_argument& e) {
+    *error = std::string("the DCS does not fit the plant: ") + e.what();
+    return nullptr;
+  }
+  const charts::TagCatalog catalog = table.Catalog();
+  charts::ChartBuilder::Options opt;
+  opt.catalog = &catalog;
+  opt.file = options.file;
+  auto chart = charts::BuildSequenceChart(seq, opt, problems);
+  if (!chart) *error = "the generated chart does not build";
+  return chart;
 }
 
 }  // namespace gradeflow::optimizer

@@ -8,7 +8,9 @@
 /// grade's stationary feedforwards and setpoints, and an abort holds the present values with
 /// the loops back in automatic.
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "charts/sequence.h"
 #include "optimizer/optimizer.h"
@@ -28,5 +30,26 @@ namespace gradeflow::optimizer {
 bool ToSequence(const Problem& problem, const Solution& solution, const plants::Plant& plant,
                 const plants::DcsConfig& dcs, charts::Sequence* out, std::string* error,
                 double start_tolerance = 0.01);
+
+/// How SolutionToChart records and checks the chart.
+struct SolutionChartOptions {
+  double start_tolerance{0.01};  ///< of the start check (ToSequence)
+  std::string made;              ///< UTC time of the provenance; empty: now
+  std::string file;              ///< named in problems, e.g. "A-B.xml"
+};
+
+/// The one way a solution becomes a chart (`gradeflow optimize --output` and `gradeflow
+/// library build`): ToSequence(), with the provenance completed (parameterization, when made),
+/// built and checked against the tags of the plant and its DCS as the server loads it.
+/// @returns nullptr with the reason in *error and the chart's problems, if any, in *problems.
+std::shared_ptr<const charts::Chart> SolutionToChart(const Problem& problem, const Solution& solution,
+                                                     const plants::Plant& plant,
+                                                     const plants::DcsConfig& dcs,
+                                                     const SolutionChartOptions& options,
+                                                     std::vector<charts::Problem>* problems,
+                                                     std::string* error);
+
+/// The present time, UTC, ISO 8601 ("2026-12-13T12:11:51Z").
+std::string NowUtc();
 
 }  // namespace gradeflow::optimizer

@@ -30,3 +30,7 @@ gradeflow_test(layout_test
 gradeflow_test(iec_test
   SOURCES iec_test.cc
   LIBS gradeflow_charts)
+
+gradeflow_test(provenance_test
+  SOURCES provenance_test.cc
+  LIBS gradeflow_charts)

@@ -126,7 +126,8 @@ Fixture AToB(double start_tolerance = 0.07) {
                         {"LC1.mode", 1, ""},       {"LC2.mode", 1, ""}};
   s.abort.hold = {"LC2.ff", "LC1.ff", "LC1.sp", "LC2.sp"};
   s.abort.set = {{"LC1.mode", 1, ""}, {"LC2.mode", 1, ""}};
-  s.properties = {{"cost", "1.2148"}, {"parameterization", "pwl-4"}};
+  s.provenance.cost = 1.2148;
+  s.provenance.parameterization = "pwl-4";
   s.metadata_xml = "<problem kind=\"test\"><note>A &amp; B</note></problem>";
   return f;
 }

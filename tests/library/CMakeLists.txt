@@ -2,7 +2,7 @@
 # and the command line with a stand-in for a Slurm job array (library_cli_test.sh).
 gradeflow_test(library_test
   SOURCES library_test.cc
-  LIBS gradeflow_library gradeflow_charts)
+  LIBS gradeflow_library_build gradeflow_charts)
 
 add_test(NAME library_cli_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/library_cli_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
