@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <nlopt.h>
 
+#include "optimizer/nlopt_handle.h"
 #include "optimizer/sensitivity.h"
 #include "plants/registry.h"
 
@@ -306,38 +307,42 @@ class Nlp {
       }
       return NLOPT_LD_SLSQP;
     }();
-    std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> opt(nlopt_create(alg, static_cast<unsigned>(ny_)), nlopt_destroy);
-    if (!opt) {
+    // Owned by the NLP while it runs, so that a callback can stop it (CheckFirstOrder, ForceStop).
+    opt_ = NloptHandle(alg, static_cast<unsigned>(ny_));
+    if (!opt_) {
       *error = "NLopt could not create the solver";
       return NLOPT_FAILURE;
     }
-    opt_ = opt.get();
-    nlopt_set_lower_bounds(opt.get(), lo_.data());
-    nlopt_set_upper_bounds(opt.get(), hi_.data());
-    nlopt_set_min_objective(opt.get(), &Nlp::Objective, this);
+    nlopt_opt opt = opt_.get();
+    nlopt_set_lower_bounds(opt, lo_.data());
+    nlopt_set_upper_bounds(opt, hi_.data());
+    nlopt_set_min_objective(opt, &Nlp::Objective, this);
     const std::vector<double> tol(terminal_.size(), problem_.terminal_tolerance * 1e-2);
     if (!terminal_.empty())
-      nlopt_add_equality_mconstraint(opt.get(), static_cast<unsigned>(terminal_.size()), &Nlp::Terminal, this,
+      nlopt_add_equality_mconstraint(opt, static_cast<unsigned>(terminal_.size()), &Nlp::Terminal, this,
                                      tol.data());
-    for (auto& g : groups_) nlopt_add_equality_constraint(opt.get(), &Nlp::GroupSum, &g, 1e-12);
-    for (auto& l : continuity_) nlopt_add_equality_constraint(opt.get(), &Nlp::Continuity, &l, 1e-10);
-    nlopt_set_ftol_rel(opt.get(), 1e-12);
-    nlopt_set_xtol_rel(opt.get(), 1e-10);
-    nlopt_set_maxeval(opt.get(), std::max(1, max_evaluations));
+    for (auto& g : groups_) nlopt_add_equality_constraint(opt, &Nlp::GroupSum, &g, 1e-12);
+    for (auto& l : continuity_) nlopt_add_equality_constraint(opt, &Nlp::Continuity, &l, 1e-10);
+    nlopt_set_ftol_rel(opt, 1e-12);
+    nlopt_set_xtol_rel(opt, 1e-10);
+    nlopt_set_maxeval(opt, std::max(1, max_evaluations));
     if (problem_.algorithm == Algorithm::kAuglag || problem_.algorithm == Algorithm::kAuglagLbfgs) {
-      std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> local(
-          nlopt_create(problem_.algorithm == Algorithm::kAuglag ? NLOPT_LD_SLSQP : NLOPT_LD_LBFGS,
-                       static_cast<unsigned>(ny_)),
-          nlopt_destroy);
+      const NloptHandle local(problem_.algorithm == Algorithm::kAuglag ? NLOPT_LD_SLSQP : NLOPT_LD_LBFGS,
+                              static_cast<unsigned>(ny_));
+      if (!local) {
+        opt_.Reset();
+        *error = "NLopt could not create the local solver";
+        return NLOPT_FAILURE;
+      }
       nlopt_set_ftol_rel(local.get(), 1e-12);
       nlopt_set_xtol_rel(local.get(), 1e-10);
       nlopt_set_maxeval(local.get(), problem_.max_evaluations);
-      nlopt_set_local_optimizer(opt.get(), local.get());
+      nlopt_set_local_optimizer(opt, local.get());  // NLopt keeps a copy
     }
-    if (problem_.algorithm == Algorithm::kIsres) nlopt_set_population(opt.get(), 0);
+    if (problem_.algorithm == Algorithm::kIsres) nlopt_set_population(opt, 0);
     double f = 0;
-    const nlopt_result r = nlopt_optimize(opt.get(), y->data(), &f);
-    opt_ = nullptr;
+    const nlopt_result r = nlopt_optimize(opt, y->data(), &f);
+    opt_.Reset();
     return r;
   }
 
@@ -552,7 +557,7 @@ class Nlp {
     if (KktResidual(y) <= kKktStop) {
       kkt_stop_ = true;
       kkt_y_ = y;
-      nlopt_force_stop(opt_);
+      nlopt_force_stop(opt_.get());
     }
   }
   /// NLopt was stopped at a verified first-order optimum (CheckFirstOrder): kkt_point().
@@ -560,7 +565,7 @@ class Nlp {
   const std::vector<double>& kkt_point() const { return kkt_y_; }
 
   void ForceStop() {
-    if (opt_) nlopt_force_stop(opt_);
+    if (opt_) nlopt_force_stop(opt_.get());
   }
 
   void BeginStart(int index) {
@@ -672,7 +677,7 @@ class Nlp {
   bool tighten_next_{false};  // a point within LooseUntil() was seen: tighten at the next new one
   bool kkt_stop_{false};  // NLopt stopped by CheckFirstOrder at kkt_y_
   std::vector<double> kkt_y_;
-  nlopt_opt opt_{nullptr};
+  NloptHandle opt_;  ///< the solver while Run() runs, else null
   Best best_;
 };
 

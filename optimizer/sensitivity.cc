@@ -131,58 +131,10 @@ struct Mark {
   int j, k;
 };
 
-/// Owns an array of serial N_Vectors (N_VCloneVectorArray / N_VDestroyVectorArray).
-class VectorArray {
- public:
-  VectorArray() = default;
-  VectorArray(int count, N_Vector like) : count_(count) {
-    if (count > 0) {
-      v_ = N_VCloneVectorArray(count, like);
-      if (!v_) throw std::runtime_error("N_VCloneVectorArray failed");
-    }
-  }
-  ~VectorArray() {
-    if (v_) N_VDestroyVectorArray(v_, count_);
-  }
-  VectorArray(const VectorArray&) = delete;
-  VectorArray& operator=(const VectorArray&) = delete;
-  N_Vector* get() const { return v_; }
-  double* data(int i) const { return N_VGetArrayPointer_Serial(v_[i]); }
-
- private:
-  N_Vector* v_{nullptr};
-  int count_{0};
-};
-
-/// Owns CVODES memory with a chosen multistep method (CVodeCreate / CVodeFree).
-class CvodesMemory {
- public:
-  CvodesMemory(int lmm, SUNContext ctx) : mem_(CVodeCreate(lmm, ctx)) {
-    if (!mem_) throw std::runtime_error("CVodeCreate failed");
-  }
-  ~CvodesMemory() { CVodeFree(&mem_); }
-  CvodesMemory(const CvodesMemory&) = delete;
-  CvodesMemory& operator=(const CvodesMemory&) = delete;
-  void* get() const { return mem_; }
-
- private:
-  void* mem_{nullptr};
-};
-
-/// Owns a SUNNonlinearSolver.
-class NonlinearSolver {
- public:
-  explicit NonlinearSolver(SUNNonlinearSolver s) : s_(s) {
-    if (!s_) throw std::runtime_error("SUNNonlinSol creation failed");
-  }
-  ~NonlinearSolver() { SUNNonlinSolFree(s_); }
-  NonlinearSolver(const NonlinearSolver&) = delete;
-  NonlinearSolver& operator=(const NonlinearSolver&) = delete;
-  SUNNonlinearSolver get() const { return s_; }
-
- private:
-  SUNNonlinearSolver s_{nullptr};
-};
+// The SUNDIALS objects are owned by the one wrapper set, plants/integrator.h.
+using plants::sundials::CvodeMemory;
+using plants::sundials::NonlinearSolver;
+using plants::sundials::VectorArray;
 
 double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
@@ -222,7 +174,7 @@ struct Simulator::Impl {
     const bool bdf = pr.integrator_bdf;
     N_VEnableFusedOps_Serial(y.get(), SUNTRUE);  // fused operations on the sensitivity arrays
     InstallFastVectorOps(y.get());
-    mem = std::make_unique<CvodesMemory>(bdf ? CV_BDF : CV_ADAMS, ctx.get());
+    mem = std::make_unique<CvodeMemory>(ctx, bdf ? CV_BDF : CV_ADAMS);
     yS = std::make_unique<VectorArray>(np, y.get());
     for (int i = 0; i <= n; ++i) y.data()[i] = 0;
     Check(CVodeInit(mem->get(), &Impl::Rhs, 0.0, y.get()), "CVodeInit");
@@ -267,7 +219,7 @@ struct Simulator::Impl {
     plants::sundials::Vector y, atol;
     plants::sundials::DenseMatrix jac;
     plants::sundials::DenseLinearSolver ls;
-    std::unique_ptr<CvodesMemory> mem;
+    std::unique_ptr<CvodeMemory> mem;
     std::unique_ptr<NonlinearSolver> nls;
   };
   AugSystem& Aug(int k) {
@@ -279,7 +231,7 @@ struct Simulator::Impl {
     for (int i = 0; i < na; ++i) a->y.data()[i] = 0;
     N_VEnableFusedOps_Serial(a->y.get(), SUNTRUE);  // one pass for the Nordsieck updates
     InstallFastVectorOps(a->y.get());
-    a->mem = std::make_unique<CvodesMemory>(bdf_ ? CV_BDF : CV_ADAMS, ctx.get());
+    a->mem = std::make_unique<CvodeMemory>(ctx, bdf_ ? CV_BDF : CV_ADAMS);
     Check(CVodeInit(a->mem->get(), &Impl::AugRhs, 0.0, a->y.get()), "CVodeInit");
     Check(CVodeSetUserData(a->mem->get(), this), "CVodeSetUserData");
     // The same tolerances as the cvodes form: the states' on the state and the cost, the
@@ -729,7 +681,7 @@ struct Simulator::Impl {
   plants::sundials::Vector y;
   plants::sundials::DenseMatrix jac;
   plants::sundials::DenseLinearSolver ls;
-  std::unique_ptr<CvodesMemory> mem;
+  std::unique_ptr<CvodeMemory> mem;
   std::unique_ptr<NonlinearSolver> nls, nls_sens;
   // The augmented systems (SensitivityMethod::kAugmented), by number of active columns.
   bool augmented{false};

@@ -87,7 +87,9 @@ DenseLinearSolver& DenseLinearSolver::operator=(DenseLinearSolver&& other) noexc
   return *this;
 }
 
-CvodeMemory::CvodeMemory(const Context& ctx) : mem_(CVodeCreate(CV_BDF, ctx.get())) {
+static_assert(CvodeMemory::kBdf == CV_BDF);
+
+CvodeMemory::CvodeMemory(const Context& ctx, int lmm) : mem_(CVodeCreate(lmm, ctx.get())) {
   if (mem_ == nullptr) throw std::runtime_error("CVodeCreate failed");
 }
 CvodeMemory::~CvodeMemory() {
@@ -99,6 +101,46 @@ CvodeMemory& CvodeMemory::operator=(CvodeMemory&& other) noexcept {
     if (mem_ != nullptr) CVodeFree(&mem_);
     mem_ = other.mem_;
     other.mem_ = nullptr;
+  }
+  return *this;
+}
+
+VectorArray::VectorArray(int count, N_Vector like) : count_(count) {
+  if (count > 0) {
+    v_ = N_VCloneVectorArray(count, like);
+    if (v_ == nullptr) throw std::runtime_error("N_VCloneVectorArray failed");
+  }
+}
+VectorArray::~VectorArray() {
+  if (v_ != nullptr) N_VDestroyVectorArray(v_, count_);
+}
+VectorArray::VectorArray(VectorArray&& other) noexcept : v_(other.v_), count_(other.count_) {
+  other.v_ = nullptr;
+  other.count_ = 0;
+}
+VectorArray& VectorArray::operator=(VectorArray&& other) noexcept {
+  if (this != &other) {
+    if (v_ != nullptr) N_VDestroyVectorArray(v_, count_);
+    v_ = other.v_;
+    count_ = other.count_;
+    other.v_ = nullptr;
+    other.count_ = 0;
+  }
+  return *this;
+}
+
+NonlinearSolver::NonlinearSolver(SUNNonlinearSolver solver) : s_(solver) {
+  if (s_ == nullptr) throw std::runtime_error("SUNNonlinSol creation failed");
+}
+NonlinearSolver::~NonlinearSolver() {
+  if (s_ != nullptr) SUNNonlinSolFree(s_);
+}
+NonlinearSolver::NonlinearSolver(NonlinearSolver&& other) noexcept : s_(other.s_) { other.s_ = nullptr; }
+NonlinearSolver& NonlinearSolver::operator=(NonlinearSolver&& other) noexcept {
+  if (this != &other) {
+    if (s_ != nullptr) SUNNonlinSolFree(s_);
+    s_ = other.s_;
+    other.s_ = nullptr;
   }
   return *this;
 }

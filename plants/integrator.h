@@ -31,6 +31,7 @@
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
+#include <sundials/sundials_nonlinearsolver.h>
 
 #include "plants/plant.h"
 
@@ -107,12 +108,14 @@ class DenseLinearSolver {
   SUNLinearSolver ls_{nullptr};
 };
 
-/// Owns CVODE(S) memory (CVodeCreate(CV_BDF) / CVodeFree). Move-only.
+/// Owns CVODE(S) memory (CVodeCreate / CVodeFree). Move-only.
 class CvodeMemory {
  public:
   CvodeMemory() = default;
+  /// @param lmm the multistep method, CV_BDF (the default: stiff plants) or CV_ADAMS.
   /// @throws std::runtime_error on failure.
-  explicit CvodeMemory(const Context& ctx);
+  explicit CvodeMemory(const Context& ctx, int lmm = kBdf);
+  static constexpr int kBdf = 2;  ///< CV_BDF (cvodes.h), without including it here
   ~CvodeMemory();
   CvodeMemory(CvodeMemory&& other) noexcept;
   CvodeMemory& operator=(CvodeMemory&& other) noexcept;
@@ -122,6 +125,43 @@ class CvodeMemory {
 
  private:
   void* mem_{nullptr};
+};
+
+/// Owns an array of serial N_Vectors shaped like one (N_VCloneVectorArray /
+/// N_VDestroyVectorArray): the forward sensitivities. Move-only.
+class VectorArray {
+ public:
+  VectorArray() = default;
+  /// @throws std::runtime_error on allocation failure.
+  VectorArray(int count, N_Vector like);
+  ~VectorArray();
+  VectorArray(VectorArray&& other) noexcept;
+  VectorArray& operator=(VectorArray&& other) noexcept;
+  VectorArray(const VectorArray&) = delete;
+  VectorArray& operator=(const VectorArray&) = delete;
+  N_Vector* get() const { return v_; }
+  double* data(int i) const { return N_VGetArrayPointer_Serial(v_[i]); }
+
+ private:
+  N_Vector* v_{nullptr};
+  int count_{0};
+};
+
+/// Owns a SUNNonlinearSolver (SUNNonlinSol_* / SUNNonlinSolFree). Move-only.
+class NonlinearSolver {
+ public:
+  NonlinearSolver() = default;
+  /// Takes ownership of `solver`. @throws std::runtime_error when it is null (creation failed).
+  explicit NonlinearSolver(SUNNonlinearSolver solver);
+  ~NonlinearSolver();
+  NonlinearSolver(NonlinearSolver&& other) noexcept;
+  NonlinearSolver& operator=(NonlinearSolver&& other) noexcept;
+  NonlinearSolver(const NonlinearSolver&) = delete;
+  NonlinearSolver& operator=(const NonlinearSolver&) = delete;
+  SUNNonlinearSolver get() const { return s_; }
+
+ private:
+  SUNNonlinearSolver s_{nullptr};
 };
 
 }  // namespace sundials
