@@ -15,7 +15,7 @@ extra=()
 if [[ ! -f "$lib/A-B.xml" ]]; then extra=(--chart "$root/examples/quadtank-a-to-b.xml"); chart=quadtank-a-to-b; fi
 for r in $(seq "$runs"); do
   "$build/cli/gradeflow" serve --plant quadtank --grade A --library "$lib" "${extra[@]}" \
-    --port "$port" --read-rate 0 --write-rate 0 ${SERVE_OPTS:-} >/dev/null 2>&1 &
+    --port "$port" --read-rate 0 --write-rate 0 --max-connections-per-address 1024 ${SERVE_OPTS:-} >/dev/null 2>&1 &
   pid=$!
   for _ in $(seq 100); do
     python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/api/v1/plant')" 2>/dev/null && break
