@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <chrono>
 #include <cmath>
@@ -833,7 +834,9 @@ void Host::UpdateJournal() {
   {
     std::lock_guard<std::mutex> lock(journal_mutex_);
     if (journal_pending_) {  // not written yet: the newer state replaces it, its answers wait on
-      for (auto& r : journal_pending_->replies) c->replies.insert(c->replies.begin(), std::move(r));
+      auto& older = journal_pending_->replies;  // answered first, in their order
+      c->replies.insert(c->replies.begin(), std::make_move_iterator(older.begin()),
+                        std::make_move_iterator(older.end()));
     }
     journal_pending_ = std::move(c);
   }
