@@ -146,7 +146,13 @@ HeadlessResult RunHeadless(Instance* in, const HeadlessOptions& o, const Headles
   live::ChartStart how;
   how.mode = o.mode;
   how.start = o.start;
-  live::StartChart(in, how, 0.0);
+  const auto started = live::StartChart(in, how, 0.0);
+  if (!started.accepted()) {
+    drain();
+    res.exit_code = kExitRuntimeError;
+    res.reason = "start refused: " + started.message;
+    return res;
+  }
   drain();
   std::size_t next_cmd = 0;
   const double end = o.until ? *o.until : o.limit;

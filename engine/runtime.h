@@ -5,9 +5,6 @@
 
 #include <chrono>
 #include <cstdint>
-#include <memory>
-#include <vector>
-
 
 namespace gradeflow::engine {
 

@@ -285,8 +285,11 @@ void Host::Start() {
   stop_ = false;
   // Plant time and scan count continue from where they are: scan 0 comes first (its trend
   // sample too), or the scan after a restored journal's.
-  next_trend_ = now_;
-  if (next_scan_ > 0) SampleTrend();
+  if (!stepped_) {  // not after RunScans, which took this sample already
+    next_trend_ = now_;
+    if (next_scan_ > 0) SampleTrend();
+  }
+  stepped_ = true;
   EvaluateAlarms();
   Publish();
   if (options_.recorder) {

@@ -263,7 +263,7 @@ class Host {
   // Loop state (loop thread only, after Start).
   std::unique_ptr<live::SimulatedProcess> process_;
   std::unique_ptr<live::Stepper> stepper_;  ///< the scan, shared with `gradeflow run`
-  bool stepped_{false};                     ///< RunScans has begun
+  bool stepped_{false};                     ///< Start() or RunScans() has begun (took the first trend sample)
   std::vector<std::unique_ptr<Run>> runs_;
   std::vector<std::unique_ptr<HostAlarm>> alarms_;
   std::int64_t next_alarm_{1};

@@ -220,8 +220,6 @@ bool RunJob(const Job& job, JobResult* result, std::string* error) {
              sol.message + "); no chart written";
     return false;
   }
-  optimizer::Problem resolved = job.problem;
-  optimizer::ResolveControls(*plant, &resolved, &why);
   const std::string made = NowUtc();
   optimizer::SolutionChartOptions co;
   co.start_tolerance = job.start_tolerance;
@@ -240,7 +238,7 @@ bool RunJob(const Job& job, JobResult* result, std::string* error) {
   e.from = job.from();
   e.to = job.to();
   e.file = id + ".xml";
-  e.parameterization = ParameterizationName(resolved);
+  e.parameterization = charts::ReadProvenance(chart->def().metadata).parameterization;  // as the chart says
   e.status = optimizer::StatusName(sol.status);
   e.cost = sol.cost;
   e.horizon = job.problem.horizon;

@@ -50,9 +50,9 @@ class SimulatedProcess final : public Process {
   plants::Simulator* sim_;
 };
 
-/// How a chart run begins, in `gradeflow run` and `gradeflow serve` alike: a mode command when
-/// the mode differs from the chart's (automatic), then, with `start`, a start command, both at
-/// time `now` and by `user`.
+/// How a chart run begins, in `gradeflow run` and `gradeflow serve` alike, on an instance just
+/// created (idle): a mode command when the mode differs from the instance's (automatic), then,
+/// with `start`, a start command, both at time `now` and by `user`.
 struct ChartStart {
   charts::Mode mode{charts::Mode::kAuto};
   bool start{true};

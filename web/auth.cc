@@ -264,6 +264,7 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
   // after the lock is released).
   const std::int64_t revision = Revision();
   std::optional<AuthResult> known;
+  std::function<void()> delete_ended;  // run after the lock is released
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = sessions_.find(token);
@@ -274,7 +275,7 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
       CachedSession& c = it->second;
       if (now > c.absolute || now > c.last_seen + options_.idle_timeout) {
         const bool idle = now <= c.absolute;
-        EndSessionLocked(token);
+        delete_ended = EndSessionLocked(token);
         it = sessions_.end();
         fail.error = idle ? "the session has ended after " +
                                 std::to_string(static_cast<int>(options_.idle_timeout / 60)) +
@@ -307,6 +308,7 @@ void Auth::Authenticate(const std::string& cookie, const std::string& authorizat
       known = std::move(r);
     }
   }
+  if (delete_ended) DeleteEnded(std::move(delete_ended));
   if (known) return done(std::move(*known));
   auto job = [this, token, client, fail, done]() mutable {
     std::string error;
@@ -488,25 +490,32 @@ void Auth::Login(const std::string& user, const std::string& password, const std
 }
 
 void Auth::Logout(const std::string& token) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  EndSessionLocked(token);
+  std::function<void()> job;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job = EndSessionLocked(token);
+  }
+  DeleteEnded(std::move(job));
 }
 
-void Auth::EndSessionLocked(const std::string& token) {
+std::function<void()> Auth::EndSessionLocked(const std::string& token) {
   // Refused from memory from now on: a request whose read of the store began before the
   // deletion would otherwise find the session there, or put it back in the cache.
   sessions_.erase(token);
   const double now = store::WallNow();
-  if (ended_sessions_.size() > 1000) {  // bounded: a read of the store ends well within this
-    for (auto it = ended_sessions_.begin(); it != ended_sessions_.end();)
-      it = now - it->second > kEndedMemory ? ended_sessions_.erase(it) : std::next(it);
+  while (!ended_order_.empty() && now - ended_order_.front().first > kEndedMemory) {
+    ended_sessions_.erase(ended_order_.front().second);
+    ended_order_.pop_front();
   }
-  ended_sessions_[token] = now;
-  auto job = [this, token] {
+  if (ended_sessions_.insert(token).second) ended_order_.emplace_back(now, token);
+  return [this, token] {
     std::string e;
     store_->DeleteSession(token, &e);
   };
-  if (!pool_.Post(job)) job();  // the store has its own lock; mutex_ is not needed for it
+}
+
+void Auth::DeleteEnded(std::function<void()> job) {
+  if (!pool_.Post(job)) job();  // on the caller's thread, without mutex_
 }
 
 void Auth::CheckSignature(const std::string& user, const std::string& password,

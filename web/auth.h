@@ -22,6 +22,7 @@
 #include <string_view>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "store/store.h"
@@ -192,9 +193,12 @@ class Auth {
   };
 
   AuthResult FromSession(const CachedSession& c, const std::string& client) const;
-  /// Forgets a session and deletes it from the store on a worker; it is refused from memory
-  /// meanwhile and after. The caller holds mutex_.
-  void EndSessionLocked(const std::string& token);
+  /// Forgets a session; it is refused from memory from now on (kEndedMemory seconds). The
+  /// caller holds mutex_. @returns the deletion from the store, for DeleteEnded() once the
+  /// lock is released.
+  std::function<void()> EndSessionLocked(const std::string& token);
+  /// Runs a deletion of EndSessionLocked on a worker (on this thread when none is free).
+  void DeleteEnded(std::function<void()> job);
   /// Counts a password check of `user` from `client` as it arrives (as failed until it is
   /// known otherwise), or refuses it while one of its counters backs off.
   Admission Admit(const std::string& user, const std::string& client);
@@ -214,7 +218,8 @@ class Auth {
   std::set<std::string> revoked_keys_;
   /// Sessions ended (logout, time-out) and when: refused from memory for kEndedMemory seconds,
   /// so that neither a queued deletion nor a read of the store begun before it lets one in.
-  std::unordered_map<std::string, double> ended_sessions_;
+  std::unordered_set<std::string> ended_sessions_;
+  std::deque<std::pair<double, std::string>> ended_order_;  ///< (when, token), oldest first
   static constexpr double kEndedMemory = 600;
   std::int64_t refreshed_revision_{-1};  ///< Refresh() has brought the caches up to this one
   bool refreshing_{false};               ///< a Refresh() is queued or running

@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,7 @@ struct Trace {
   std::int64_t scans{0};
   int exit_code{0};
   int alarm_states{0};  ///< the live host's alarm-list events
+  std::vector<int> replies;  ///< the live host's answers to the script's commands, in order
 };
 
 /// The command script as engine commands (the headless runner's form).
@@ -57,7 +61,7 @@ Trace Headless(const std::string& dir, const std::string& id, const std::string&
   args.plant = "quadtank";
   args.grade = grade;
   std::vector<std::string> errors;
-  EXPECT_TRUE(host::BuildPlant(args, true, &table, &plant, &errors)) << errors[0];
+  EXPECT_TRUE(host::BuildPlant(args, true, &table, &plant, &errors)) << (errors.empty() ? "" : errors[0]);
   charts::TagCatalog catalog = table.Catalog();
   charts::ChartBuilder::Options opt;
   opt.catalog = &catalog;
@@ -115,9 +119,8 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
   if (!h) return tr;
   std::vector<std::string> warnings;
   h->SetLibrary(host::LibrarySource::Load(dir, {}, h->Catalog(), &warnings));
-  std::vector<int> statuses;  // of the command requests, in order (refusals are events too)
   auto submit = [&](host::Request r) {
-    r.done = [&statuses](host::Reply reply) { statuses.push_back(reply.status); };
+    r.done = [&tr](host::Reply reply) { tr.replies.push_back(reply.status); };
     EXPECT_TRUE(h->Submit(std::move(r)));
   };
   host::Request start;
@@ -142,6 +145,7 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
       EXPECT_EQ(start_status, 201) << id;
     }
   }
+  EXPECT_EQ(tr.replies.size(), next) << "every command is answered";
   std::uint64_t last = 0;
   for (const auto& e : h->EventsSince(0, 10000000, "r1", &last)) {
     Json j(e);
@@ -183,6 +187,14 @@ void ExpectSame(const Trace& a, const Trace& b) {
     return s;
   };
   ASSERT_EQ(a.events.size(), b.events.size()) << "headless:\n" << all(a.events) << "live:\n" << all(b.events);
+  // Every command was answered; a refused one (409) is the one the log records as refused.
+  std::size_t refusals = 0, refused = 0;
+  for (const auto& e : a.events) refusals += e.value("type", "") == "refusal";
+  for (int status : b.replies) {
+    EXPECT_TRUE(status == 200 || status == 409) << status;
+    refused += status == 409;
+  }
+  EXPECT_EQ(refused, refusals);
   for (std::size_t i = 0; i < a.events.size(); ++i)
     ASSERT_EQ(a.events[i], b.events[i]) << "event " << i;
 }
