@@ -22,30 +22,11 @@
 #include "store/recorder.h"
 #include "store/store.h"
 #include "web/auth.h"
+#include "web/message.h"
 #include "web/principal.h"
+#include "web/routes.h"
 
 namespace gradeflow::web {
-
-using Json = nlohmann::ordered_json;
-
-struct HttpRequest {
-  std::string method;        ///< GET, PUT, POST, ...
-  std::string target;        ///< path and query, e.g. /api/v1/runs/r1/events?since=3
-  std::string content_type;  ///< the Content-Type header ("" when absent)
-  std::string body;
-  std::string client;        ///< the client's address (rate limits, audit)
-  std::string cookie;        ///< the Cookie header ("" when absent)
-  std::string authorization; ///< the Authorization header ("" when absent)
-  std::string csrf;          ///< the X-CSRF-Token header ("" when absent)
-  bool secure{false};        ///< the request came over TLS (the session cookie is Secure)
-};
-
-struct HttpResponse {
-  int status{200};
-  std::string content_type{"application/json"};
-  std::string body;
-  std::vector<std::pair<std::string, std::string>> headers;
-};
 
 struct ApiOptions {
   std::string static_dir;            ///< browser files (web/static); "" serves none
@@ -62,12 +43,6 @@ struct ApiOptions {
   store::Recorder* recorder{nullptr};
   /// Sessions, back-off and workers (used with a store).
   AuthOptions auth;
-};
-
-/// One route: method and path pattern ({name} matches one path segment).
-struct Route {
-  std::string method;
-  std::string pattern;
 };
 
 class Api {
@@ -99,7 +74,9 @@ class Api {
   /// Stops the workers of the access control (the server calls it before its threads stop).
   void Shutdown();
 
-  /// Every route the API serves (the OpenAPI description is checked against it).
+  /// The route table (web/routes.h): every route the API serves, the live plant's
+  /// (web/api_routes.cc) and then the records' (web/records_api.cc). Dispatch, the role checks,
+  /// the index and the OpenAPI document are read from it.
   static const std::vector<Route>& Routes();
 
   /// The 503 answer while the durable records cannot be written; `carried_out`: the request
@@ -113,7 +90,7 @@ class Api {
     double tokens{0};
     std::chrono::steady_clock::time_point last;
   };
-  struct AuditContext;
+  friend struct ApiRoutes;  // the live plant's route handlers (web/api_routes.cc)
   using Done = std::function<void(HttpResponse)>;
   /// Refused requests of clients without credentials: the first kRefusalsAuditedPerMinute of
   /// each address and minute are audited one by one, the rest counted and audited as one
@@ -137,16 +114,15 @@ class Api {
   void Start(const HttpRequest& r, Done done);
   HttpResponse Static(const HttpRequest& r) const;
   void Continue(const HttpRequest& r, AuthResult a, Done done);
+  /// Matches the route (web/routes.h), checks its query and role, and calls its handler.
   void Dispatch(const HttpRequest& r, const AuthResult& a, Done done);
-  void Submit(host::Request r, Done done);
+  /// Hands a request to the control loop and answers its reply (no-store; 503 with
+  /// Retry-After when the loop's queue is full). `shape`, when given, adjusts the answer of the
+  /// reply before it is sent (on the thread the reply comes on).
+  void Submit(host::Request r, Done done,
+              std::function<void(const host::Reply&, HttpResponse*)> shape = nullptr);
   /// Writes the audit entry of an answer and sends the answer once it is committed.
   void Audit(store::AuditEntry e, HttpResponse resp, Done done);
-  void Session(const HttpRequest& r, const AuthResult& a, const std::shared_ptr<AuditContext>& ctx,
-               Done done);
-  void Users(const HttpRequest& r, const AuthResult& a, const std::string& name,
-             const std::shared_ptr<AuditContext>& ctx, Done done);
-  void Keys(const HttpRequest& r, const AuthResult& a, const std::string& id,
-            const std::shared_ptr<AuditContext>& ctx, Done done);
 
   host::Host* host_;
   ApiOptions options_;

@@ -44,6 +44,10 @@ const std::vector<Permission>& Permissions() {
       {"key.list", Role::kAdmin, "listing API keys"},
       {"key.add", Role::kAdmin, "creating an API key"},
       {"key.revoke", Role::kAdmin, "revoking an API key"},
+      {"audit.read", Role::kEngineer, "reading the audit trail"},
+      {"audit.verify", Role::kEngineer, "checking the audit chain"},
+      {"chart.approve", Role::kEngineer, "approving a chart", false, true},
+      {"chart.revoke", Role::kEngineer, "revoking an approval of a chart", true, true},
   };
   return matrix;
 }

@@ -14,7 +14,6 @@
 #include <memory>
 #include <string_view>
 #include <system_error>
-#include <thread>
 #include <utility>
 
 #include "store/utf8.h"
@@ -23,118 +22,15 @@ namespace gradeflow::web {
 
 namespace {
 
-using store::Role;
-
 constexpr std::size_t kDefaultLimit = 1000;
 constexpr std::size_t kMaxLimit = 10000;       ///< JSON pages
 constexpr std::size_t kMaxCsvLimit = 100000;   ///< CSV exports (also their default)
 constexpr std::size_t kBodyLimit = 64 * 1024;  ///< request bodies
-constexpr int kMaxAside = 2;                   ///< signatures and chain checks at once
 const char* const kRecordsOff = "records are off: start the server with --store";
 const char* const kDefaultMeaning = "approved for operation";
 
 // ---- requests ---------------------------------------------------------------------------
 
-
-/// The query string of one request, checked against the parameters its route accepts.
-class Query {
- public:
-  /// @returns false with *err for bad percent-encoding or a parameter not in `accepted`.
-  bool Parse(const std::string& target, const std::vector<std::string>& accepted,
-             HttpResponse* err) {
-    const auto qm = target.find('?');
-    if (qm == std::string::npos) return true;
-    std::string_view qs(target);
-    qs.remove_prefix(qm + 1);
-    while (!qs.empty()) {
-      const auto amp = qs.find('&');
-      const std::string_view kv = qs.substr(0, amp);
-      const auto eq = kv.find('=');
-      bool ok = true;
-      const std::string k = Decode(kv.substr(0, eq), &ok);
-      const std::string v = eq == std::string_view::npos ? "" : Decode(kv.substr(eq + 1), &ok);
-      if (!ok) {
-        *err = Api::Error(400, "bad percent-encoding or invalid UTF-8 in the query");
-        return false;
-      }
-      if (!k.empty()) {
-        if (std::find(accepted.begin(), accepted.end(), k) == accepted.end()) {
-          std::string list;
-          for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
-          *err = Api::Error(400, "unknown query parameter '" + Echo(k) + "' (accepted: " +
-                                     (list.empty() ? "none" : list) + ")",
-                            k);
-          return false;
-        }
-        values_[k] = v;
-      }
-      if (amp == std::string_view::npos) break;
-      qs.remove_prefix(amp + 1);
-    }
-    return true;
-  }
-  bool Has(const std::string& name) const { return values_.count(name) != 0; }
-  std::string String(const std::string& name) const {
-    auto it = values_.find(name);
-    return it == values_.end() ? "" : it->second;
-  }
-  bool Integer(const std::string& name, std::int64_t min, std::int64_t* out, HttpResponse* err) const {
-    auto it = values_.find(name);
-    if (it == values_.end()) return true;
-    const std::string& s = it->second;
-    std::int64_t v = 0;
-    auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || v < min) {
-      *err = Api::Error(400, "query parameter '" + name + "': expected an integer of at least " +
-                                 std::to_string(min) + ", got '" + Echo(s) + "'",
-                        name);
-      return false;
-    }
-    *out = v;
-    return true;
-  }
-  bool Number(const std::string& name, std::optional<double>* out, HttpResponse* err) const {
-    auto it = values_.find(name);
-    if (it == values_.end()) return true;
-    const std::string& s = it->second;
-    double v = 0;
-    auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
-      *err = Api::Error(400, "query parameter '" + name + "': expected a number, got '" + Echo(s) + "'", name);
-      return false;
-    }
-    *out = v;
-    return true;
-  }
-  /// `limit`: 1 or more (default `def`), capped at `cap`.
-  bool Limit(std::size_t def, std::size_t cap, std::size_t* out, HttpResponse* err) const {
-    std::int64_t v = static_cast<std::int64_t>(def);
-    if (!Integer("limit", 1, &v, err)) return false;
-    *out = std::min<std::size_t>(static_cast<std::size_t>(v), cap);
-    return true;
-  }
-  /// One of `allowed` ("" when absent).
-  bool OneOf(const std::string& name, std::initializer_list<const char*> allowed, std::string* out,
-             HttpResponse* err) const {
-    auto it = values_.find(name);
-    if (it == values_.end()) return true;
-    std::string list;
-    for (const char* a : allowed) {
-      if (it->second == a) {
-        *out = it->second;
-        return true;
-      }
-      list += (list.empty() ? "" : ", ") + std::string(a);
-    }
-    *err = Api::Error(400, "query parameter '" + name + "': expected one of " + list + ", got '" +
-                               Echo(it->second) + "'",
-                      name);
-    return false;
-  }
-
- private:
-  std::map<std::string, std::string> values_;
-};
 
 // ---- records as JSON and CSV --------------------------------------------------------------
 
@@ -233,46 +129,13 @@ HttpResponse StoreError(const std::string& what, const std::string& error) {
 
 // ---- access -------------------------------------------------------------------------------
 
-/// 403 naming the role needed (and the one the principal has).
-bool Allowed(const Principal& who, Role need, const std::string& what, HttpResponse* err) {
-  if (who.role >= need) return true;
-  std::string msg = what + " needs the " + store::RoleName(need) + " role or higher";
-  msg += who.user.empty() ? std::string("; this request acts as ") + store::RoleName(who.role)
-                          : "; " + who.user + " is " + store::RoleName(who.role);
-  *err = Api::Error(403, msg);
-  return false;
-}
-
-/// Runs `job` on a thread of its own (at most kMaxAside at once). @returns false when as many
-/// are already running (or no thread can be started); `job` is not run then.
-std::atomic<int> g_aside{0};
-bool RunAside(std::function<void()> job) {
-  if (g_aside.fetch_add(1) >= kMaxAside) {
-    g_aside.fetch_sub(1);
-    return false;
-  }
-  try {
-    std::thread([job = std::move(job)] {
-      try {  // a thread of its own: nothing may escape it
-        job();
-      } catch (const std::exception& e) {
-        std::cerr << "gradeflow serve: internal error in a records job: " << ToUtf8(e.what(), 500) << "\n";
-      } catch (...) {
-        std::cerr << "gradeflow serve: internal error in a records job\n";
-      }
-      g_aside.fetch_sub(1);
-    }).detach();
-  } catch (const std::system_error&) {
-    g_aside.fetch_sub(1);
-    return false;
-  }
-  return true;
-}
-
-/// Runs `job` off the calling thread: on the access control's workers when there are, else
-/// RunAside. @returns false when neither takes it.
+/// Runs `job` off the calling thread, on the access control's workers. Without them (only
+/// when HandleRecords is called directly, without an Api) it runs on the calling thread.
+/// @returns false when the workers' queue is full; `job` is not run then.
 bool Aside(const RecordsContext& ctx, std::function<void()> job) {
-  return ctx.auth ? ctx.auth->Post(std::move(job)) : RunAside(std::move(job));
+  if (ctx.auth) return ctx.auth->Post(std::move(job));
+  job();
+  return true;
 }
 
 HttpResponse Busy() {
@@ -407,53 +270,6 @@ Json ChartApprovalJson(const host::LibraryChart& c, const std::string& hash,
   return j;
 }
 
-// ---- routes -------------------------------------------------------------------------------
-
-struct RouteSpec {
-  std::string method, pattern, summary;
-  std::vector<std::string> query;  ///< accepted query parameters
-};
-
-const std::vector<RouteSpec>& Specs() {
-  static const std::vector<std::string> kAudit = {"after", "before", "since", "until", "user",
-                                                  "action", "target", "result", "limit", "order"};
-  static const std::vector<RouteSpec> specs = {
-      {"GET", "/api/v1/audit", "Audit trail entries (engineer or admin)", kAudit},
-      {"GET", "/api/v1/audit.csv", "Audit trail entries as CSV (engineer or admin)", kAudit},
-      {"GET", "/api/v1/audit/verify", "Checks the audit trail's MAC chain (engineer or admin)", {}},
-      {"GET", "/api/v1/records/runs", "Recorded runs, newest first", {"since", "until", "chart", "limit"}},
-      {"GET", "/api/v1/records/runs/{id}", "One recorded run", {}},
-      {"GET", "/api/v1/records/runs/{id}/events", "A recorded run's events, oldest first", {"after", "limit"}},
-      {"GET", "/api/v1/records/runs/{id}/events.csv", "A recorded run's events as CSV", {"after", "limit"}},
-      {"GET", "/api/v1/records/runs/{id}/trend", "A recorded run's sampled trend, columnar", {"since", "until"}},
-      {"GET", "/api/v1/records/runs/{id}/trend.csv", "A recorded run's sampled trend as CSV", {"since", "until"}},
-      {"GET", "/api/v1/library/approvals", "Library charts with their approval, and every approval given", {}},
-      {"POST", "/api/v1/library/{id}/approve", "Approves a chart's present content (electronic signature)", {}},
-      {"POST", "/api/v1/library/{id}/revoke", "Revokes a chart's approval (electronic signature)", {}},
-  };
-  return specs;
-}
-
-const RouteSpec* Match(const std::string& method, const std::vector<std::string>& seg,
-                       std::map<std::string, std::string>* params) {
-  for (const auto& s : Specs()) {
-    if (s.method != method && !(method == "HEAD" && s.method == "GET")) continue;
-    auto ps = Split(s.pattern);
-    if (ps.size() != seg.size()) continue;
-    std::map<std::string, std::string> p;
-    bool match = true;
-    for (std::size_t i = 0; i < ps.size() && match; ++i) {
-      if (ps[i].front() == '{') p[ps[i].substr(1, ps[i].size() - 2)] = seg[i];
-      else match = ps[i] == seg[i];
-    }
-    if (match) {
-      *params = std::move(p);
-      return &s;
-    }
-  }
-  return nullptr;
-}
-
 // ---- handlers -----------------------------------------------------------------------------
 
 /// A role refusal of a read, audited (as the rest of the API audits the refusals of identified
@@ -473,10 +289,8 @@ void RefuseRead(const HttpRequest& r, const Principal& who, const RecordsContext
   AuditThenAnswer(ctx, std::move(e), std::move(err), done);
 }
 
-void Audit(const HttpRequest& r, const Principal& who, const RecordsContext& ctx, const Query& q,
-           bool csv, const Done& done) {
+void Audit(const RecordsContext& ctx, const Query& q, bool csv, const Done& done) {
   HttpResponse err;
-  if (!Allowed(who, Role::kEngineer, "reading the audit trail", &err)) return RefuseRead(r, who, ctx, err, done);
   store::AuditQuery a;
   std::int64_t before = 0;
   bool newest = false;
@@ -500,9 +314,7 @@ void Audit(const HttpRequest& r, const Principal& who, const RecordsContext& ctx
   Answer(done, JsonResponse(200, j));
 }
 
-void Verify(const HttpRequest& r, const Principal& who, const RecordsContext& ctx, const Done& done) {
-  HttpResponse err;
-  if (!Allowed(who, Role::kEngineer, "checking the audit chain", &err)) return RefuseRead(r, who, ctx, err, done);
+void Verify(const RecordsContext& ctx, const Done& done) {
   store::Store* s = ctx.store;
   if (!Aside(ctx, [s, done] {
         Guarded("the audit chain check", *done, [&] {
@@ -534,7 +346,7 @@ void Runs(const RecordsContext& ctx, const Query& q, const Done& done) {
   Answer(done, JsonResponse(200, Json{{"runs", list}}));
 }
 
-void RunRoutes(const RouteSpec& spec, const std::string& id, const RecordsContext& ctx, const Query& q,
+void RunRoutes(const Route& spec, const std::string& id, const RecordsContext& ctx, const Query& q,
                const Done& done) {
   std::string error;
   auto run = ctx.store->FindRun(id, &error);
@@ -633,8 +445,8 @@ void Approvals(const RecordsContext& ctx, const Done& done) {
 }
 
 /// POST /api/v1/library/{id}/approve and /revoke.
-void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx, const std::string& id,
-          bool approve, const Done& done) {
+void Sign(const Route& route, const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
+          const std::string& id, bool approve, const Done& done) {
   const char* action = approve ? "approve" : "revoke";
   HttpResponse err;
   JsonBody b;
@@ -664,8 +476,7 @@ void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
     AuditThenAnswer(ctx, e, std::move(resp), done);
   };
 
-  if (!Allowed(who, Role::kEngineer, std::string(approve ? "approving" : "revoking an approval of") + " a chart", &err))
-    return refuse(err);
+  if (!RouteAllowed(route, who, &err)) return refuse(err);
   if (who.user.empty() || who.via == "open")
     return refuse(Api::Error(403, std::string("an electronic signature needs a signed-in user: ") +
                                       "sign in with your user name and password first"));
@@ -731,12 +542,10 @@ void Sign(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
     });
   };
   if (ctx.auth) return ctx.auth->CheckSignature(user, password, e.client, signed_);
-  const bool ok = RunAside([s, user, password, signed_] {
-    std::string why;
-    const bool right = s->CheckPassword(user, password, &why).has_value();
-    signed_(right ? 200 : 403, right ? "" : "the password (electronic signature) is wrong", 0);
-  });
-  if (!ok) refuse(Busy());
+  // Without the access control's workers (HandleRecords called directly): here.
+  std::string why;
+  const bool right = s->CheckPassword(user, password, &why).has_value();
+  signed_(right ? 200 : 403, right ? "" : "the password (electronic signature) is wrong", 0);
 }
 
 }  // namespace
@@ -783,73 +592,130 @@ std::string IsoTime(double t) {
   return buf;
 }
 
+namespace {
+
+Done Shared(RouteCall& c) { return std::make_shared<std::function<void(HttpResponse)>>(std::move(c.done)); }
+
+/// The answers of a records route beyond the common ones (web/routes.h).
+std::vector<std::pair<int, Json>> RecordResponses(const std::string& method, const std::string& pattern,
+                                                  bool has_query) {
+  using namespace schema;
+  const Json error = Ref("Error");
+  std::vector<std::pair<int, Json>> rs;
+  const bool csv = pattern.ends_with(".csv");
+  rs.push_back({200, csv ? Resp("CSV (RFC 4180) with a header line", T("string"), "text/csv")
+                         : Resp("the records", T("object"))});
+  if (has_query) rs.push_back({400, Resp("unknown query parameter or bad value", error)});
+  if (pattern.find("{id}") != std::string::npos) rs.push_back({404, Resp("unknown run or chart; or records are off", error)});
+  else rs.push_back({404, Resp("records are off (the server runs without --store)", error)});
+  if (pattern.rfind("/api/v1/audit", 0) == 0 || method == "POST")
+    rs.push_back({403, Resp("the role needed (named in the message) is missing", error)});
+  if (pattern == "/api/v1/audit/verify" || method == "POST") rs.push_back({503, Resp("busy checking; retry", error)});
+  if (method == "POST") {
+    rs.push_back({409, Resp("already approved / no approval to revoke", error)});
+    rs.push_back({400, Resp("bad body", error)});
+  }
+  return rs;
+}
+
+Route RecordRoute(std::string method, std::string pattern, std::string summary, std::string permission,
+                  std::vector<QueryParam> query, RouteHandler handler) {
+  Route r;
+  r.responses = RecordResponses(method, pattern, !query.empty());
+  r.method = std::move(method);
+  r.pattern = std::move(pattern);
+  r.summary = std::move(summary);
+  r.permission = std::move(permission);
+  r.query = std::move(query);
+  r.handler = handler;
+  r.records = true;
+  return r;
+}
+
+/// POST /api/v1/library/{id}/approve and /revoke: the role is checked after the body is read
+/// (a refusal is audited with what was asked), and the password is the signature.
+Route SignRoute(bool approve) {
+  using namespace schema;
+  Json props = {{"password", T("string")}, {"reason", T("string")}};
+  if (approve) props["meaning"] = T("string");
+  Route r = RecordRoute("POST", approve ? "/api/v1/library/{id}/approve" : "/api/v1/library/{id}/revoke",
+                        approve ? "Approves a chart's present content (electronic signature)"
+                                : "Revokes a chart's approval (electronic signature)",
+                        approve ? "chart.approve" : "chart.revoke", {},
+                        approve ? RouteHandler([](RouteCall& c) {
+                          Sign(c.route, c.request, c.principal(), *c.records, c.param("id"), true, Shared(c));
+                        })
+                                : RouteHandler([](RouteCall& c) {
+                                    Sign(c.route, c.request, c.principal(), *c.records, c.param("id"), false, Shared(c));
+                                  }));
+  r.access = Access::kHandler;
+  r.body = {{"type", "object"},
+            {"properties", props},
+            {"required", approve ? Json{"password"} : Json{"password", "reason"}},
+            {"additionalProperties", false}};
+  return r;
+}
+
+}  // namespace
+
 const std::vector<Route>& RecordRoutes() {
+  using schema::Enum;
+  using schema::T;
   static const std::vector<Route> routes = [] {
-    std::vector<Route> v;
-    for (const auto& s : Specs()) v.push_back({s.method, s.pattern});
-    return v;
+    const std::vector<QueryParam> audit_query = {
+        {"after", T("integer")}, {"before", T("integer")}, {"since", T("number")},  {"until", T("number")},
+        {"user", T("string")},   {"action", T("string")},  {"target", T("string")}, {"result", Enum({"accepted", "refused"})},
+        {"limit", T("integer")}, {"order", Enum({"asc", "desc"})}};
+    const std::vector<QueryParam> events_query = {{"after", T("integer")}, {"limit", T("integer")}};
+    const std::vector<QueryParam> trend_query = {{"since", T("number")}, {"until", T("number")}};
+    auto run = [](RouteCall& c) { RunRoutes(c.route, c.param("id"), *c.records, c.query, Shared(c)); };
+    return std::vector<Route>{
+        RecordRoute("GET", "/api/v1/audit", "Audit trail entries (engineer or admin)", "audit.read", audit_query,
+                    [](RouteCall& c) { Audit(*c.records, c.query, false, Shared(c)); }),
+        RecordRoute("GET", "/api/v1/audit.csv", "Audit trail entries as CSV (engineer or admin)", "audit.read",
+                    audit_query, [](RouteCall& c) { Audit(*c.records, c.query, true, Shared(c)); }),
+        RecordRoute("GET", "/api/v1/audit/verify", "Checks the audit trail's MAC chain (engineer or admin)",
+                    "audit.verify", {}, [](RouteCall& c) { Verify(*c.records, Shared(c)); }),
+        RecordRoute("GET", "/api/v1/records/runs", "Recorded runs, newest first", "read",
+                    {{"since", T("number")}, {"until", T("number")}, {"chart", T("string")}, {"limit", T("integer")}},
+                    [](RouteCall& c) { Runs(*c.records, c.query, Shared(c)); }),
+        RecordRoute("GET", "/api/v1/records/runs/{id}", "One recorded run", "read", {}, run),
+        RecordRoute("GET", "/api/v1/records/runs/{id}/events", "A recorded run's events, oldest first", "read",
+                    events_query, run),
+        RecordRoute("GET", "/api/v1/records/runs/{id}/events.csv", "A recorded run's events as CSV", "read",
+                    events_query, run),
+        RecordRoute("GET", "/api/v1/records/runs/{id}/trend", "A recorded run's sampled trend, columnar", "read",
+                    trend_query, run),
+        RecordRoute("GET", "/api/v1/records/runs/{id}/trend.csv", "A recorded run's sampled trend as CSV", "read",
+                    trend_query, run),
+        RecordRoute("GET", "/api/v1/library/approvals", "Library charts with their approval, and every approval given",
+                    "read", {}, [](RouteCall& c) { Approvals(*c.records, Shared(c)); }),
+        SignRoute(true),
+        SignRoute(false),
+    };
   }();
   return routes;
 }
 
-Json RecordsOpenApiPaths() {
-  const Json error = Json{{"$ref", "#/components/schemas/Error"}};
-  auto resp = [&](const char* description, const Json& schema = nullptr, const char* type = "application/json") {
-    Json r{{"description", description}};
-    if (!schema.is_null()) r["content"] = {{type, {{"schema", schema}}}};
-    return r;
+void CallRecords(const Route& route, std::map<std::string, std::string> params, const HttpRequest& r,
+                 const Principal& who, const RecordsContext& ctx, std::function<void(HttpResponse)> done) {
+  Done d = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
+  if (!ctx.store) return Answer(d, Api::Error(404, kRecordsOff));
+  auto job = [&route, params = std::move(params), r, who, ctx, d] {
+    Guarded("the records request", *d, [&] {
+      AuthResult auth;
+      auth.principal = who;
+      RouteCall call{route, r, auth, params, Query{}, [d](HttpResponse resp) { (*d)(std::move(resp)); }};
+      call.records = &ctx;
+      HttpResponse err;
+      if (!call.query.Parse(r.target, route.query, &err)) return Answer(d, err);
+      if (route.access == Access::kRole && !RouteAllowed(route, who, &err)) return RefuseRead(r, who, ctx, err, d);
+      route.handler(call);
+    });
   };
-  auto type = [](const char* t) { return Json{{"type", t}}; };
-  const Json object = type("object");
-  Json paths = Json::object();
-  for (const auto& s : Specs()) {
-    Json o;
-    o["summary"] = s.summary;
-    o["operationId"] = s.method + " " + s.pattern;
-    Json params = Json::array();
-    for (std::size_t i = s.pattern.find('{'); i != std::string::npos; i = s.pattern.find('{', i + 1)) {
-      const std::string name = s.pattern.substr(i + 1, s.pattern.find('}', i) - i - 1);
-      params.push_back({{"name", name}, {"in", "path"}, {"required", true}, {"schema", type("string")}});
-    }
-    for (const auto& qp : s.query) {
-      Json schema = type("string");
-      if (qp == "after" || qp == "before" || qp == "limit") schema = type("integer");
-      if (qp == "since" || qp == "until") schema = type("number");
-      if (qp == "result") schema = {{"type", "string"}, {"enum", {"accepted", "refused"}}};
-      if (qp == "order") schema = {{"type", "string"}, {"enum", {"asc", "desc"}}};
-      params.push_back({{"name", qp}, {"in", "query"}, {"required", false}, {"schema", schema}});
-    }
-    if (!params.empty()) o["parameters"] = params;
-    Json rs = Json::object();
-    const bool csv = s.pattern.ends_with(".csv");
-    rs["200"] = csv ? resp("CSV (RFC 4180) with a header line", type("string"), "text/csv")
-                    : resp("the records", object);
-    if (!s.query.empty()) rs["400"] = resp("unknown query parameter or bad value", error);
-    if (s.pattern.find("{id}") != std::string::npos) rs["404"] = resp("unknown run or chart; or records are off", error);
-    else rs["404"] = resp("records are off (the server runs without --store)", error);
-    if (s.pattern.rfind("/api/v1/audit", 0) == 0 || s.method == "POST")
-      rs["403"] = resp("the role needed (named in the message) is missing", error);
-    if (s.pattern == "/api/v1/audit/verify" || s.method == "POST") rs["503"] = resp("busy checking; retry", error);
-    if (s.method == "POST") {
-      Json props = {{"password", type("string")}, {"reason", type("string")}};
-      if (s.pattern.ends_with("/approve")) props["meaning"] = type("string");
-      Json body = {{"type", "object"},
-                   {"properties", props},
-                   {"required", s.pattern.ends_with("/approve") ? Json{"password"} : Json{"password", "reason"}},
-                   {"additionalProperties", false}};
-      o["requestBody"] = {{"required", true}, {"content", {{"application/json", {{"schema", body}}}}}};
-      rs["409"] = resp("already approved / no approval to revoke", error);
-      rs["413"] = resp("body too large", error);
-      rs["415"] = resp("not JSON", error);
-      rs["400"] = resp("bad body", error);
-    }
-    rs["429"] = resp("rate limit", error);
-    o["responses"] = rs;
-    std::string m = s.method;
-    for (auto& ch : m) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    paths[s.pattern][m] = o;
-  }
-  return paths;
+  // With the access control, every store call runs on its workers (never on an I/O thread).
+  if (!ctx.auth) job();
+  else if (!ctx.auth->Post(job)) Answer(d, Busy());
 }
 
 bool HandleRecords(const HttpRequest& r, const Principal& who, const RecordsContext& ctx,
@@ -860,30 +726,10 @@ bool HandleRecords(const HttpRequest& r, const Principal& who, const RecordsCont
   for (auto& s : Split(raw_path)) seg.push_back(Decode(s, &ok));
   if (!ok) return false;  // the API answers bad encodings
   std::map<std::string, std::string> params;
-  const RouteSpec* spec = Match(r.method, seg, &params);
-  if (!spec) return false;
-  Done d = std::make_shared<std::function<void(HttpResponse)>>(std::move(done));
-  if (!ctx.store) {
-    Answer(d, Api::Error(404, kRecordsOff));
-    return true;
-  }
-  auto job = [r, who, ctx, spec, id = params["id"], d] {
-    Guarded("the records request", *d, [&] {
-      Query q;
-      HttpResponse err;
-      if (!q.Parse(r.target, spec->query, &err)) return Answer(d, err);
-      const std::string& pat = spec->pattern;
-      if (pat == "/api/v1/audit" || pat == "/api/v1/audit.csv") Audit(r, who, ctx, q, pat.ends_with(".csv"), d);
-      else if (pat == "/api/v1/audit/verify") Verify(r, who, ctx, d);
-      else if (pat == "/api/v1/records/runs") Runs(ctx, q, d);
-      else if (pat.rfind("/api/v1/records/runs/{id}", 0) == 0) RunRoutes(*spec, id, ctx, q, d);
-      else if (pat == "/api/v1/library/approvals") Approvals(ctx, d);
-      else Sign(r, who, ctx, id, pat.ends_with("/approve"), d);
-    });
-  };
-  // With the access control, every store call runs on its workers (never on an I/O thread).
-  if (!ctx.auth) job();
-  else if (!ctx.auth->Post(job)) Answer(d, Busy());
+  std::vector<std::string> allowed;
+  const Route* route = MatchRoute(RecordRoutes(), r.method, seg, &params, &allowed);
+  if (!route) return false;
+  CallRecords(*route, std::move(params), r, who, ctx, std::move(done));
   return true;
 }
 

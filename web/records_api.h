@@ -5,13 +5,16 @@
 /// approvals of library charts (list, approve and revoke with an electronic signature: the
 /// user's password re-entered).
 ///
-/// Api::Handle hands every /api/v1 request here first, once it knows who is asking;
-/// HandleRecords answers the requests whose method and path are one of RecordRoutes() and
-/// leaves every other request alone. Reads are answered on the calling thread from the store;
-/// the chain check and the signatures (Argon2id, ~0.1 s each) run on a thread of their own, so
-/// neither the control loop nor the server's I/O thread waits on them.
+/// The routes are the second part of the route table (web/routes.h, Api::Routes()); Api's
+/// dispatch hands each request of theirs to CallRecords once it knows who is asking.
+/// HandleRecords is the same entry for a caller without an Api (tests). Each request runs on
+/// the access control's workers (never on a server I/O thread): the reads from the store, the
+/// chain check and the signatures (Argon2id, ~0.1 s each). Without the access control (only
+/// when HandleRecords is called with RecordsContext::auth null) it runs on the calling thread.
 
 #include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "host/host.h"
@@ -30,17 +33,20 @@ struct RecordsContext {
                                        ///< order with everything pushed before), else directly
   const host::Host* host{nullptr};     ///< the library whose charts are approved
   /// The access control: when set, signatures are checked by Auth::CheckSignature (its
-  /// back-off after wrong passwords) and the slow work runs on its workers; else on threads of
-  /// this module's own (at most two at once).
+  /// back-off after wrong passwords) and every request runs on its workers; else on the
+  /// calling thread.
   Auth* auth{nullptr};
 };
 
-/// Every route HandleRecords answers (merged into Api::Routes()).
+/// The records part of the route table (every Route has `records` set; Api::Routes() ends
+/// with them).
 const std::vector<Route>& RecordRoutes();
 
-/// The OpenAPI 3 path items of RecordRoutes(), keyed by path (merged into OpenApi()["paths"]).
-/// Error responses refer to "#/components/schemas/Error".
-Json RecordsOpenApiPaths();
+/// Answers a request matched to `route`, one of RecordRoutes(), with its path parameters:
+/// 404 when records are off (no store), then the query check, the role check (a refusal is
+/// audited) and the route's handler. Calls `done` exactly once, possibly later, on a worker.
+void CallRecords(const Route& route, std::map<std::string, std::string> params, const HttpRequest& r,
+                 const Principal& who, const RecordsContext& ctx, std::function<void(HttpResponse)> done);
 
 /// Answers `r` when its method and path are one of RecordRoutes() (HEAD counts as GET):
 /// calls `done` exactly once (moved from; possibly later, on another thread) and

@@ -3,6 +3,7 @@
 
 #include <set>
 
+#include "web/http_util.h"
 #include "web_test_util.h"
 
 namespace gradeflow::web::testing {
@@ -802,6 +803,67 @@ TEST(LibrarySourceTest, BadChartsAreWarnings) {
   EXPECT_TRUE(none.charts().empty());
   EXPECT_NE(warnings.back().find("no such folder"), std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+// The route table's matcher and query check (web/routes.h), on a table of their own.
+TEST(RoutesTest, MatchPrefersLiteralSegmentsAndNamesTheAllowedMethods) {
+  std::vector<Route> table(4);
+  table[0].method = "GET", table[0].pattern = "/api/v1/library/{id}";
+  table[1].method = "GET", table[1].pattern = "/api/v1/library/approvals";
+  table[2].method = "POST", table[2].pattern = "/api/v1/library/{id}/approve";
+  table[3].method = "PUT", table[3].pattern = "/api/v1/library/{id}";
+  std::map<std::string, std::string> params;
+  std::vector<std::string> allowed;
+  EXPECT_EQ(MatchRoute(table, "GET", Split("/api/v1/library/approvals"), &params, &allowed), &table[1]);
+  EXPECT_TRUE(params.empty());
+  EXPECT_EQ(MatchRoute(table, "HEAD", Split("/api/v1/library/A-B"), &params, &allowed), &table[0]);
+  EXPECT_EQ(params["id"], "A-B");
+  allowed.clear();
+  EXPECT_EQ(MatchRoute(table, "DELETE", Split("/api/v1/library/A-B"), &params, &allowed), nullptr);
+  EXPECT_EQ(allowed, (std::vector<std::string>{"GET", "PUT"}));
+  allowed.clear();
+  EXPECT_EQ(MatchRoute(table, "GET", Split("/api/v1/library/A-B/approve/x"), &params, &allowed), nullptr);
+  EXPECT_TRUE(allowed.empty());
+}
+
+TEST(RoutesTest, QueryRefusesWhatTheRouteDoesNotAccept) {
+  const std::vector<QueryParam> accepted = {{"since", Json{{"type", "integer"}}}, {"until", Json{{"type", "number"}}}};
+  Query q;
+  HttpResponse err;
+  ASSERT_TRUE(q.Parse("/x?since=3&until=2.5", accepted, &err));
+  std::uint64_t since = 0;
+  double until = 0;
+  EXPECT_TRUE(q.Unsigned("since", &since, &err));
+  EXPECT_TRUE(q.Number("until", &until, &err));
+  EXPECT_EQ(since, 3u);
+  EXPECT_EQ(until, 2.5);
+  Query bad;
+  EXPECT_FALSE(bad.Parse("/x?since=1&limit=5", accepted, &err));
+  EXPECT_EQ(err.status, 400);
+  EXPECT_EQ(Json::parse(err.body)["error"], "unknown query parameter 'limit' (accepted: since, until)");
+  EXPECT_EQ(Json::parse(err.body)["field"], "limit");
+  Query nan;
+  ASSERT_TRUE(nan.Parse("/x?until=nan", accepted, &err));
+  EXPECT_FALSE(nan.Number("until", &until, &err));
+  EXPECT_EQ(Json::parse(err.body)["field"], "until");
+  Query enc;
+  EXPECT_FALSE(enc.Parse("/x?since=%zz", accepted, &err));
+  EXPECT_EQ(err.status, 400);
+}
+
+/// Every route of the table has a handler, a summary and a known role-matrix action, and no
+/// two routes share a method and pattern.
+TEST(RoutesTest, TheTableIsComplete) {
+  std::set<std::string> seen;
+  for (const Route& rt : Api::Routes()) {
+    const std::string what = rt.method + " " + rt.pattern;
+    EXPECT_TRUE(seen.insert(what).second) << what << " twice";
+    EXPECT_NE(rt.handler, nullptr) << what;
+    EXPECT_FALSE(rt.summary.empty()) << what;
+    if (rt.access != Access::kAnyone && rt.permission != "command") {
+      EXPECT_NE(std::string(PermissionFor(rt.permission).action), "unknown") << what << ": " << rt.permission;
+    }
+  }
 }
 
 }  // namespace

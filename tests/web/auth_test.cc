@@ -300,6 +300,39 @@ TEST_F(AuthTest, CsrfTokenRequiredWithCookies) {
   EXPECT_EQ(accepted[0].status, 200);
 }
 
+/// The role checks come from the route table (web/routes.h): every route but those open to
+/// anyone refuses a request without credentials, and those answer it; every route whose
+/// role-matrix action needs more than a viewer refuses a viewer with that action's words,
+/// before its handler reads anything.
+TEST_F(AuthTest, EveryRouteIsCheckedAsItsTableEntrySays) {
+  const Who viewer = Login(Name("viewer"));
+  Principal v;
+  v.role = store::Role::kViewer;
+  int anyone = 0, refused = 0;
+  for (const Route& rt : Api::Routes()) {
+    std::string path = rt.pattern;
+    for (auto i = path.find('{'); i != std::string::npos; i = path.find('{')) path.replace(i, path.find('}') - i + 1, "x1");
+    const std::string what = rt.method + " " + path;
+    const auto anon = As(Who{}, rt.method, path, rt.body.is_null() ? "" : "{}");
+    if (rt.access == Access::kAnyone) {
+      EXPECT_NE(anon.status, 401) << what << " -> " << anon.body;
+      ++anyone;
+    } else {
+      EXPECT_EQ(anon.status, 401) << what << " -> " << anon.body;
+    }
+    const Permission& p = PermissionFor(rt.permission);
+    if (rt.access != Access::kRole || p.role == store::Role::kViewer) continue;
+    const auto r = As(viewer, rt.method, path, rt.body.is_null() ? "" : "{}");
+    EXPECT_EQ(r.status, 403) << what << " -> " << r.body;
+    EXPECT_EQ(Body(r).value("error", std::string()), RoleRefusal(p, v)) << what;
+    ++refused;
+  }
+  EXPECT_EQ(anyone, 2);     // logging in, the OpenAPI document
+  // stats reset, tag and loop writes, run start, 3 alarm actions, 3 user and 3 key routes, the
+  // audit trail (JSON, CSV) and its check
+  EXPECT_EQ(refused, 16);
+}
+
 /// Every role against every state-changing route and command.
 TEST_F(AuthTest, RoleMatrix) {
   std::map<std::string, Who> as;

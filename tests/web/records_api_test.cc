@@ -776,7 +776,12 @@ TEST_F(RecordsTest, ABadRowWrittenBeforeIsReadNotFatal) {
 
 TEST_F(RecordsTest, OpenApiPathsAreTheRoutes) {
   std::set<std::string> documented, served;
-  const Json paths = RecordsOpenApiPaths();
+  // The records' part of the OpenAPI document: the paths the records routes have.
+  std::set<std::string> record_paths;
+  for (const auto& rt : RecordRoutes()) record_paths.insert(rt.pattern);
+  Json paths = Json::object();
+  for (const auto& [path, ops] : OpenApi()["paths"].items())
+    if (record_paths.count(path)) paths[path] = ops;
   for (const auto& [path, ops] : paths.items())
     for (const auto& [method, op] : ops.items()) {
       std::string m = method;
