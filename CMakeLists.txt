@@ -32,6 +32,7 @@ find_package(tinyxml2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+add_subdirectory(base)
 add_subdirectory(charts)
 add_subdirectory(tags)
 add_subdirectory(plants)

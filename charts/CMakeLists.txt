@@ -1,7 +1,6 @@
 add_library(gradeflow_charts
   chart.cc
   provenance.cc
-  text.cc
   expression.cc
   xml.cc
   layout.cc
@@ -9,5 +8,5 @@ add_library(gradeflow_charts
   st.cc plcopen.cc)
 target_include_directories(gradeflow_charts PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gradeflow_charts PRIVATE tinyxml2::tinyxml2)
-target_link_libraries(gradeflow_charts PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(gradeflow_charts PUBLIC gradeflow_base nlohmann_json::nlohmann_json)
 gradeflow_target(gradeflow_charts)

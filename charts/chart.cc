@@ -1,6 +1,6 @@
 #include "charts/chart.h"
 
-#include "charts/text.h"
+#include "base/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -99,15 +99,6 @@ const char* EvolutionPolicyName(EvolutionPolicy p) {
   return "?";
 }
 
-const char* ValueTypeName(ValueType t) {
-  switch (t) {
-    case ValueType::kReal: return "real";
-    case ValueType::kInt: return "int";
-    case ValueType::kBool: return "bool";
-  }
-  return "?";
-}
-
 std::string Problem::ToString() const {
   std::string s = file.empty() ? std::string("<chart>") : file;
   if (line > 0) s += ":" + std::to_string(line);
@@ -115,12 +106,6 @@ std::string Problem::ToString() const {
   if (!element.empty()) s += "[" + element + "] ";
   s += message;
   return s;
-}
-
-const TagCatalog::Entry* TagCatalog::Find(std::string_view name) const {
-  for (const auto& e : tags)
-    if (e.name == name) return &e;
-  return nullptr;
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "base/value_type.h"
 #include "charts/expression.h"
 
 namespace gradeflow::charts {
@@ -164,8 +165,8 @@ struct TransitionDef {
   }
 };
 
-enum class ValueType : std::uint8_t { kReal, kInt, kBool };
-const char* ValueTypeName(ValueType t);
+using gradeflow::ValueType;  // base/value_type.h
+using gradeflow::ValueTypeName;
 
 struct VariableDef {
   std::string name;
@@ -227,19 +228,7 @@ struct TagRef {
   bool written{false};  ///< some action, element or N action writes it
 };
 
-/// Known tags, for validation against a tag table.
-struct TagCatalog {
-  struct Entry {
-    std::string name;
-    ValueType type{ValueType::kReal};
-    std::string unit;
-    /// Computed by its source (a measurement, an input a loop drives): charts cannot write it.
-    bool read_only{false};
-    std::string writer{};  ///< why it is read-only, e.g. "is measured by the plant"
-  };
-  std::vector<Entry> tags;
-  const Entry* Find(std::string_view name) const;
-};
+using gradeflow::TagCatalog;  // known tags, for validation against a tag table
 
 // ---- Compiled chart --------------------------------------------------------------------------
 

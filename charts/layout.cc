@@ -1,4 +1,5 @@
 #include "charts/layout.h"
+#include "base/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,11 +19,7 @@ using Json = nlohmann::ordered_json;
 
 std::size_t U(std::ptrdiff_t i) { return static_cast<std::size_t>(i); }
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+std::string Num(double v) { return FormatSignificant(v, 6); }
 
 std::string Trim(std::string_view s) {
   std::size_t b = 0, e = s.size();

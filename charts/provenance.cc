@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "charts/text.h"
+#include "base/text.h"
 
 namespace gradeflow::charts {
 
@@ -29,11 +29,7 @@ std::string Escape(const std::string& s) {
   return o;
 }
 
-std::string Num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
+std::string Num(double v) { return FormatSignificant(v, 10); }
 
 void Text(std::string* out, const char* name, const std::string& value) {
   if (value.empty()) return;

@@ -9,7 +9,7 @@
 #include <limits>
 #include <set>
 
-#include "charts/text.h"
+#include "base/text.h"
 
 namespace gradeflow::charts {
 namespace {
@@ -20,17 +20,13 @@ constexpr double kTimeTol = 1e-9;
 /// Shortest text that reads back as the same double (expression and value text).
 std::string Exact(double v) {
   if (v == 0) v = 0;  // no "-0"
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  return FormatExact(v);
 }
 
 /// A number for people: up to 5 significant digits, no trailing zeros.
 std::string Short(double v) {
   if (std::abs(v) < 5e-6) v = 0;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.5g", v);
-  return buf;
+  return FormatSignificant(v, 5);
 }
 
 std::string WithUnit(double v, const std::string& unit) {

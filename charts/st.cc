@@ -1,6 +1,7 @@
 // IEC 61131-3 Structured Text <-> gradeflow expressions (charts/st.h).
 
 #include "charts/st.h"
+#include "base/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -1206,10 +1207,6 @@ std::optional<std::string> StatementsToSt(std::string_view statements, Error* er
   return s;
 }
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string FormatNumber(double v) { return FormatExact(v); }
 
 }  // namespace gradeflow::charts::st

@@ -1,6 +1,7 @@
 #include "charts/xml.h"
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 
 #include <tinyxml2.h>
 
@@ -19,11 +20,7 @@ namespace {
 using tinyxml2::XMLElement;
 using tinyxml2::XMLNode;
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string FormatNumber(double v) { return FormatExact(v); }
 
 std::optional<double> ParseNumber(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);

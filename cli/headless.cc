@@ -1,6 +1,7 @@
 #include "cli/headless.h"
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,8 @@
 #include <sstream>
 
 #include "charts/plcopen.h"
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 #include "cli/headless.h"
 
@@ -25,11 +26,8 @@ bool ReadFile(const std::string& path, std::string* text, std::ostream& err) {
 }
 
 bool WriteFile(const std::string& path, const std::string& text, std::ostream& err) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) {
-    err << path << ": cannot write\n";
+  if (std::string why; !WriteFileAtomically(path, text, &why)) {
+    err << why << "\n";
     return false;
   }
   return true;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "charts/xml.h"
+#include "base/text.h"
 #include "cli/headless.h"
 #include "cli/interop.h"
 #include "cli/optimize_cli.h"
@@ -210,13 +211,8 @@ int Run(const RunArgs& a) {
   };
   if (trend_out.is_open()) {
     sinks.trend = [&](double t, const tags::TagTable& tt) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.6g", t);
-      trend_out << buf;
-      for (std::size_t i = 0; i < tt.size(); ++i) {
-        std::snprintf(buf, sizeof buf, "%.10g", tt.value(i));
-        trend_out << "," << buf;
-      }
+      trend_out << FormatSignificant(t, 6);
+      for (std::size_t i = 0; i < tt.size(); ++i) trend_out << "," << FormatSignificant(tt.value(i), 10);
       trend_out << "\n";
     };
   }

@@ -1,4 +1,5 @@
 #include "cli/optimize_cli.h"
+#include "base/file.h"
 
 #include <unistd.h>
 
@@ -147,11 +148,9 @@ bool WriteChart(const OptimizeArgs& a, const optimizer::Problem& p, const optimi
     for (const auto& pr : problems) err << "  " << pr.ToString() << "\n";
     return false;
   }
-  std::ofstream f(a.output);
-  f << charts::WriteChartXml(chart->def());
-  f.close();
-  if (!f) {
-    err << "gradeflow optimize: " << a.output << ": cannot write\n";
+  // Atomically: a library reader (a running server) sees the old chart or the new one.
+  if (std::string why; !WriteFileAtomically(a.output, charts::WriteChartXml(chart->def()), &why)) {
+    err << "gradeflow optimize: " << why << "\n";
     return false;
   }
   return true;

@@ -1,5 +1,6 @@
 #include "cli/plant_cli.h"
 
+#include <iomanip>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "charts/text.h"
+#include "base/text.h"
 #include "cli/headless.h"
 #include "plants/registry.h"
 
@@ -63,16 +64,10 @@ Json Named(const std::vector<Quantity>& qs, const Eigen::VectorXd& v) {
   return j;
 }
 
-std::string Fmt(double v, const char* f = "%.6g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 std::string Range(double lo, double hi) {
   if (!std::isfinite(lo) && !std::isfinite(hi)) return "";
-  return "[" + (std::isfinite(lo) ? Fmt(lo) : std::string("-inf")) + ", " +
-         (std::isfinite(hi) ? Fmt(hi) : std::string("inf")) + "]";
+  return "[" + (std::isfinite(lo) ? FormatSignificant(lo, 6) : std::string("-inf")) + ", " +
+         (std::isfinite(hi) ? FormatSignificant(hi, 6) : std::string("inf")) + "]";
 }
 
 }  // namespace
@@ -135,13 +130,8 @@ void WriteTrendHeader(std::ostream& out, const tags::TagTable& table) {
 }
 
 void WriteTrendRow(std::ostream& out, double t, const tags::TagTable& table) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", t);
-  out << buf;
-  for (std::size_t i = 0; i < table.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.10g", table.value(i));
-    out << "," << buf;
-  }
+  out << FormatSignificant(t, 6);
+  for (std::size_t i = 0; i < table.size(); ++i) out << "," << FormatSignificant(table.value(i), 10);
   out << "\n";
 }
 
@@ -273,7 +263,7 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
       << JoinNames(plants::Configs(p.name())) << "\n";
   out << "DCS: " << ps.dcs.name << " — " << ps.dcs_source << "\n";
   if (!ps.dcs.loops.empty()) {
-    out << "  loops every " << (ps.dcs.period > 0 ? Fmt(ps.dcs.period) + " s" : "base scan")
+    out << "  loops every " << (ps.dcs.period > 0 ? FormatSignificant(ps.dcs.period, 6) + " s" : "base scan")
         << ", tuned at grade " << (ps.dcs.tuned_at.empty() ? "-" : ps.dcs.tuned_at) << ":\n";
     for (std::size_t k = 0; k < ps.dcs.loops.size(); ++k) {
       const auto& l = ps.dcs.loops[k];
@@ -285,8 +275,8 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
       out << buf;
     }
   }
-  out << "integration: CVODES BDF, rtol " << Fmt(ps.dcs.integrator.rtol) << ", atol "
-      << Fmt(ps.dcs.integrator.atol) << "\n";
+  out << "integration: CVODES BDF, rtol " << FormatSignificant(ps.dcs.integrator.rtol, 6) << ", atol "
+      << FormatSignificant(ps.dcs.integrator.atol, 6) << "\n";
   out << "tags:\n";
   for (std::size_t i = 0; i < table.size(); ++i) {
     const auto& info = table.info(i);
@@ -298,26 +288,26 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
     out << buf;
   }
   out << "parameters:";
-  for (const auto& q : p.parameters()) out << " " << q.name << " = " << Fmt(q.value) << " " << q.unit << ";";
+  for (const auto& q : p.parameters()) out << " " << q.name << " = " << FormatSignificant(q.value, 6) << " " << q.unit << ";";
   out << "\n";
   if (grades) {
     out << "grades (stationary points of the model):\n";
     for (const auto& g : solved) {
       out << "  " << g.name << ": " << g.description << "\n    ";
       for (int i = 0; i < p.num_states(); ++i)
-        out << p.states()[static_cast<std::size_t>(i)].name << " = " << Fmt(g.x(i), "%.4f") << "  ";
+        out << p.states()[static_cast<std::size_t>(i)].name << " = " << FormatFixed(g.x(i), 4) << "  ";
       for (int j2 = 0; j2 < p.num_inputs(); ++j2)
-        out << p.inputs()[static_cast<std::size_t>(j2)].name << " = " << Fmt(g.u(j2), "%.4f") << "  ";
+        out << p.inputs()[static_cast<std::size_t>(j2)].name << " = " << FormatFixed(g.u(j2), 4) << "  ";
       for (int k = 0; k < p.num_outputs(); ++k)
-        out << p.outputs()[static_cast<std::size_t>(k)].name << " = " << Fmt(g.y(k), "%.4f") << "  ";
-      out << "(max |f| = " << Fmt(g.residual, "%.1e") << ")\n";
+        out << p.outputs()[static_cast<std::size_t>(k)].name << " = " << FormatFixed(g.y(k), 4) << "  ";
+      out << "(max |f| = " << FormatScientific(g.residual, 1) << ")\n";
       if (!ps.dcs.loops.empty()) {
         const tags::TagTable t = grade_tags(g);
         out << "    ";
         for (const auto& l : ps.dcs.loops)
           for (const char* f : {".sp", ".ff"}) {
             const std::string n = l.name + f;
-            out << n << " = " << Fmt(t.value(*t.Find(n)), "%.4f") << "  ";
+            out << n << " = " << FormatFixed(t.value(*t.Find(n)), 4) << "  ";
           }
         out << "\n";
       }
@@ -382,7 +372,7 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
       std::string msg;
       if (table.CheckedWrite(c.tag, c.value, now, c.user.empty() ? "script" : c.user, c.takeover,
                              &msg) != tags::TagTable::WriteStatus::kOk)
-        err << Fmt(now, "%10.3f") << " s  refused set: " << msg << "\n";
+        err << std::setw(10) << FormatFixed(now, 3) << " s  refused set: " << msg << "\n";
     }
     sim.Control();
     if (trend.is_open() && now + half >= static_cast<double>(next_sample) * every) {
@@ -427,14 +417,14 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
                        {"limit_events", stats.limit_events}};
     out << j.dump(2) << "\n";
   } else {
-    out << "gradeflow simulate: " << reason << " at t = " << Fmt(now) << " s (" << k + 1
-        << " scans, " << Fmt(wall > 0 ? now / wall : 0.0, "%.0f") << " simulated s per wall s)\n  ";
+    out << "gradeflow simulate: " << reason << " at t = " << FormatSignificant(now, 6) << " s (" << k + 1
+        << " scans, " << FormatFixed(wall > 0 ? now / wall : 0.0, 0) << " simulated s per wall s)\n  ";
     for (int i = 0; i < ps.truth->num_states(); ++i)
       out << ps.truth->states()[static_cast<std::size_t>(i)].name << " = "
-          << Fmt(sim.state()(i), "%.4f") << "  ";
+          << FormatFixed(sim.state()(i), 4) << "  ";
     for (int j2 = 0; j2 < ps.truth->num_inputs(); ++j2)
       out << ps.truth->inputs()[static_cast<std::size_t>(j2)].name << " = "
-          << Fmt(sim.inputs()(j2), "%.4f") << "  ";
+          << FormatFixed(sim.inputs()(j2), 4) << "  ";
     out << "\n";
   }
   return code;

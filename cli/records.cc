@@ -15,7 +15,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 #include "store/store.h"
 

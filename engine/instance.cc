@@ -1,4 +1,5 @@
 #include "engine/instance.h"
+#include "base/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -94,11 +95,7 @@ constexpr double kTimeEpsilon = 1e-9;
 // times are rounded to it, so that a step activated at 3.8 s reads S.t = 0.5 exactly at 4.3 s.
 inline double SnapTime(double t) { return std::round(t * 1e9) / 1e9; }
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string Num(double v) { return FormatSignificant(v, 4); }
 
 }  // namespace
 

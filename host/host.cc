@@ -1,4 +1,5 @@
 #include "host/host.h"
+#include "base/text.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -44,12 +45,6 @@ Json Error(int status, const std::string& message, const std::string& field = ""
   j["error"] = message;
   if (!field.empty()) j["field"] = field;
   return j;
-}
-
-std::string Fmt(double v, const char* f = "%.3g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 bool Terminal(RunState s) {
@@ -404,7 +399,7 @@ void Host::ScanOnce(std::int64_t k) {
   const double t = stepper_->TimeOfScan(k);
   // 1. The plant, from the previous scan to this one.
   if (!stepper_->Begin(k)) {
-    plant_error_ = std::string("plant simulation failed at t = ") + Fmt(t, "%.6g") + " s: " +
+    plant_error_ = std::string("plant simulation failed at t = ") + FormatSignificant(t, 6) + " s: " +
                    stepper_->failure();
     AddEvent(Json{{"t", t}, {"type", "error"}, {"message", plant_error_}}, "");
   }
@@ -652,9 +647,9 @@ Reply Host::WriteTags(const Request& r) {
       return {403, Error(403, "tag '" + name + "': " + table_.lock_reason(*i), name)};
     if (!std::isfinite(v)) return {400, Error(400, "tag '" + name + "': the value is not finite", name)};
     if ((info.min && v < *info.min) || (info.max && v > *info.max))
-      return {400, Error(400, "tag '" + name + "': " + Fmt(v, "%.6g") + " is outside [" +
-                                  (info.min ? Fmt(*info.min, "%.6g") : "-inf") + ", " +
-                                  (info.max ? Fmt(*info.max, "%.6g") : "inf") + "]", name)};
+      return {400, Error(400, "tag '" + name + "': " + FormatSignificant(v, 6) + " is outside [" +
+                                  (info.min ? FormatSignificant(*info.min, 6) : "-inf") + ", " +
+                                  (info.max ? FormatSignificant(*info.max, 6) : "inf") + "]", name)};
     const std::string& owner = table_.claimant(*i);
     if (!owner.empty() && owner != writer && !r.takeover) {
       Json e = Error(409, "tag '" + name + "' is owned by " + owner +
@@ -987,9 +982,9 @@ void Host::EvaluateAlarms() {
       const double sp = table_.value(lt.sp), pv = table_.value(lt.measured);
       if (std::abs(pv - sp) > options_.deviation_band)
         condition("deviation:" + l.pv, "deviation", l.pv, "high",
-                  l.pv + " = " + Fmt(pv, "%.2f") + " is " + Fmt(std::abs(pv - sp), "%.2f") +
-                      " from the predicted " + Fmt(sp, "%.2f") + " (band " +
-                      Fmt(options_.deviation_band, "%g") + ")",
+                  l.pv + " = " + FormatFixed(pv, 2) + " is " + FormatFixed(std::abs(pv - sp), 2) +
+                      " from the predicted " + FormatFixed(sp, 2) + " (band " +
+                      FormatSignificant(options_.deviation_band, 6) + ")",
                   run->id, 0);
     }
   }
@@ -1310,15 +1305,15 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     }
     const double period = JournalGetNumber(j, "period", w);
     if (period != options_.period)
-      throw std::invalid_argument("it was saved with a base scan period of " + Fmt(period, "%g") +
-                                  " s, this server scans every " + Fmt(options_.period, "%g") + " s");
+      throw std::invalid_argument("it was saved with a base scan period of " + FormatSignificant(period, 6) +
+                                  " s, this server scans every " + FormatSignificant(options_.period, 6) + " s");
     const std::int64_t scan = JournalGetInt(j, "scan", w);
     const double time = JournalGetNumber(j, "time", w);
     const double saved = JournalGetNumber(j, "saved", w);
     const plants::SimulatorState sim = SimulatorStateFromJson(j.at("simulator"), *setup_.sim);
     // What the journal says of the plant must be a state the plant can be in.
     if (!std::isfinite(time) || time < 0)
-      throw std::invalid_argument("journal.time: " + Fmt(time, "%g") + " is not a plant time (finite, >= 0)");
+      throw std::invalid_argument("journal.time: " + FormatSignificant(time, 6) + " is not a plant time (finite, >= 0)");
     if (scan < 0) throw std::invalid_argument("journal.scan: " + std::to_string(scan) + " is negative");
     if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
         sim.integrator.time < 0)
@@ -1330,8 +1325,8 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
         const double tol = 1e-6 * std::max(1.0, std::abs(x));
         if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
           throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
-                                      Fmt(x, "%g") + " " + qs[i].unit + " is outside the plant's bounds [" +
-                                      Fmt(qs[i].min, "%g") + ", " + Fmt(qs[i].max, "%g") + "]");
+                                      FormatSignificant(x, 6) + " " + qs[i].unit + " is outside the plant's bounds [" +
+                                      FormatSignificant(qs[i].min, 6) + ", " + FormatSignificant(qs[i].max, 6) + "]");
       }
     }
 
@@ -1463,7 +1458,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     for (auto& r : runs_) {
       const RunState before = r->instance->state().run_state;
       const bool hold = before == RunState::kRunning;
-      std::string m = "restored after restart: the server was down for " + Fmt(downtime, "%.1f") +
+      std::string m = "restored after restart: the server was down for " + FormatFixed(downtime, 1) +
                       " s (wall clock); the run was " + engine::RunStateName(before);
       m += hold ? " and is held: the downtime counts as hold; resume to continue" : "";
       AddEvent(Json{{"t", now_}, {"type", "restored"}, {"message", m}, {"downtime", downtime},
@@ -1480,7 +1475,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
       r->dirty = true;
       notes->push_back("run " + r->id + " (" + r->chart_id + ") restored " +
                        engine::RunStateName(r->instance->state().run_state) + " at t = " +
-                       Fmt(now_, "%.2f") + " s after " + Fmt(downtime, "%.1f") + " s down");
+                       FormatFixed(now_, 2) + " s after " + FormatFixed(downtime, 1) + " s down");
     }
     journal_saved_ = true;
     journal_due_ = true;

@@ -5,7 +5,8 @@
 
 #include "charts/layout.h"
 #include "charts/provenance.h"
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 #include "store/store.h"
 #include "library/library.h"

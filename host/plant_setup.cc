@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "charts/text.h"
+#include "base/text.h"
 #include "plants/registry.h"
 
 namespace gradeflow::host {

@@ -13,7 +13,8 @@
 #include <thread>
 
 #include "charts/sequence.h"
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 #include "optimizer/optimizer.h"
 #include "optimizer/sequence.h"
@@ -50,25 +51,11 @@ std::string JoinErrors(const std::vector<std::string>& v) {
   return s;
 }
 
-/// Writes a file atomically (temporary + rename).
+/// Writes a file atomically (base/file.h), making its folder first.
 bool WriteFileAtomic(const fs::path& path, const std::string& text, std::string* error) {
   std::error_code ec;
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    o << text;
-    if (!o) {
-      *error = tmp.string() + ": cannot write";
-      return false;
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    *error = path.string() + ": cannot write: " + ec.message();
-    return false;
-  }
-  return true;
+  return WriteFileAtomically(path.string(), text, error);
 }
 
 /// One entry as index JSON, and back (through ParseIndex, so the same checks apply).

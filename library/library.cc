@@ -8,7 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 
 namespace gradeflow::library {
@@ -224,21 +225,7 @@ bool WriteIndex(const std::string& dir, const Index& index, std::string* error) 
     return false;
   }
   const fs::path path = fs::path(dir) / kIndexFile;
-  const fs::path tmp = fs::path(dir) / (std::string(kIndexFile) + ".tmp");
-  {
-    std::ofstream o(tmp);
-    o << IndexToJson(index).dump(2) << "\n";
-    if (!o) {
-      *error = tmp.string() + ": cannot write";
-      return false;
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    *error = path.string() + ": cannot replace: " + ec.message();
-    return false;
-  }
-  return true;
+  return WriteFileAtomically(path.string(), IndexToJson(index).dump(2) + "\n", error);
 }
 
 void Upsert(Index* index, Entry entry) {

@@ -5,7 +5,8 @@
 #include <set>
 #include <sstream>
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 
 namespace gradeflow::optimizer {
 
@@ -184,11 +185,7 @@ bool ReadControlFields(Reader* r, ControlSpec* c) {
          r->OptNumber("max", &c->max);
 }
 
-std::string Num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string Num(double v) { return FormatSignificant(v, 17); }
 
 }  // namespace
 

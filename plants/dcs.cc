@@ -1,6 +1,7 @@
 #include "plants/dcs.h"
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -344,22 +345,22 @@ Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table)
     t.measured = *measured;
     auto opt = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
     const std::string what = l.description.empty() ? l.name : l.name + " (" + l.description + ")";
-    t.sp = table_->Declare({l.name + ".sp", charts::ValueType::kReal, pq.unit,
+    t.sp = table_->Declare({l.name + ".sp", ValueType::kReal, pq.unit,
                             "setpoint of " + what, opt(pq.min), opt(pq.max), 0});
-    t.pv = table_->Declare({l.name + ".pv", charts::ValueType::kReal, pq.unit,
+    t.pv = table_->Declare({l.name + ".pv", ValueType::kReal, pq.unit,
                             "measured value of " + what + ": " + l.pv, opt(pq.min), opt(pq.max), 0});
     table_->SetReadOnly(t.pv, "is " + l.name + "'s measurement of " + l.pv);
-    t.ff = table_->Declare({l.name + ".ff", charts::ValueType::kReal, uq.unit,
+    t.ff = table_->Declare({l.name + ".ff", ValueType::kReal, uq.unit,
                             "feedforward of " + what + " (the output at zero error)", opt(lo_[k]),
                             opt(hi_[k]), 0});
-    t.out = table_->Declare({l.name + ".out", charts::ValueType::kReal, uq.unit,
+    t.out = table_->Declare({l.name + ".out", ValueType::kReal, uq.unit,
                              "output of " + what + " to " + l.output +
                                  " (written by the operator in manual mode)",
                              opt(lo_[k]), opt(hi_[k]), 0});
-    t.mode = table_->Declare({l.name + ".mode", charts::ValueType::kInt, "",
+    t.mode = table_->Declare({l.name + ".mode", ValueType::kInt, "",
                               "mode of " + l.name + ": 0 manual, 1 auto", 0.0, 1.0,
                               static_cast<double>(l.mode)});
-    t.alarm = table_->Declare({l.name + ".alarm", charts::ValueType::kBool, "",
+    t.alarm = table_->Declare({l.name + ".alarm", ValueType::kBool, "",
                                "deviation alarm of " + l.name + ": |sp - pv| above its limit", {},
                                {}, 0});
     table_->SetReadOnly(t.alarm, "is raised by " + l.name);

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "charts/text.h"
+#include "base/text.h"
 #include "plants/double_integrator.h"
 #include "plants/helicopter.h"
 #include "plants/quadtank.h"

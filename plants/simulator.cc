@@ -127,16 +127,16 @@ std::string ToString(const Disturbance& d) {
 Simulator::PlantTags Simulator::Declare(const Plant& plant, tags::TagTable* table) {
   PlantTags t;
   for (const Quantity& q : plant.states()) {
-    t.state.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit,
+    t.state.push_back(table->Declare({q.name, ValueType::kReal, q.unit,
                                       q.description + " (measured)", Finite(q.min), Finite(q.max), 0}));
     table->SetReadOnly(t.state.back(), "is measured by the plant");
   }
   for (const Quantity& q : plant.inputs())
-    t.input.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit,
+    t.input.push_back(table->Declare({q.name, ValueType::kReal, q.unit,
                                       q.description + " (applied; saturates at its range)",
                                       Finite(q.min), Finite(q.max), 0}));
   for (const Quantity& q : plant.outputs()) {
-    t.output.push_back(table->Declare({q.name, charts::ValueType::kReal, q.unit, q.description,
+    t.output.push_back(table->Declare({q.name, ValueType::kReal, q.unit, q.description,
                                        Finite(q.min), Finite(q.max), 0}));
     table->SetReadOnly(t.output.back(), "is measured by the plant");
   }
@@ -149,7 +149,7 @@ Simulator::PlantTags Simulator::Declare(const Plant& plant, tags::TagTable* tabl
       char desc[160];
       std::snprintf(desc, sizeof desc, "alarm: %s held at its %s limit %g %s", q.name.c_str(),
                     side < 0 ? "lower" : "upper", l.value, q.unit.c_str());
-      t.alarms.push_back({table->Declare({l.alarm, charts::ValueType::kBool, "", desc, {}, {}, 0}),
+      t.alarms.push_back({table->Declare({l.alarm, ValueType::kBool, "", desc, {}, {}, 0}),
                           static_cast<int>(i), side});
       table->SetReadOnly(t.alarms.back().tag, "is raised by the plant");
     }

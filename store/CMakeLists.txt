@@ -24,5 +24,5 @@ else()
 endif()
 target_link_libraries(gradeflow_store
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE gradeflow_sqlite3 gradeflow_sodium)
+  PRIVATE gradeflow_base gradeflow_sqlite3 gradeflow_sodium)
 gradeflow_target(gradeflow_store)

@@ -3,6 +3,7 @@
 // approvals. Users, sessions and API keys are in users.cc.
 
 #include "store/store.h"
+#include "base/text.h"
 
 #include <fcntl.h>
 #include <sodium.h>
@@ -46,11 +47,7 @@ Json ParseJson(const std::string& text) {
   return j.is_discarded() ? Json(ToUtf8(text)) : j;
 }
 
-std::string FormatDouble(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string FormatDouble(double v) { return FormatSignificant(v, 17); }
 
 /// HMAC-SHA-256 of the concatenation of parts, keyed with `key` (any length).
 std::string Hmac(const std::string& key, std::initializer_list<std::string_view> parts) {

@@ -1,6 +1,7 @@
 #include "tags/tag_table.h"
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -20,11 +21,11 @@ const char* QualityName(Quality q) {
   return "?";
 }
 
-double Coerce(charts::ValueType type, double v) {
+double Coerce(ValueType type, double v) {
   switch (type) {
-    case charts::ValueType::kReal: return v;
-    case charts::ValueType::kInt: return std::isfinite(v) ? std::trunc(v) : 0.0;
-    case charts::ValueType::kBool: return (v != 0 && !std::isnan(v)) ? 1.0 : 0.0;
+    case ValueType::kReal: return v;
+    case ValueType::kInt: return std::isfinite(v) ? std::trunc(v) : 0.0;
+    case ValueType::kBool: return (v != 0 && !std::isnan(v)) ? 1.0 : 0.0;
   }
   return v;
 }
@@ -126,8 +127,8 @@ TagTable::WriteStatus TagTable::CheckedWrite(std::string_view name, double v, do
   return WriteStatus::kOk;
 }
 
-charts::TagCatalog TagTable::Catalog() const {
-  charts::TagCatalog c;
+TagCatalog TagTable::Catalog() const {
+  TagCatalog c;
   for (std::size_t i = 0; i < info_.size(); ++i)
     c.tags.push_back({info_[i].name, info_[i].type, info_[i].unit, !read_only_[i].empty(),
                       read_only_[i]});
@@ -181,9 +182,9 @@ bool ParseTagJson(std::string_view json, const std::string& file, TagTable* tabl
     };
     if (t.contains("type")) {
       std::string ty = t["type"].is_string() ? t["type"].get<std::string>() : "";
-      if (ty == "real") info.type = charts::ValueType::kReal;
-      else if (ty == "int") info.type = charts::ValueType::kInt;
-      else if (ty == "bool") info.type = charts::ValueType::kBool;
+      if (ty == "real") info.type = ValueType::kReal;
+      else if (ty == "int") info.type = ValueType::kInt;
+      else if (ty == "bool") info.type = ValueType::kBool;
       else errors->push_back(where + ": \"type\" must be real, int or bool");
     }
     if (t.contains("unit")) {

@@ -11,7 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "charts/chart.h"
+#include "base/value_type.h"
 
 namespace gradeflow::tags {
 
@@ -22,7 +22,7 @@ const char* QualityName(Quality q);
 
 struct TagInfo {
   std::string name;
-  charts::ValueType type{charts::ValueType::kReal};
+  ValueType type{ValueType::kReal};
   std::string unit;
   std::string description;
   std::optional<double> min;
@@ -92,7 +92,7 @@ class TagTable {
                            bool takeover, std::string* message);
 
   /// The catalog used to check charts against this table.
-  charts::TagCatalog Catalog() const;
+  TagCatalog Catalog() const;
 
  private:
   std::vector<TagInfo> info_;
@@ -108,7 +108,7 @@ class TagTable {
 };
 
 /// Converts a value to a type: int truncates toward zero, bool is 1 when true (non-zero, not NaN).
-double Coerce(charts::ValueType type, double v);
+double Coerce(ValueType type, double v);
 
 /// Reads a tag table file (docs/chart-format.md, "Tag tables"):
 /// {"tags": [{"name": "u1", "value": 2.89, "type": "real", "unit": "V", "min": 0, "max": 10}]}.

@@ -11,6 +11,7 @@ function(gradeflow_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(base)
 add_subdirectory(charts)
 add_subdirectory(engine)
 add_subdirectory(cli)

@@ -5,7 +5,8 @@
 #include <string>
 
 #include "charts/provenance.h"
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 
 namespace gradeflow::charts {

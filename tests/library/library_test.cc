@@ -13,7 +13,8 @@
 #include <vector>
 
 #include "charts/sequence.h"
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "charts/xml.h"
 #include "library/build.h"
 

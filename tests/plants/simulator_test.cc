@@ -62,18 +62,18 @@ TEST(Simulator, DeclaresTheDocumentedTags) {
   struct Expect {
     const char* name;
     const char* unit;
-    charts::ValueType type;
+    ValueType type;
   };
   const Expect expected[] = {
-      {"x1", "cm", charts::ValueType::kReal},   {"x2", "cm", charts::ValueType::kReal},
-      {"x3", "cm", charts::ValueType::kReal},   {"x4", "cm", charts::ValueType::kReal},
-      {"u1", "V", charts::ValueType::kReal},    {"u2", "V", charts::ValueType::kReal},
-      {"y1", "V", charts::ValueType::kReal},    {"y2", "V", charts::ValueType::kReal},
-      {"x1_overflow", "", charts::ValueType::kBool}, {"x4_overflow", "", charts::ValueType::kBool},
-      {"LC1.sp", "cm", charts::ValueType::kReal}, {"LC1.pv", "cm", charts::ValueType::kReal},
-      {"LC1.ff", "V", charts::ValueType::kReal},  {"LC1.out", "V", charts::ValueType::kReal},
-      {"LC1.mode", "", charts::ValueType::kInt},  {"LC1.alarm", "", charts::ValueType::kBool},
-      {"LC2.sp", "cm", charts::ValueType::kReal}, {"LC2.out", "V", charts::ValueType::kReal},
+      {"x1", "cm", ValueType::kReal},   {"x2", "cm", ValueType::kReal},
+      {"x3", "cm", ValueType::kReal},   {"x4", "cm", ValueType::kReal},
+      {"u1", "V", ValueType::kReal},    {"u2", "V", ValueType::kReal},
+      {"y1", "V", ValueType::kReal},    {"y2", "V", ValueType::kReal},
+      {"x1_overflow", "", ValueType::kBool}, {"x4_overflow", "", ValueType::kBool},
+      {"LC1.sp", "cm", ValueType::kReal}, {"LC1.pv", "cm", ValueType::kReal},
+      {"LC1.ff", "V", ValueType::kReal},  {"LC1.out", "V", ValueType::kReal},
+      {"LC1.mode", "", ValueType::kInt},  {"LC1.alarm", "", ValueType::kBool},
+      {"LC2.sp", "cm", ValueType::kReal}, {"LC2.out", "V", ValueType::kReal},
   };
   for (const Expect& e : expected) {
     const auto& info = r.table.info(r.tag(e.name));

@@ -8,7 +8,8 @@
 #include <map>
 #include <set>
 
-#include "charts/text.h"
+#include "base/text.h"
+#include "base/file.h"
 #include "store/internal.h"
 #include "store/utf8.h"
 #include "web/records_api.h"

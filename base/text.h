@@ -1,0 +1,38 @@
+#pragma once
+/// @file
+/// Text shared by every library: names, numbers read and written, lists. The bottom layer
+/// (base/): it uses nothing of the project.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gradeflow {
+
+/// `[A-Za-z_][A-Za-z0-9_]*`: step, transition and variable ids, loop names.
+bool IsIdentifier(std::string_view s);
+
+/// Identifiers joined by dots (`u1`, `LC1.sp`), as tags are named.
+bool IsTagName(std::string_view s);
+
+/// Parses a whole text as a finite number (an optional leading '+' allowed), e.g. the value of
+/// a command-line `NAME=VALUE`. @returns false for anything else.
+bool ParseNumber(std::string_view s, double* out);
+
+/// "a, b, c": names in messages.
+std::string JoinNames(const std::vector<std::string>& names);
+
+// ---- numbers as text: the one formatter every library uses ----
+
+/// The shortest text that reads back as the same double (std::to_chars): "0.1", "3", "1e+300",
+/// "-0". For files other programs read back (chart XML, expressions, ST).
+std::string FormatExact(double v);
+/// At most `digits` significant digits, trailing zeros dropped (printf "%.<digits>g"):
+/// FormatSignificant(1.0 / 3, 3) is "0.333". For messages and trends.
+std::string FormatSignificant(double v, int digits);
+/// `decimals` digits after the point (printf "%.<decimals>f"): FormatFixed(2.5, 2) is "2.50".
+std::string FormatFixed(double v, int decimals);
+/// Scientific notation with `decimals` digits after the point (printf "%.<decimals>e").
+std::string FormatScientific(double v, int decimals);
+
+}  // namespace gradeflow
