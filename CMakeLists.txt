@@ -14,6 +14,9 @@ set(GRADEFLOW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
 option(GRADEFLOW_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(GRADEFLOW_BENCH "Build benchmarks (Google Benchmark)" ON)
 option(GRADEFLOW_TESTS "Build tests (GoogleTest)" ON)
+# The ThreadSanitizer run (scripts/test.sh): only the tests of the parts with threads of their
+# own (host, web, store, recovery, the live core) are defined, and built with their libraries.
+option(GRADEFLOW_THREAD_TESTS_ONLY "Define only the tests of the threaded parts" OFF)
 # The Debian packages' static archives of SUNDIALS, SQLite, libsodium and OpenSSL instead of their
 # shared libraries: a `gradeflow` process starts about 1 ms sooner, in 3 ms (docs/benchmarks.md
 # "Process start-up"), which counts where a library build runs `gradeflow optimize` hundreds of

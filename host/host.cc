@@ -434,10 +434,12 @@ void Host::ScanOnce(std::int64_t k) {
   if (options_.recorder) {
     UpdateJournal();
     if (!replies_.empty()) {
-      // No journal this scan (nothing changed): answer now, or after a journal still queued.
+      // No journal this scan (nothing changed): answer now, or after a journal still queued or
+      // still being pushed (an answer never precedes the journal of an earlier scan).
       std::unique_lock<std::mutex> lock(journal_mutex_);
-      if (journal_pending_) {
-        for (auto& r : replies_) journal_pending_->replies.push_back(std::move(r));
+      auto* wait = journal_pending_ ? &journal_pending_->replies : journal_writing_ ? &journal_late_ : nullptr;
+      if (wait) {
+        for (auto& r : replies_) wait->push_back(std::move(r));
         replies_.clear();
       }
       lock.unlock();
@@ -849,12 +851,21 @@ void Host::JournalWriter() {
       journal_wake_.wait(lock, [&] { return journal_pending_ || journal_stop_; });
       if (!journal_pending_ && journal_stop_) return;
       c = std::move(journal_pending_);
+      journal_writing_ = true;
     }
     if (c->clear)
       Record(store::JournalClear{});
     else
       Record(store::JournalRecord{JournalJson(*c)});
     for (auto& [done, reply] : c->replies) done(std::move(reply));
+    // Then the answers of the scans after it that needed no journal, in their order.
+    std::vector<std::pair<std::function<void(Reply)>, Reply>> late;
+    {
+      std::lock_guard<std::mutex> lock(journal_mutex_);
+      late.swap(journal_late_);
+      journal_writing_ = false;
+    }
+    for (auto& [done, reply] : late) done(std::move(reply));
   }
 }
 

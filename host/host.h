@@ -297,6 +297,10 @@ class Host {
   std::mutex journal_mutex_;
   std::condition_variable journal_wake_;
   std::unique_ptr<JournalCapture> journal_pending_;
+  /// The writer has taken a capture and not yet pushed it: answers of later scans that need no
+  /// journal of their own wait in `journal_late_` and are given after it (in their order).
+  bool journal_writing_{false};
+  std::vector<std::pair<std::function<void(Reply)>, Reply>> journal_late_;
   bool journal_stop_{false};
   std::thread journal_thread_;
 

@@ -11,6 +11,15 @@ function(gradeflow_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+if(GRADEFLOW_THREAD_TESTS_ONLY)
+  # The ThreadSanitizer run: the parts with threads of their own, in process (the tests that
+  # start a `gradeflow` process are left to the other builds).
+  foreach(dir store live recovery web)
+    add_subdirectory(${dir})
+  endforeach()
+  return()
+endif()
+
 add_subdirectory(base)
 add_subdirectory(charts)
 add_subdirectory(engine)

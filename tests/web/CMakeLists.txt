@@ -6,8 +6,10 @@ find_package(OpenSSL REQUIRED)
 gradeflow_test(web_server_test SOURCES server_test.cc LIBS gradeflow_web Boost::boost OpenSSL::SSL OpenSSL::Crypto)
 gradeflow_test(web_auth_test SOURCES auth_test.cc LIBS gradeflow_web)
 gradeflow_test(web_records_api_test SOURCES records_api_test.cc LIBS gradeflow_web gradeflow_sqlite3)
-add_test(NAME web_serve_process
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
+if(NOT GRADEFLOW_THREAD_TESTS_ONLY)
+  add_test(NAME web_serve_process
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
+endif()
 # GCC 12 with the sanitizers reports a false maybe-uninitialized inside Beast's response parser
 # (boost::optional in basic_parser::content_length_unchecked).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
