@@ -3,8 +3,22 @@
 /// The live host: one control-loop thread that runs, at the base scan period on the wall clock
 /// (times a speed factor), the chart instances, the DCS loops and the plant simulation. Other
 /// threads (the web server) never touch the loop's state: they read immutable snapshots it
-/// publishes (with a monotonic sequence number) and send it requests through a bounded queue,
-/// answered by a callback from the loop thread. The loop never waits on them.
+/// publishes (with a monotonic sequence number) and send it requests through a bounded queue.
+/// The loop never waits on them.
+///
+/// Threads (docs/architecture.md, "Threads"; tests/*/ run under ThreadSanitizer in CI):
+///  - the loop: the scan, the requests, runs, alarms, trend and event log, snapshots, the
+///    journal capture (plain values). Owns every member not marked shared below.
+///  - the journal writer (with a recorder): turns a capture into the journal document, pushes
+///    it, then calls the Request::done of the requests it covers — so with a recorder a reply
+///    comes on this thread; without one, on the loop thread. A reply that needs no journal of
+///    its own waits for one still queued or being pushed (journal_mutex_).
+///  - the recorder's thread (store/recorder.h): writes what was pushed; its callbacks (the web
+///    API's answers after their audit entry) run there.
+///  - any thread: Submit, snapshot, EventsSince, Trend, the accessors (each under its mutex).
+/// One write request over REST thus crosses: a web I/O thread (parse, route, check) → Submit →
+/// the loop (apply) → the journal writer (after the journal is pushed) → the recorder (after
+/// the audit entry is committed) → the connection's strand (the answer is written).
 ///
 /// Per base scan k (simulated time t_k = k · period, due at wall time start + t_k / speed):
 ///  1. wait for the absolute deadline of scan k; record the lateness (wake-up time − deadline);

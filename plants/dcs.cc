@@ -25,7 +25,6 @@ extern const std::size_t kNumBuiltinDcsConfigs;
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using Json = nlohmann::json;
 

@@ -6,8 +6,10 @@
 #      coverage instrumentation: all tests again, then every libFuzzer target for a bounded
 #      time (GRADEFLOW_FUZZ_SECONDS, default 30). One build serves both, since the fuzz targets
 #      of the server need nearly every library instrumented (a build of its own would double
-#      the time); -O1 -g1, the sanitizers' usual trade of speed for build time.
-# Usage: scripts/test.sh            (from anywhere; builds under build-release and build-asan)
+#      the time); -O1 -g1, the sanitizers' usual trade of speed for build time;
+#   3. one clang build with ThreadSanitizer of the parts with threads of their own (host, web,
+#      store, recovery, the live core) and their tests only (GRADEFLOW_THREAD_TESTS_ONLY).
+# Usage: scripts/test.sh            (from anywhere; builds under build-release, build-asan, build-tsan)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -29,3 +31,12 @@ cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
 tests/fuzz/run_fuzzers.sh build-asan "$fuzz_seconds"
+
+echo "== clang: thread sanitizer, the tests of the threaded parts"
+CC=clang CXX=clang++ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DGRADEFLOW_SANITIZE=thread \
+  -DGRADEFLOW_THREAD_TESTS_ONLY=ON -DGRADEFLOW_BENCH=OFF -DGRADEFLOW_WERROR=ON >/dev/null
+cmake --build build-tsan -j "$jobs" --target store_test live_test host_recovery_test web_api_test \
+  web_auth_test web_server_test web_records_api_test
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp" \
+  ctest --test-dir build-tsan --output-on-failure -j "$jobs"

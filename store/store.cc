@@ -965,7 +965,7 @@ bool BeginRunLocked(Store::Impl& s, const RunRecord& r,
   // Stored as valid UTF-8 (a chart's id is its file name, which may hold any bytes).
   st.Bind(1, r.id).Bind(2, ToUtf8(r.chart_id)).Bind(3, ToUtf8(r.chart_hash)).Bind(4, ToUtf8(r.from_grade));
   st.Bind(5, ToUtf8(r.to_grade)).Bind(6, ToUtf8(r.mode)).Bind(7, ToUtf8(r.user));
-  st.Bind(8, r.started ? r.started : WallNow());
+  st.Bind(8, r.started != 0 ? r.started : WallNow());
   st.Bind(9, r.ended).Bind(10, ToUtf8(r.final_state)).Bind(11, r.plant_started);
   st.Bind(12, DumpJson(Json(trend_columns)));
   if (st.Step() != SQLITE_DONE) {
@@ -980,7 +980,7 @@ bool EndRunLocked(Store::Impl& s, const std::string& run, double ended,
                   const std::string& final_state, std::string* error) {
   Stmt st(s.db, "UPDATE runs SET ended = ?2, final_state = ?3 WHERE id = ?1");
   if (!st.ok()) return Fail(error, st.Error("run end"));
-  st.Bind(1, run).Bind(2, ended ? ended : WallNow()).Bind(3, final_state);
+  st.Bind(1, run).Bind(2, ended != 0 ? ended : WallNow()).Bind(3, final_state);
   if (!st.Run("run end", error)) return false;
   if (sqlite3_changes(s.db) == 0) return Fail(error, "run end: no run " + run + " is recorded");
   return true;
@@ -995,7 +995,7 @@ bool AddEventsLocked(Store::Impl& s, const EventRecord* events, std::size_t n,
   if (!server.ok()) return Fail(error, server.Error("server events"));
   for (std::size_t i = 0; i < n; ++i) {
     const EventRecord& e = events[i];
-    const double wall = e.wall ? e.wall : WallNow();
+    const double wall = e.wall != 0 ? e.wall : WallNow();
     if (e.run.empty()) {  // a server-wide event (DCS loop alarms, plant errors)
       server.Reset();
       server.Bind(1, e.seq).Bind(2, wall).Bind(3, DumpJson(e.event));
@@ -1227,7 +1227,7 @@ bool Store::Approve(const Approval& a, std::string* error) {
             "VALUES(?1, ?2, ?3, ?4, ?5)");
     if (!st.ok()) return Fail(error, st.Error("approve"));
     st.Bind(1, a.chart_hash).Bind(2, a.chart_id).Bind(3, a.user);
-    st.Bind(4, a.time ? a.time : WallNow()).Bind(5, a.meaning);
+    st.Bind(4, a.time != 0 ? a.time : WallNow()).Bind(5, a.meaning);
     return st.Run("approve", error);
   });
 }
