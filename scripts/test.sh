@@ -19,7 +19,10 @@ fuzz_seconds="${GRADEFLOW_FUZZ_SECONDS:-30}"
 scripts/setup.sh
 
 echo "== release build (-Werror)"
-cmake -S . -B build-release -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRADEFLOW_WERROR=ON >/dev/null
+# -g1 (line tables: backtraces name file and line) instead of -g: the full debug information
+# costs build time on 2 cores and no test uses it.
+cmake -S . -B build-release -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DGRADEFLOW_WERROR=ON >/dev/null
 cmake --build build-release -j "$jobs"
 ctest --test-dir build-release --output-on-failure -j "$jobs"
 
