@@ -643,10 +643,19 @@ struct ApiRoutes {
     });
   }
 
+  /// The answer of a users or keys route (no-store); nullptr, answered 404, when access control
+  /// is off (there are no users or keys).
+  static std::shared_ptr<Done> AccountsAnswer(RouteCall& c) {
+    auto cb = NoStoreAnswer(std::move(c.done));
+    if (A(c).auth_) return cb;
+    (*cb)(Api::Error(404, kNoStore));
+    return nullptr;
+  }
+
   static void ListUsers(RouteCall& c) {
     Api& api = A(c);
-    auto cb = NoStoreAnswer(std::move(c.done));
-    if (!api.auth_) return (*cb)(Api::Error(404, kNoStore));
+    auto cb = AccountsAnswer(c);
+    if (!cb) return;
     store::Store* st = api.options_.store;
     OnWorker(*api.auth_, cb, [st] {
       std::string error;
@@ -661,8 +670,8 @@ struct ApiRoutes {
   /// password.
   static void ChangeUser(RouteCall& c) {
     Api& api = A(c);
-    auto cb = NoStoreAnswer(std::move(c.done));
-    if (!api.auth_) return (*cb)(Api::Error(404, kNoStore));
+    auto cb = AccountsAnswer(c);
+    if (!cb) return;
     const Principal& p = c.principal();
     const std::string name = c.param("name");
     store::Store* st = api.options_.store;
@@ -754,8 +763,8 @@ struct ApiRoutes {
 
   static void ListKeys(RouteCall& c) {
     Api& api = A(c);
-    auto cb = NoStoreAnswer(std::move(c.done));
-    if (!api.auth_) return (*cb)(Api::Error(404, kNoStore));
+    auto cb = AccountsAnswer(c);
+    if (!cb) return;
     store::Store* st = api.options_.store;
     OnWorker(*api.auth_, cb, [st] {
       std::string error;
@@ -768,8 +777,8 @@ struct ApiRoutes {
   }
   static void RevokeKey(RouteCall& c) {
     Api& api = A(c);
-    auto cb = NoStoreAnswer(std::move(c.done));
-    if (!api.auth_) return (*cb)(Api::Error(404, kNoStore));
+    auto cb = AccountsAnswer(c);
+    if (!cb) return;
     HttpResponse err;
     JsonBody b;
     if (!b.Parse(c.request, api.options_.body_limit, &err) || !b.Only({}, &err)) return (*cb)(err);
@@ -789,8 +798,8 @@ struct ApiRoutes {
   }
   static void AddKey(RouteCall& c) {
     Api& api = A(c);
-    auto cb = NoStoreAnswer(std::move(c.done));
-    if (!api.auth_) return (*cb)(Api::Error(404, kNoStore));
+    auto cb = AccountsAnswer(c);
+    if (!cb) return;
     HttpResponse err;
     JsonBody b;
     std::string name, role_s;
