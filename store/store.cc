@@ -219,6 +219,7 @@ bool LoadKey(const std::string& path, bool may_create, std::string* key, std::st
   char buf[4096];
   for (;;) {
     const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
       const int saved = errno;
       ::close(fd);

@@ -16,9 +16,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -64,13 +66,14 @@ class ServerHarness {
     a.sin_family = AF_INET;
     a.sin_port = htons(port_);
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    if (const int e = Connect(fd, a); e != 0) {
       ::close(fd);
-      Fail(target_, "the server does not accept connections any more");
+      Fail(target_, std::string("the server does not accept connections any more: ") + std::strerror(e));
     }
     std::size_t sent = 0;
     while (sent < bytes.size()) {
       const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;  // the server closed early (it may refuse at the first bad byte)
       sent += static_cast<std::size_t>(n);
     }
@@ -87,6 +90,7 @@ class ServerHarness {
       pollfd p{fd, POLLIN, 0};
       if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
       const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+      if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;  // closed (or reset)
       if (out.size() < (1u << 20)) out.append(buf, static_cast<std::size_t>(n));
     }
@@ -112,6 +116,24 @@ class ServerHarness {
   }
 
  private:
+  /// connect() that survives signals: libFuzzer's SIGALRM (its -timeout watchdog, every
+  /// timeout/2+1 s, installed without SA_RESTART) can interrupt a blocking connect, which then
+  /// goes on in the background; this waits for it. @returns 0 or the errno of the failure.
+  static int Connect(int fd, const sockaddr_in& a) {
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) return 0;
+    if (errno != EINTR && errno != EINPROGRESS) return errno;
+    for (;;) {
+      pollfd p{fd, POLLOUT, 0};
+      const int r = ::poll(&p, 1, kAnswerSeconds * 1000);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return r == 0 ? ETIMEDOUT : errno;
+      int e = 0;
+      socklen_t len = sizeof e;
+      if (::getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &len) != 0) return errno;
+      return e;
+    }
+  }
+
   explicit ServerHarness(const char* target) : target_(target) {
     std::error_code ec;
     const std::filesystem::path shm = "/dev/shm";
