@@ -81,6 +81,39 @@ std::optional<Json> GradeRefusal(const std::string& chart, const std::string& fr
   return e;
 }
 
+/// An alarm as the REST API and the snapshot show it (docs/api.md).
+Json AlarmJson(const Alarm& a) {
+  Json j;
+  j["id"] = a.id;
+  j["kind"] = a.kind;
+  j["source"] = a.source;
+  j["priority"] = a.priority;
+  j["message"] = a.message;
+  j["state"] = a.State();
+  j["active"] = a.active;
+  j["acknowledged"] = a.acked;
+  j["raised"] = a.raised;
+  j["cleared"] = a.cleared ? Json(*a.cleared) : Json(nullptr);
+  j["shelved_until"] = a.shelved ? Json(a.shelved_until) : Json(nullptr);
+  j["run"] = a.run.empty() ? Json(nullptr) : Json(a.run);
+  return j;
+}
+
+/// An alarm's change as an "alarm-state" event (docs/api.md): raised with its message, an
+/// operator's action with who and why, a clearing with neither.
+Json AlarmEventJson(const AlarmEvent& e) {
+  Json j{{"t", e.t}, {"type", "alarm-state"}, {"alarm", e.alarm}, {"kind", e.kind},
+         {"source", e.source}, {"state", e.state}};
+  if (!e.action.empty()) {
+    j["action"] = e.action;
+    j["user"] = e.user;
+    j["reason"] = e.reason;
+  } else if (e.state == "unack") {
+    j["message"] = e.message;
+  }
+  return j;
+}
+
 }  // namespace
 
 /// Lateness histogram: 1 µs bins up to 50 ms, then one overflow bin.
@@ -143,29 +176,6 @@ struct Host::Run {
   mutable bool parts_built{false};
 };
 
-struct Host::HostAlarm {
-  std::int64_t id{0};
-  std::string key;     ///< what the alarm is about, unique among the listed alarms
-  std::string kind;    ///< supervision, overflow, bad-quality, deviation, loop
-  std::string source;  ///< tag or step
-  std::string priority;
-  std::string message;
-  std::string run;
-  std::int64_t engine_alarm{0};
-  bool active{true};
-  bool acked{false};
-  bool shelved{false};
-  double shelved_until{0};
-  double raised{0};
-  std::optional<double> cleared;
-  bool seen{false};  ///< scratch: condition seen in this evaluation
-  std::string State() const {
-    if (shelved) return "shelved";
-    if (active) return acked ? "ack" : "unack";
-    return "rtn-unack";
-  }
-};
-
 /// What the journal holds, as plain values captured on the loop thread (host/journal.h).
 struct Host::JournalCapture {
   bool clear{false};  ///< no run is unfinished: clear the journal
@@ -181,7 +191,7 @@ struct Host::JournalCapture {
     engine::InstanceState state;
   };
   std::vector<RunValues> runs;
-  std::vector<HostAlarm> alarms;
+  std::vector<Alarm> alarms;
   std::int64_t next_alarm{1};
   std::uint64_t event_seq{0};
   std::int64_t next_run{1};
@@ -189,7 +199,8 @@ struct Host::JournalCapture {
 };
 
 Host::Host(const HostOptions& options)
-    : options_(options), lateness_(std::make_unique<Lateness>()), work_time_(std::make_unique<Lateness>()) {}
+    : options_(options), lateness_(std::make_unique<Lateness>()), work_time_(std::make_unique<Lateness>()),
+      events_(options.event_capacity, options.store) {}
 
 Host::~Host() { Stop(); }
 
@@ -212,6 +223,7 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
     h->tag_info_.push_back(h->table_.info(i));
     h->tag_role_.push_back(RoleOf(h->table_.info(i).name, *h->setup_.sim));
   }
+  h->trend_ = std::make_unique<TrendBuffer>(h->table_.size(), options.trend_capacity);
   const plants::Plant& p = *h->setup_.nominal;
   auto quantities = [](const std::vector<plants::Quantity>& qs) {
     Json a = Json::array();
@@ -694,54 +706,38 @@ Reply Host::WriteTags(const Request& r) {
 }
 
 Reply Host::AlarmAction(const Request& r) {
-  HostAlarm* a = nullptr;
-  for (auto& x : alarms_)
-    if (x->id == r.alarm) a = x.get();
-  if (!a) return {404, Error(404, "no alarm " + std::to_string(r.alarm) + " in the alarm list")};
-  auto refuse = [&](const std::string& why) {
-    Json e = Error(409, "alarm " + std::to_string(a->id) + " is " + a->State() + ": " + why);
-    e["alarm"] = AlarmJson(*a);
-    return Reply{409, e};
-  };
-  if (r.action == "acknowledge") {
-    if (a->acked || a->shelved) return refuse("nothing to acknowledge");
-    a->acked = true;
-    if (a->kind == "supervision") {
-      if (Run* run = FindRun(a->run); run && !Terminal(run->instance->state().run_state)) {
-        engine::Command ack;
-        ack.kind = CommandKind::kAcknowledge;
-        ack.alarm = a->engine_alarm;
-        ack.user = r.user;
-        ack.reason = r.reason;
-        run->instance->Apply(ack, now_);
-        DrainEvents(*run);
-        run->dirty = true;
-      }
+  using Outcome = AlarmActionResult::Outcome;
+  AlarmActionResult res = alarms_.Act(r.alarm, r.action, r.duration, now_, r.user, r.reason);
+  switch (res.outcome) {
+    case Outcome::kNoSuchAlarm:
+      return {404, Error(404, "no alarm " + std::to_string(r.alarm) + " in the alarm list")};
+    case Outcome::kUnknownAction:
+      return {400, Error(400, "unknown alarm action '" + r.action + "'")};
+    case Outcome::kRefused: {
+      Json e = Error(409, "alarm " + std::to_string(res.alarm.id) + " is " + std::string(res.alarm.State()) +
+                              ": " + res.why);
+      e["alarm"] = AlarmJson(res.alarm);
+      return {409, e};
     }
-  } else if (r.action == "shelve") {
-    if (a->shelved) return refuse("already shelved");
-    a->shelved = true;
-    a->shelved_until = now_ + r.duration;
-  } else if (r.action == "unshelve") {
-    if (!a->shelved) return refuse("not shelved");
-    a->shelved = false;
-  } else {
-    return {400, Error(400, "unknown alarm action '" + r.action + "'")};
+    case Outcome::kDone:
+      break;
   }
-  // An acknowledged alarm whose condition has cleared is back to normal and leaves the list.
-  const bool normal = !a->active && a->acked && !a->shelved;
-  AddEvent(Json{{"t", now_}, {"type", "alarm-state"}, {"alarm", a->id}, {"kind", a->kind},
-                {"source", a->source}, {"state", normal ? std::string("normal") : a->State()},
-                {"action", r.action}, {"user", r.user}, {"reason", r.reason}},
-           a->run);
-  Json result = AlarmJson(*a);
-  if (normal) {
-    alarms_.erase(std::remove_if(alarms_.begin(), alarms_.end(),
-                                 [&](const auto& x) { return x.get() == a; }),
-                  alarms_.end());
-    result["state"] = "normal";
+  // A chart's supervision alarm is acknowledged in its instance too (before the event).
+  if (r.action == "acknowledge" && res.alarm.kind == "supervision") {
+    if (Run* run = FindRun(res.alarm.run); run && !Terminal(run->instance->state().run_state)) {
+      engine::Command ack;
+      ack.kind = CommandKind::kAcknowledge;
+      ack.alarm = res.alarm.engine_alarm;
+      ack.user = r.user;
+      ack.reason = r.reason;
+      run->instance->Apply(ack, now_);
+      DrainEvents(*run);
+      run->dirty = true;
+    }
   }
-  alarms_dirty_ = true;
+  AddEvent(AlarmEventJson(res.event), res.event.run);
+  Json result = AlarmJson(res.alarm);
+  if (res.normal) result["state"] = "normal";
   Publish();
   return {200, result};
 }
@@ -763,18 +759,14 @@ void Host::DrainEvents(Run& run) {
 }
 
 void Host::AddEvent(Json e, const std::string& run) {
-  std::unique_lock<std::mutex> lock(events_mutex_);
-  Json j;
-  j["seq"] = ++event_seq_;
-  if (!run.empty()) j["run"] = run;
-  for (auto& [k, v] : e.items()) j[k] = std::move(v);
-  std::optional<store::EventRecord> rec;
-  if (options_.recorder)  // run events and server-wide ones (run ""): every seq is kept
-    rec = store::EventRecord{run, static_cast<std::int64_t>(event_seq_), store::WallNow(), j};
-  events_.emplace_back(run, std::move(j));
-  while (events_.size() > options_.event_capacity) events_.pop_front();
-  lock.unlock();
-  if (rec) Record(std::move(*rec));
+  if (!options_.recorder) {
+    events_.Add(run, std::move(e));
+    return;
+  }
+  // Run events and server-wide ones (run ""): every seq is kept.
+  store::EventRecord rec{run, 0, store::WallNow(), Json()};
+  rec.seq = static_cast<std::int64_t>(events_.Add(run, std::move(e), &rec.event));
+  Record(std::move(rec));
 }
 
 void Host::NoteEnded(Run& run) {
@@ -800,7 +792,8 @@ void Host::UpdateJournal() {
     }
     journal_due_ = false;
   } else {
-    if (event_seq_ != journal_event_seq_) journal_due_ = true;  // the scan emitted events
+    const std::uint64_t event_seq = events_.last_seq();
+    if (event_seq != journal_event_seq_) journal_due_ = true;  // the scan emitted events
     if (now_ - last_journal_t_ >= 1.0 - options_.period / 2) journal_due_ = true;
     if (journal_due_) {
       // Plain values only (a few microseconds); the JSON is built on the writer thread.
@@ -818,14 +811,14 @@ void Host::UpdateJournal() {
                            r->to_grade, r->instance->options().name, r->started, r->started_wall,
                            r->predicted_shared, r->instance->state()});
       }
-      for (const auto& a : alarms_) c->alarms.push_back(*a);
-      c->next_alarm = next_alarm_;
-      c->event_seq = event_seq_;
+      c->alarms = alarms_.alarms();
+      c->next_alarm = alarms_.next_id();
+      c->event_seq = event_seq;
       c->next_run = next_run_;
       journal_saved_ = true;
       journal_due_ = false;
       last_journal_t_ = now_;
-      journal_event_seq_ = event_seq_;
+      journal_event_seq_ = event_seq;
     }
   }
   if (!c) return;
@@ -871,31 +864,7 @@ void Host::JournalWriter() {
 
 std::vector<Json> Host::EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
                                     std::uint64_t* last) const {
-  std::vector<Json> out;
-  std::unique_lock<std::mutex> lock(events_mutex_);
-  *last = event_seq_;
-  auto seq_of = [](const std::pair<std::string, Json>& e) {
-    return e.second.value("seq", std::uint64_t{0});
-  };
-  const std::uint64_t first = events_.empty() ? event_seq_ + 1 : seq_of(events_.front());
-  // Sequence numbers have gaps (events of other runs, restarts): search, never index.
-  if (since + 1 < first && options_.store) {
-    // Older than what is in memory: from the durable records, up to where memory begins.
-    lock.unlock();
-    std::string error;
-    for (auto& e : options_.store->EventsAfter(static_cast<std::int64_t>(since), limit, &error)) {
-      if (static_cast<std::uint64_t>(e.seq) >= first) break;
-      if (run.empty() || e.run == run) out.push_back(std::move(e.event));
-      if (out.size() >= limit) return out;
-    }
-    lock.lock();
-    *last = event_seq_;
-  }
-  auto it = std::partition_point(events_.begin(), events_.end(),
-                                 [&](const auto& e) { return seq_of(e) <= since; });
-  for (; it != events_.end() && out.size() < limit; ++it)
-    if (run.empty() || it->first == run) out.push_back(it->second);
-  return out;
+  return events_.Since(since, limit, run, last);
 }
 
 void Host::SampleTrend() {
@@ -907,67 +876,18 @@ void Host::SampleTrend() {
     if (Run* run = CurrentRun(); run && !Terminal(run->instance->state().run_state))
       Record(store::TrendRecord{run->id, now_, std::vector<double>(row.begin() + 1, row.end())});
   }
-  {
-    std::lock_guard<std::mutex> lock(trend_mutex_);
-    trend_.push_back(std::move(row));
-    while (trend_.size() > options_.trend_capacity) trend_.pop_front();
-  }
+  trend_->Add(std::move(row));
   while (next_trend_ <= now_ + options_.period / 2) next_trend_ += options_.trend_every;
 }
 
-Json Host::Trend(double since, double until) const {
-  Json t = Json::array();
-  std::vector<Json> cols(tag_info_.size(), Json::array());
-  {
-    std::lock_guard<std::mutex> lock(trend_mutex_);
-    for (const auto& row : trend_) {
-      if (row[0] < since - 1e-9 || row[0] > until + 1e-9) continue;
-      t.push_back(row[0]);
-      for (std::size_t i = 0; i < cols.size(); ++i) cols[i].push_back(row[i + 1]);
-    }
-  }
-  Json j;
-  j["t"] = std::move(t);
-  Json series = Json::object();
-  for (std::size_t i = 0; i < cols.size(); ++i) series[tag_info_[i].name] = std::move(cols[i]);
-  j["series"] = std::move(series);
-  return j;
-}
-
 void Host::EvaluateAlarms() {
-  for (auto& a : alarms_) a->seen = false;
+  alarm_events_.clear();
+  alarms_.BeginEvaluation();
   auto condition = [&](const std::string& key, const char* kind, const std::string& source,
                        const char* priority, const std::string& message, const std::string& run,
                        std::int64_t engine_alarm) {
-    for (auto& a : alarms_) {
-      if (a->key != key) continue;
-      a->seen = true;
-      if (!a->active) {  // returned to normal, unacknowledged, and active again
-        a->active = true;
-        a->acked = false;
-        a->cleared.reset();
-        a->raised = now_;
-        alarms_dirty_ = true;
-      }
-      if (a->message != message) a->message = message;
-      return;
-    }
-    auto a = std::make_unique<HostAlarm>();
-    a->id = next_alarm_++;
-    a->key = key;
-    a->kind = kind;
-    a->source = source;
-    a->priority = priority;
-    a->message = message;
-    a->run = run;
-    a->engine_alarm = engine_alarm;
-    a->raised = now_;
-    a->seen = true;
-    AddEvent(Json{{"t", now_}, {"type", "alarm-state"}, {"alarm", a->id}, {"kind", kind},
-                  {"source", source}, {"state", "unack"}, {"message", message}},
-             run);
-    alarms_.push_back(std::move(a));
-    alarms_dirty_ = true;
+    alarms_.Raise(AlarmCondition{key, kind, source, priority, message, run, engine_alarm}, now_,
+                  &alarm_events_);
   };
   for (std::size_t i = 0; i < table_.size(); ++i) {
     const auto& name = table_.info(i).name;
@@ -1038,45 +958,10 @@ void Host::EvaluateAlarms() {
                   run->id, a.seq);
   }
   // Conditions that cleared; shelving that expired.
-  for (auto it = alarms_.begin(); it != alarms_.end();) {
-    HostAlarm& a = **it;
-    if (a.shelved && now_ >= a.shelved_until) {
-      a.shelved = false;
-      alarms_dirty_ = true;
-    }
-    if (!a.seen && a.active) {
-      a.active = false;
-      a.cleared = now_;
-      alarms_dirty_ = true;
-      AddEvent(Json{{"t", now_}, {"type", "alarm-state"}, {"alarm", a.id}, {"kind", a.kind},
-                    {"source", a.source}, {"state", a.acked ? "normal" : "rtn-unack"}},
-               a.run);
-    }
-    if (!a.active && a.acked && !a.shelved) {
-      it = alarms_.erase(it);
-      alarms_dirty_ = true;
-    } else {
-      ++it;
-    }
-  }
+  alarms_.EndEvaluation(now_, &alarm_events_);
+  for (const AlarmEvent& e : alarm_events_) AddEvent(AlarmEventJson(e), e.run);
 }
 
-Json Host::AlarmJson(const HostAlarm& a) const {
-  Json j;
-  j["id"] = a.id;
-  j["kind"] = a.kind;
-  j["source"] = a.source;
-  j["priority"] = a.priority;
-  j["message"] = a.message;
-  j["state"] = a.State();
-  j["active"] = a.active;
-  j["acknowledged"] = a.acked;
-  j["raised"] = a.raised;
-  j["cleared"] = a.cleared ? Json(*a.cleared) : Json(nullptr);
-  j["shelved_until"] = a.shelved ? Json(a.shelved_until) : Json(nullptr);
-  j["run"] = a.run.empty() ? Json(nullptr) : Json(a.run);
-  return j;
-}
 
 namespace {
 
@@ -1198,11 +1083,10 @@ void Host::Publish() {
     }
     snap->runs.push_back(r->json);
   }
-  if (alarms_dirty_ || !alarms_json_) {
+  if (alarms_.TakeChanged() || !alarms_json_) {
     Json a = Json::array();
-    for (const auto& x : alarms_) a.push_back(AlarmJson(*x));
+    for (const auto& x : alarms_.alarms()) a.push_back(AlarmJson(x));
     alarms_json_ = std::make_shared<const Json>(std::move(a));
-    alarms_dirty_ = false;
   }
   snap->alarms = alarms_json_;
   snap->loop.p50_us = lateness_->Percentile(0.50);
@@ -1220,10 +1104,7 @@ void Host::Publish() {
   const std::string g = CurrentGrade();
   snap->current_grade = g.empty() ? Json(nullptr) : Json(g);
   snap->plant_error = plant_error_;
-  {
-    std::lock_guard<std::mutex> lock(events_mutex_);
-    snap->event_seq = event_seq_;
-  }
+  snap->event_seq = events_.last_seq();
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
     snap->seq = ++snapshot_seq_;
@@ -1381,28 +1262,28 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
         throw std::invalid_argument("run " + run->id + ": a finished run in the journal");
       runs.push_back(std::move(run));
     }
-    std::vector<std::unique_ptr<HostAlarm>> alarms;
+    std::vector<Alarm> alarms;
     const Json& as = j.at("alarms");
     if (!as.is_array()) throw std::invalid_argument("journal.alarms: is not an array");
     for (std::size_t k = 0; k < as.size(); ++k) {
       const Json& aj = as[k];
       const std::string wk = "journal.alarms[" + std::to_string(k) + "]";
-      auto a = std::make_unique<HostAlarm>();
-      a->id = JournalGetInt(aj, "id", wk);
-      a->key = JournalGetString(aj, "key", wk);
-      a->kind = JournalGetString(aj, "kind", wk);
-      a->source = JournalGetString(aj, "source", wk);
-      a->priority = JournalGetString(aj, "priority", wk);
-      a->message = JournalGetString(aj, "message", wk);
-      a->run = JournalGetString(aj, "run", wk);
-      a->engine_alarm = JournalGetInt(aj, "engine_alarm", wk);
-      a->active = JournalGetBool(aj, "active", wk);
-      a->acked = JournalGetBool(aj, "acknowledged", wk);
-      a->shelved = JournalGetBool(aj, "shelved", wk);
-      a->shelved_until = JournalGetNumber(aj, "shelved_until", wk);
-      a->raised = JournalGetNumber(aj, "raised", wk);
+      Alarm a;
+      a.id = JournalGetInt(aj, "id", wk);
+      a.key = JournalGetString(aj, "key", wk);
+      a.kind = JournalGetString(aj, "kind", wk);
+      a.source = JournalGetString(aj, "source", wk);
+      a.priority = JournalGetString(aj, "priority", wk);
+      a.message = JournalGetString(aj, "message", wk);
+      a.run = JournalGetString(aj, "run", wk);
+      a.engine_alarm = JournalGetInt(aj, "engine_alarm", wk);
+      a.active = JournalGetBool(aj, "active", wk);
+      a.acked = JournalGetBool(aj, "acknowledged", wk);
+      a.shelved = JournalGetBool(aj, "shelved", wk);
+      a.shelved_until = JournalGetNumber(aj, "shelved_until", wk);
+      a.raised = JournalGetNumber(aj, "raised", wk);
       if (aj.contains("cleared") && !aj["cleared"].is_null())
-        a->cleared = JournalGetNumber(aj, "cleared", wk);
+        a.cleared = JournalGetNumber(aj, "cleared", wk);
       alarms.push_back(std::move(a));
     }
     const std::int64_t next_alarm = JournalGetInt(j, "next_alarm", w);
@@ -1417,9 +1298,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
 
     // Commit.
     runs_ = std::move(runs);
-    alarms_ = std::move(alarms);
-    alarms_dirty_ = true;
-    next_alarm_ = next_alarm;
+    alarms_.Restore(std::move(alarms), next_alarm);
     next_run_ = std::max(next_run_, next_run);
     scan_ = scan;
     next_scan_ = scan + 1;
@@ -1442,28 +1321,17 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
       std::vector<std::string> cols;
       std::vector<store::TrendRecord> samples;
       if (options_.store->Trend(r->id, -1e300, 1e300, &cols, &samples, &error) && cols == columns) {
-        std::lock_guard<std::mutex> lock(trend_mutex_);
         for (auto& t : samples) {
           if (t.values.size() != columns.size()) continue;
           std::vector<double> row;
           row.reserve(columns.size() + 1);
           row.push_back(t.time);
           row.insert(row.end(), t.values.begin(), t.values.end());
-          trend_.push_back(std::move(row));
+          trend_->Add(std::move(row));
         }
-        while (trend_.size() > options_.trend_capacity) trend_.pop_front();
       }
     }
-    std::sort(old.begin(), old.end(), [](const auto& a, const auto& b) {
-      return a.second.value("seq", std::uint64_t{0}) < b.second.value("seq", std::uint64_t{0});
-    });
-    {
-      std::lock_guard<std::mutex> lock(events_mutex_);
-      events_.clear();
-      for (auto& e : old) events_.push_back(std::move(e));
-      while (events_.size() > options_.event_capacity) events_.pop_front();
-      event_seq_ = std::max(event_seq_, last_seq);
-    }
+    events_.Reload(std::move(old), last_seq);
     // Every run restored; one that was running is held: the operator decides to resume.
     const double downtime = std::max(0.0, store::WallNow() - saved);
     for (auto& r : runs_) {
@@ -1491,7 +1359,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     journal_saved_ = true;
     journal_due_ = true;
     last_journal_t_ = now_;
-    journal_event_seq_ = event_seq_;
+    journal_event_seq_ = events_.last_seq();
     return true;
   } catch (const std::exception& e) {
     *why = e.what();
@@ -1521,9 +1389,8 @@ RecoveryReport Host::Recover(bool discard_unfitting) {
   // Event sequence numbers continue over the whole life of the store, so that a client
   // resuming with the last seq it saw gets exactly what came after it.
   if (const auto last = st->LastEventSeq(&error)) {
-    std::lock_guard<std::mutex> lock(events_mutex_);
-    event_seq_ = std::max<std::uint64_t>(event_seq_, static_cast<std::uint64_t>(*last));
-    journal_event_seq_ = event_seq_;
+    events_.ContinueAfter(static_cast<std::uint64_t>(*last));
+    journal_event_seq_ = events_.last_seq();
   } else {
     rep.ok = false;
     rep.messages.push_back("cannot read the events of the store: " + error);

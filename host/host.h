@@ -57,8 +57,11 @@
 
 #include "engine/command.h"
 #include "engine/instance.h"
+#include "host/alarms.h"
+#include "host/event_log.h"
 #include "host/library_source.h"
 #include "host/plant_setup.h"
+#include "host/trend_buffer.h"
 #include "live/stepper.h"
 #include "store/recorder.h"
 #include "store/store.h"
@@ -210,8 +213,8 @@ class Host {
   /// `limit`, oldest first. *last: the newest sequence number.
   std::vector<Json> EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
                                 std::uint64_t* last) const;
-  /// Trend samples with since <= t <= until, columnar (docs/api.md).
-  Json Trend(double since, double until) const;
+  /// Trend samples with since <= t <= until, a series per tag in table order (tag_info()).
+  TrendWindow Trend(double since, double until) const { return trend_->Between(since, until); }
 
   // Immutable descriptions (any thread).
   const std::vector<tags::TagInfo>& tag_info() const { return tag_info_; }
@@ -229,7 +232,6 @@ class Host {
 
  private:
   struct Run;
-  struct HostAlarm;
   struct Lateness;
 
   explicit Host(const HostOptions& options);
@@ -259,7 +261,6 @@ class Host {
   void EvaluateAlarms();
   void Publish();
   Json RunJson(const Run& run) const;
-  Json AlarmJson(const HostAlarm& a) const;
   Run* FindRun(const std::string& id);
   Run* CurrentRun();
   std::string CurrentGrade() const;
@@ -279,8 +280,8 @@ class Host {
   std::unique_ptr<live::Stepper> stepper_;  ///< the scan, shared with `gradeflow run`
   bool stepped_{false};                     ///< Start() or RunScans() has begun (took the first trend sample)
   std::vector<std::unique_ptr<Run>> runs_;
-  std::vector<std::unique_ptr<HostAlarm>> alarms_;
-  std::int64_t next_alarm_{1};
+  AlarmList alarms_;
+  std::vector<AlarmEvent> alarm_events_;  ///< scratch of an evaluation (keeps its capacity)
   std::int64_t scan_{0};
   std::int64_t next_scan_{0};  ///< 0 at a fresh start (scan 0 runs at t = 0), else scan_ + 1
   double now_{0};
@@ -289,7 +290,6 @@ class Host {
   std::unique_ptr<Lateness> work_time_;  ///< scan work time, same histogram
   double next_trend_{0};
   std::int64_t last_publish_ns_{0};
-  bool alarms_dirty_{true};
   std::shared_ptr<const Json> alarms_json_;
   std::vector<Request> work_;
   std::int64_t next_run_{1};
@@ -326,11 +326,8 @@ class Host {
   std::uint64_t snapshot_seq_{0};
   std::mutex callback_mutex_;
   std::function<void()> on_publish_;
-  mutable std::mutex events_mutex_;
-  std::deque<std::pair<std::string, Json>> events_;  ///< (run, event with "seq")
-  std::uint64_t event_seq_{0};
-  mutable std::mutex trend_mutex_;
-  std::deque<std::vector<double>> trend_;  ///< t, then every tag in table order
+  EventLog events_;
+  std::unique_ptr<TrendBuffer> trend_;  ///< made with the tag table (Create)
   std::atomic<bool> stop_{false};
   std::atomic<bool> realtime_active_{false};
   std::thread thread_;

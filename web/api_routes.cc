@@ -170,6 +170,18 @@ void AnswerEvents(RouteCall& c, const host::Host& h, const std::string& run) {
   c.Answer(JsonResponse(200, Json{{"events", a}, {"last", last}}));
 }
 
+/// Trend samples between since and until, columnar (docs/api.md): {"t": [...], "series":
+/// {tag: [...]}} with every tag in table order.
+Json TrendJson(const host::Host& h, double since, double until) {
+  host::TrendWindow w = h.Trend(since, until);
+  Json series = Json::object();
+  for (std::size_t i = 0; i < w.series.size(); ++i) series[h.tag_info()[i].name] = std::move(w.series[i]);
+  Json j;
+  j["t"] = std::move(w.t);
+  j["series"] = std::move(series);
+  return j;
+}
+
 }  // namespace
 
 /// The handlers of the live plant's routes. A friend of Api: they reach the host, the options
@@ -518,7 +530,7 @@ struct ApiRoutes {
     double until = (*run)["ended"].is_null() ? snap->time : (*run)["ended"].get<double>();
     HttpResponse err;
     if (!c.query.Number("since", &since, &err) || !c.query.Number("until", &until, &err)) return c.Answer(err);
-    Json j = H(c).Trend(std::max(since, (*run)["started"].get<double>()), until);
+    Json j = TrendJson(H(c), std::max(since, (*run)["started"].get<double>()), until);
     j["start"] = (*run)["started"];
     j["end"] = (*run)["ended"];
     j["predicted"] = (*run)["predicted"];
@@ -529,7 +541,7 @@ struct ApiRoutes {
     double since = 0, until = H(c).snapshot()->time;
     HttpResponse err;
     if (!c.query.Number("since", &since, &err) || !c.query.Number("until", &until, &err)) return c.Answer(err);
-    c.Answer(JsonResponse(200, H(c).Trend(since, until)));
+    c.Answer(JsonResponse(200, TrendJson(H(c), since, until)));
   }
 
   // ---- alarms ----

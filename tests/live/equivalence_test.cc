@@ -161,13 +161,14 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
     j.erase("run");
     tr.events.push_back(std::move(j));
   }
-  const Json trend(h->Trend(0, 1e9));
-  for (const auto& v : trend["t"]) tr.t.push_back(v.get<double>());
+  const host::TrendWindow trend = h->Trend(0, 1e9);
+  tr.t = trend.t;
   for (const auto& info : h->tag_info()) tr.tags.push_back(info.name);
+  EXPECT_EQ(trend.series.size(), tr.tags.size());
   tr.values.assign(tr.t.size(), std::vector<double>(tr.tags.size()));
-  for (std::size_t c = 0; c < tr.tags.size(); ++c) {
-    const auto& col = trend["series"][tr.tags[c]];
-    for (std::size_t i = 0; i < tr.t.size(); ++i) tr.values[i][c] = col[i].get<double>();
+  for (std::size_t c = 0; c < tr.tags.size() && c < trend.series.size(); ++c) {
+    const auto& col = trend.series[c];
+    for (std::size_t i = 0; i < tr.t.size(); ++i) tr.values[i][c] = col[i];
   }
   tr.scans = scans;
   return tr;

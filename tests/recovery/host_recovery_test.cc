@@ -273,7 +273,7 @@ TEST(HostRecovery, ARestoredRunIsHeldWhereItWasAndCompletesAfterResume) {
   bool acknowledged = false;
   for (const auto& e : events) acknowledged |= e["type"] == "acknowledgement";
   EXPECT_TRUE(acknowledged) << "the acknowledgement before the restart is in the run's events";
-  EXPECT_FALSE(h->Trend(0, 1e9)["t"].empty());
+  EXPECT_FALSE(h->Trend(0, 1e9).t.empty());
 
   // The operator resumes; the change runs to its end, acknowledged step by step.
   Reply r = Command(*h, "r1", engine::CommandKind::kResume);
