@@ -39,9 +39,9 @@ void SleepUntilNs(std::int64_t ns) {
 
 Json Bound(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
-Json Error(int status, const std::string& message, const std::string& field = "") {
+/// A refusal's body: what and, for a field of the request, which (web/ adds the status).
+Json Error(const std::string& message, const std::string& field = "") {
   Json j;
-  j["status"] = status;
   j["error"] = message;
   if (!field.empty()) j["field"] = field;
   return j;
@@ -70,7 +70,7 @@ std::string RoleOf(const std::string& name, const plants::Simulator& sim) {
 std::optional<Json> GradeRefusal(const std::string& chart, const std::string& from,
                                  const std::string& current) {
   if (from.empty() || from == current) return std::nullopt;
-  Json e = Error(409, "chart '" + chart + "' starts from grade " + from + ", but the plant is " +
+  Json e = Error("chart '" + chart + "' starts from grade " + from + ", but the plant is " +
                           (current.empty() ? std::string("between grades (no grade's stationary "
                                                          "levels within 0.1 cm)")
                                            : "at grade " + current) +
@@ -344,7 +344,7 @@ void Host::Stop() {
     left.swap(queue_);
   }
   for (auto& r : left)
-    if (r.done) r.done({503, Error(503, "the control loop has stopped")});
+    if (r.done) r.done({Outcome::kUnavailable, Error("the control loop has stopped")});
 }
 
 bool Host::Submit(Request request) {
@@ -356,9 +356,9 @@ bool Host::Submit(Request request) {
       if (!approval) {
         Reply reply;
         if (!error.empty()) {
-          reply = {503, Error(503, "cannot check the approval of chart '" + lc->id + "': " + error)};
+          reply = {Outcome::kUnavailable, Error("cannot check the approval of chart '" + lc->id + "': " + error)};
         } else {
-          reply = {403, Error(403, "chart '" + lc->id + "' (sha256 " + lc->hash.substr(0, 12) +
+          reply = {Outcome::kForbidden, Error("chart '" + lc->id + "' (sha256 " + lc->hash.substr(0, 12) +
                                        "\u2026) is not approved; an engineer approves it with "
                                        "`gradeflow approve`",
                               "chart")};
@@ -494,11 +494,11 @@ void Host::Handle(Request& r) {
     case Request::Op::kResetStats:
       lateness_->Reset();
       work_time_->Reset();
-      reply = {200, Json{{"status", "reset"}}};
+      reply = {Outcome::kDone, Json{{"status", "reset"}}};
       break;
   }
-  if (reply.status < 300 && r.op != Request::Op::kResetStats) journal_due_ = true;
-  if (reply.status == 200 && r.next) {
+  if (reply.ok() && r.op != Request::Op::kResetStats) journal_due_ = true;
+  if (reply.outcome == Outcome::kDone && r.next) {
     if (!r.next->done) r.next->done = std::move(r.done);
     std::lock_guard<std::mutex> lock(queue_mutex_);
     queue_.push_back(std::move(*r.next));
@@ -516,22 +516,22 @@ void Host::Handle(Request& r) {
 
 Reply Host::StartRun(const Request& r) {
   const LibraryChart* lc = library_.Find(r.chart);
-  if (!lc) return {404, Error(404, "field 'chart': no chart '" + r.chart + "' in the library", "chart")};
+  if (!lc) return {Outcome::kNotFound, Error("field 'chart': no chart '" + r.chart + "' in the library", "chart")};
   for (const auto& run : runs_) {
     const RunState s = run->instance->state().run_state;
     if (!Terminal(s)) {
-      Json e = Error(409, "run " + run->id + " (" + run->chart_id + ") is " +
+      Json e = Error("run " + run->id + " (" + run->chart_id + ") is " +
                               engine::RunStateName(s) +
                               ": one grade change runs per plant unit at a time");
       e["run"] = run->id;
       e["run_state"] = engine::RunStateName(s);
-      return {409, e};
+      return {Outcome::kConflict, e};
     }
   }
   std::string from_grade;
   if (lc->info.contains("from") && lc->info["from"].is_string()) from_grade = lc->info["from"].get<std::string>();
   if (r.start)
-    if (auto refusal = GradeRefusal(lc->id, from_grade, CurrentGrade())) return {409, *refusal};
+    if (auto refusal = GradeRefusal(lc->id, from_grade, CurrentGrade())) return {Outcome::kConflict, *refusal};
   auto run = std::make_unique<Run>();
   run->id = "r" + std::to_string(next_run_);
   run->chart_id = lc->id;
@@ -546,7 +546,7 @@ Reply Host::StartRun(const Request& r) {
   try {
     run->instance = std::make_unique<engine::Instance>(lc->chart, &table_, io);
   } catch (const std::invalid_argument& e) {
-    return {409, Error(409, std::string("chart '") + lc->id + "' does not fit the plant: " + e.what(), "chart")};
+    return {Outcome::kConflict, Error(std::string("chart '") + lc->id + "' does not fit the plant: " + e.what(), "chart")};
   }
   run->started = now_;
   live::ChartStart how;
@@ -556,9 +556,9 @@ Reply Host::StartRun(const Request& r) {
   how.reason = r.reason;
   const auto res = live::StartChart(run->instance.get(), how, now_);
   if (r.start && !res.accepted()) {
-    Json e = Error(409, "start refused: " + res.message);
+    Json e = Error("start refused: " + res.message);
     e["valid_commands"] = res.valid;
-    return {409, e};
+    return {Outcome::kConflict, e};
   }
   Run& ref = *run;
   runs_.push_back(std::move(run));
@@ -584,35 +584,35 @@ Reply Host::StartRun(const Request& r) {
   ref.json = std::make_shared<const Json>(RunJson(ref));
   ref.json_scan = ref.instance->state().scan;
   Publish();
-  return {201, *ref.json};
+  return {Outcome::kCreated, *ref.json};
 }
 
 Reply Host::Command(const Request& r) {
   Run* run = FindRun(r.run);
-  if (!run) return {404, Error(404, "no run '" + r.run + "'")};
+  if (!run) return {Outcome::kNotFound, Error("no run '" + r.run + "'")};
   engine::Instance& in = *run->instance;
   const auto& c = in.chart();
   const auto& cmd = r.command;
   if (cmd.kind == CommandKind::kFire && c.FindTransition(cmd.transition) == charts::kNone)
-    return {400, Error(400, "field 'transition': no transition '" + cmd.transition + "' in chart '" +
+    return {Outcome::kInvalid, Error("field 'transition': no transition '" + cmd.transition + "' in chart '" +
                                 run->chart_id + "'", "transition")};
   if (cmd.kind == CommandKind::kStep && c.FindStep(cmd.step) == charts::kNone)
-    return {400, Error(400, "field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step")};
+    return {Outcome::kInvalid, Error("field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step")};
   if (cmd.kind == CommandKind::kMode && !cmd.macro.empty()) {
     const charts::Index m = c.FindStep(cmd.macro);
     if (m == charts::kNone || c.step(m).kind != charts::StepKind::kMacro)
-      return {400, Error(400, "field 'macro': no macro step '" + cmd.macro + "' in chart '" +
+      return {Outcome::kInvalid, Error("field 'macro': no macro step '" + cmd.macro + "' in chart '" +
                                   run->chart_id + "'", "macro")};
   }
   if (cmd.kind == CommandKind::kSet) {
-    if (!FindTag(cmd.tag)) return {400, Error(400, "field 'tag': no tag '" + cmd.tag + "'", "tag")};
+    if (!FindTag(cmd.tag)) return {Outcome::kInvalid, Error("field 'tag': no tag '" + cmd.tag + "'", "tag")};
   }
   if (cmd.kind == CommandKind::kStart && in.state().run_state == RunState::kIdle)
     if (auto refusal = GradeRefusal(run->chart_id, run->from_grade, CurrentGrade())) {
       Json e = std::move(*refusal);
       e["run_state"] = engine::RunStateName(in.state().run_state);
       e["valid_commands"] = in.ValidCommands();
-      return {409, e};
+      return {Outcome::kConflict, e};
     }
   const RunState before = in.state().run_state;
   const auto res = in.Apply(cmd, now_);
@@ -632,9 +632,9 @@ Reply Host::Command(const Request& r) {
     Json j;
     j["status"] = "accepted";
     j["run"] = *run->json;
-    return {200, j};
+    return {Outcome::kDone, j};
   }
-  Json e = Error(409, res.message);
+  Json e = Error(res.message);
   e["run_state"] = engine::RunStateName(after);
   e["valid_commands"] = in.ValidCommands();
   if (res.status == engine::CommandResult::Status::kNeedsConfirmation) {
@@ -645,7 +645,7 @@ Reply Host::Command(const Request& r) {
                     {"present", p.present}, {"distance", p.distance()}});
     e["preview"] = pv;
   }
-  return {409, e};
+  return {Outcome::kConflict, e};
 }
 
 Reply Host::WriteTags(const Request& r) {
@@ -653,23 +653,23 @@ Reply Host::WriteTags(const Request& r) {
   // Check everything first: a refused request writes nothing.
   for (const auto& [name, v] : r.writes) {
     auto i = table_.Find(name);
-    if (!i) return {404, Error(404, "no tag '" + name + "'", name)};
+    if (!i) return {Outcome::kNotFound, Error("no tag '" + name + "'", name)};
     const auto& info = table_.info(*i);
     if (!table_.read_only(*i).empty())
-      return {403, Error(403, "tag '" + name + "' " + table_.read_only(*i) + ": it cannot be written", name)};
+      return {Outcome::kForbidden, Error("tag '" + name + "' " + table_.read_only(*i) + ": it cannot be written", name)};
     if (!table_.locked_by(*i).empty() && table_.locked_by(*i) != writer)
-      return {403, Error(403, "tag '" + name + "': " + table_.lock_reason(*i), name)};
-    if (!std::isfinite(v)) return {400, Error(400, "tag '" + name + "': the value is not finite", name)};
+      return {Outcome::kForbidden, Error("tag '" + name + "': " + table_.lock_reason(*i), name)};
+    if (!std::isfinite(v)) return {Outcome::kInvalid, Error("tag '" + name + "': the value is not finite", name)};
     if ((info.min && v < *info.min) || (info.max && v > *info.max))
-      return {400, Error(400, "tag '" + name + "': " + FormatSignificant(v, 6) + " is outside [" +
+      return {Outcome::kInvalid, Error("tag '" + name + "': " + FormatSignificant(v, 6) + " is outside [" +
                                   (info.min ? FormatSignificant(*info.min, 6) : "-inf") + ", " +
                                   (info.max ? FormatSignificant(*info.max, 6) : "inf") + "]", name)};
     const std::string& owner = table_.claimant(*i);
     if (!owner.empty() && owner != writer && !r.takeover) {
-      Json e = Error(409, "tag '" + name + "' is owned by " + owner +
+      Json e = Error("tag '" + name + "' is owned by " + owner +
                               "; write with \"takeover\": true to take it over", name);
       e["owner"] = owner;
-      return {409, e};
+      return {Outcome::kConflict, e};
     }
   }
   Run* run = CurrentRun();
@@ -687,10 +687,10 @@ Reply Host::WriteTags(const Request& r) {
       const auto res = run->instance->Apply(set, now_);
       DrainEvents(*run);
       run->dirty = true;
-      if (!res.accepted()) return {409, Error(409, res.message, name)};
+      if (!res.accepted()) return {Outcome::kConflict, Error(res.message, name)};
     } else {
       const auto st = table_.CheckedWrite(name, v, now_, writer, r.takeover, &why);
-      if (st != tags::TagTable::WriteStatus::kOk) return {409, Error(409, why, name)};
+      if (st != tags::TagTable::WriteStatus::kOk) return {Outcome::kConflict, Error(why, name)};
       AddEvent(Json{{"t", now_}, {"type", "set"}, {"tag", name}, {"value", v}, {"user", writer},
                     {"reason", r.reason}},
                "");
@@ -702,24 +702,24 @@ Reply Host::WriteTags(const Request& r) {
   for (const auto& [name, v] : r.writes) vals[name] = table_.value(*table_.Find(name));
   j["values"] = vals;
   Publish();
-  return {200, j};
+  return {Outcome::kDone, j};
 }
 
 Reply Host::AlarmAction(const Request& r) {
-  using Outcome = AlarmActionResult::Outcome;
+  using Acted = AlarmActionResult::Outcome;
   AlarmActionResult res = alarms_.Act(r.alarm, r.action, r.duration, now_, r.user, r.reason);
   switch (res.outcome) {
-    case Outcome::kNoSuchAlarm:
-      return {404, Error(404, "no alarm " + std::to_string(r.alarm) + " in the alarm list")};
-    case Outcome::kUnknownAction:
-      return {400, Error(400, "unknown alarm action '" + r.action + "'")};
-    case Outcome::kRefused: {
-      Json e = Error(409, "alarm " + std::to_string(res.alarm.id) + " is " + std::string(res.alarm.State()) +
+    case Acted::kNoSuchAlarm:
+      return {Outcome::kNotFound, Error("no alarm " + std::to_string(r.alarm) + " in the alarm list")};
+    case Acted::kUnknownAction:
+      return {Outcome::kInvalid, Error("unknown alarm action '" + r.action + "'")};
+    case Acted::kRefused: {
+      Json e = Error("alarm " + std::to_string(res.alarm.id) + " is " + std::string(res.alarm.State()) +
                               ": " + res.why);
       e["alarm"] = AlarmJson(res.alarm);
-      return {409, e};
+      return {Outcome::kConflict, e};
     }
-    case Outcome::kDone:
+    case Acted::kDone:
       break;
   }
   // A chart's supervision alarm is acknowledged in its instance too (before the event).
@@ -739,7 +739,7 @@ Reply Host::AlarmAction(const Request& r) {
   Json result = AlarmJson(res.alarm);
   if (res.normal) result["state"] = "normal";
   Publish();
-  return {200, result};
+  return {Outcome::kDone, result};
 }
 
 void Host::DrainEvents(Run& run) {

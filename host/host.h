@@ -131,10 +131,23 @@ struct Snapshot {
   std::string plant_error;     ///< non-empty when the simulation failed
 };
 
-/// The answer to a request: an HTTP-like status and a JSON body.
+/// What a request came to, in the live core's terms (web/ maps it to an HTTP status).
+enum class Outcome : std::uint8_t {
+  kDone,         ///< applied
+  kCreated,      ///< applied: a run was created
+  kInvalid,      ///< names what the chart or the plant does not have, or a value out of range
+  kForbidden,    ///< nobody may do it now: a read-only or locked tag, a chart without approval
+  kNotFound,     ///< no such run, chart, tag or alarm
+  kConflict,     ///< not possible in the present state (of the run, the tag, the alarm)
+  kUnavailable,  ///< the loop has stopped, or the approvals cannot be read
+};
+
+/// The answer to a request: its outcome, and the result (kDone, kCreated) or the refusal
+/// ({"error": what, "field": which field of the request, when one, and the state's details}).
 struct Reply {
-  int status{200};
+  Outcome outcome{Outcome::kDone};
   Json body;
+  bool ok() const { return outcome == Outcome::kDone || outcome == Outcome::kCreated; }
 };
 
 /// A request to the control loop.
@@ -152,7 +165,7 @@ struct Request {
   std::string action;           ///< kAlarm: acknowledge, shelve, unshelve
   double duration{3600};        ///< kAlarm shelve (s of plant time)
   std::string user, reason;
-  /// Called once, on the loop thread (or at once when the host stops first).
+  /// Called once, on the thread the header's map names (or at once when the host stops first).
   std::function<void(Reply)> done;
   /// Applied at the next scan when this request succeeds (e.g. a loop's manual output after
   /// its switch to manual, which the DCS takes at its next execution); it answers instead.
@@ -193,12 +206,12 @@ class Host {
   /// does. Requests submitted before are handled at the first of them; then a snapshot is
   /// published. @throws std::logic_error while the loop thread runs, or with a recorder.
   void RunScans(std::int64_t n);
-  /// Stops the loop thread; pending requests are answered with 503.
+  /// Stops the loop thread; pending requests are answered kUnavailable.
   void Stop();
 
   /// Queues a request. @returns false (and does not call done) when the queue is full.
   /// With a store, a kStartRun of a chart without an approval in force for its content hash is
-  /// answered 403 at once (on the calling thread).
+  /// answered kForbidden at once (on the calling thread).
   bool Submit(Request request);
 
   /// Records the recorder refused because its queue was full (counted on the loop thread).

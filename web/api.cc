@@ -23,7 +23,31 @@ namespace {
 using host::Reply;
 using host::Request;
 
-HttpResponse FromReply(const Reply& rep) { return JsonResponse(rep.status, rep.body); }
+/// The HTTP status of a live-core outcome (docs/api.md, "Errors").
+int HttpStatus(host::Outcome o) {
+  switch (o) {
+    case host::Outcome::kDone: return 200;
+    case host::Outcome::kCreated: return 201;
+    case host::Outcome::kInvalid: return 400;
+    case host::Outcome::kForbidden: return 403;
+    case host::Outcome::kNotFound: return 404;
+    case host::Outcome::kConflict: return 409;
+    case host::Outcome::kUnavailable: return 503;
+  }
+  return 500;
+}
+
+/// A reply as an HTTP answer: the result as it is; a refusal as the API's error body, which
+/// begins with its status.
+HttpResponse FromReply(const Reply& rep) {
+  const int status = HttpStatus(rep.outcome);
+  if (rep.ok()) return JsonResponse(status, rep.body);
+  Json body;
+  body["status"] = status;
+  if (rep.body.is_object())
+    for (const auto& [k, v] : rep.body.items()) body[k] = v;
+  return JsonResponse(status, body);
+}
 
 bool IsWrite(const std::string& method) { return method != "GET" && method != "HEAD"; }
 

@@ -292,7 +292,7 @@ struct ApiRoutes {
     const std::size_t idx = *i;
     host::Host* hp = &h;
     A(c).Submit(std::move(r), std::move(c.done), [hp, idx](const Reply& rep, HttpResponse* resp) {
-      if (rep.status == 200) resp->body = Dump(TagJson(*hp, *hp->snapshot(), idx));
+      if (rep.ok()) resp->body = Dump(TagJson(*hp, *hp->snapshot(), idx));
     });
   }
   static std::optional<std::size_t> FindLoop(const host::Host& h, const std::string& name) {
@@ -374,7 +374,7 @@ struct ApiRoutes {
     const std::size_t loop = *k;
     host::Host* hp = &h;
     A(c).Submit(std::move(r), std::move(c.done), [hp, loop](const Reply& rep, HttpResponse* resp) {
-      if (rep.status == 200) resp->body = Dump(LoopJson(*hp, *hp->snapshot(), loop));
+      if (rep.ok()) resp->body = Dump(LoopJson(*hp, *hp->snapshot(), loop));
     });
   }
 
@@ -437,7 +437,7 @@ struct ApiRoutes {
     if (!H(c).library().Find(r.chart))
       return c.Answer(Api::Error(404, "field 'chart': no chart '" + r.chart + "' in the library", "chart"));
     A(c).Submit(std::move(r), std::move(c.done), [](const Reply& rep, HttpResponse* resp) {
-      if (rep.status == 201) resp->headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
+      if (rep.outcome == host::Outcome::kCreated) resp->headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
     });
   }
   /// The run of the path's {id} in the snapshot; answers 404 when there is none.

@@ -37,7 +37,7 @@ struct Trace {
   std::int64_t scans{0};
   int exit_code{0};
   int alarm_states{0};  ///< the live host's alarm-list events
-  std::vector<int> replies;  ///< the live host's answers to the script's commands, in order
+  std::vector<host::Outcome> replies;  ///< the live host's answers to the script's commands, in order
 };
 
 /// The command script as engine commands (the headless runner's form).
@@ -120,15 +120,15 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
   std::vector<std::string> warnings;
   h->SetLibrary(host::LibrarySource::Load(dir, {}, h->Catalog(), &warnings));
   auto submit = [&](host::Request r) {
-    r.done = [&tr](host::Reply reply) { tr.replies.push_back(reply.status); };
+    r.done = [&tr](host::Reply reply) { tr.replies.push_back(reply.outcome); };
     EXPECT_TRUE(h->Submit(std::move(r)));
   };
   host::Request start;
   start.op = host::Request::Op::kStartRun;
   start.chart = id;
   start.mode = mode;
-  int start_status = 0;
-  start.done = [&start_status](host::Reply r) { start_status = r.status; };
+  std::optional<host::Outcome> start_status;
+  start.done = [&start_status](host::Reply r) { start_status = r.outcome; };
   EXPECT_TRUE(h->Submit(std::move(start)));
   std::size_t next = 0;
   for (std::int64_t k = 0; k < scans; ++k) {
@@ -142,7 +142,7 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
     }
     h->RunScans(1);
     if (k == 0) {
-      EXPECT_EQ(start_status, 201) << id;
+      EXPECT_EQ(start_status, host::Outcome::kCreated) << id;
     }
   }
   EXPECT_EQ(tr.replies.size(), next) << "every command is answered";
@@ -188,12 +188,14 @@ void ExpectSame(const Trace& a, const Trace& b) {
     return s;
   };
   ASSERT_EQ(a.events.size(), b.events.size()) << "headless:\n" << all(a.events) << "live:\n" << all(b.events);
-  // Every command was answered; a refused one (409) is the one the log records as refused.
+  // Every command was answered; a refused one (in conflict with the state) is the one the
+  // log records as refused.
   std::size_t refusals = 0, refused = 0;
   for (const auto& e : a.events) refusals += e.value("type", "") == "refusal";
-  for (int status : b.replies) {
-    EXPECT_TRUE(status == 200 || status == 409) << status;
-    refused += status == 409;
+  for (host::Outcome outcome : b.replies) {
+    EXPECT_TRUE(outcome == host::Outcome::kDone || outcome == host::Outcome::kConflict)
+        << static_cast<int>(outcome);
+    refused += outcome == host::Outcome::kConflict;
   }
   EXPECT_EQ(refused, refusals);
   for (std::size_t i = 0; i < a.events.size(); ++i)

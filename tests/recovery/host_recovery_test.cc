@@ -168,12 +168,12 @@ bool HasActive(const Json& run, const std::string& id) {
 /// (macro step "Change") waits for its next acknowledgement. @returns the run as the host left it.
 Json RunUntilTheSecondRequest(Host& h) {
   Reply r = Start(h, "A-B");
-  EXPECT_EQ(r.status, 201) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
   EXPECT_TRUE(WaitFor([&] { return !RunOf(h, "r1")["requests"].empty(); }));
   const Json first = RunOf(h, "r1")["requests"][0];
   EXPECT_EQ(first["transition"], "Start");
   r = Command(h, "r1", engine::CommandKind::kAcknowledge, first["request"].get<std::int64_t>());
-  EXPECT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kDone) << r.body.dump();
   EXPECT_TRUE(WaitFor([&] {
     const Json run = RunOf(h, "r1");
     return HasActive(run, "Change") && !run["requests"].empty() &&
@@ -201,7 +201,7 @@ TEST(HostRecovery, AChartStartsOnlyWithAnApprovalInForce) {
   const std::string hash = h->library().Find("A-B")->hash;
   ASSERT_EQ(hash.size(), 64u);
   Reply r = Start(*h, "A-B");
-  EXPECT_EQ(r.status, 403) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << r.body.dump();
   const std::string e = r.body.value("error", "");
   EXPECT_NE(e.find("chart 'A-B' (sha256 " + hash.substr(0, 12)), std::string::npos) << e;
   EXPECT_NE(e.find("is not approved; an engineer approves it with `gradeflow approve`"),
@@ -209,13 +209,13 @@ TEST(HostRecovery, AChartStartsOnlyWithAnApprovalInForce) {
   EXPECT_TRUE(h->snapshot()->runs.empty()) << "a refused start creates no run";
   rec.Approve(h->library());
   r = Start(*h, "A-B");
-  EXPECT_EQ(r.status, 201) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
   std::string error;
   ASSERT_TRUE(rec.store->Revoke(hash, "eng", &error)) << error;
   r = Command(*h, "r1", engine::CommandKind::kAbort);
-  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.outcome, host::Outcome::kDone);
   r = Start(*h, "A-B");
-  EXPECT_EQ(r.status, 403) << "a revoked approval is not in force: " << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << "a revoked approval is not in force: " << r.body.dump();
   h->Stop();
   fs::remove_all(dir);
 }
@@ -277,7 +277,7 @@ TEST(HostRecovery, ARestoredRunIsHeldWhereItWasAndCompletesAfterResume) {
 
   // The operator resumes; the change runs to its end, acknowledged step by step.
   Reply r = Command(*h, "r1", engine::CommandKind::kResume);
-  ASSERT_EQ(r.status, 200) << r.body.dump();
+  ASSERT_EQ(r.outcome, host::Outcome::kDone) << r.body.dump();
   EXPECT_TRUE(WaitFor([&] {
     const Json run = RunOf(*h, "r1");
     if (run["run_state"] == "complete") return true;
@@ -343,7 +343,7 @@ TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
     rec.Approve(h->library());
     h->Start();
     const Reply r = Start(*h, "A-C");
-    EXPECT_EQ(r.status, 201) << r.body.dump();
+    EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
     EXPECT_EQ(r.body["id"], "r2");
     h->Stop();
   }
@@ -476,10 +476,10 @@ TEST(HostRecovery, EventsResumeExactlyAcrossRestarts) {
     rec.Approve(h->library());
     ASSERT_TRUE(h->Recover(false).ok);
     h->Start();
-    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);  // a server-wide event
-    EXPECT_EQ(Start(*h, "A-B").status, 201);
-    EXPECT_EQ(Command(*h, "r1", engine::CommandKind::kAbort).status, 200);
-    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).outcome, host::Outcome::kDone);  // a server-wide event
+    EXPECT_EQ(Start(*h, "A-B").outcome, host::Outcome::kCreated);
+    EXPECT_EQ(Command(*h, "r1", engine::CommandKind::kAbort).outcome, host::Outcome::kDone);
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).outcome, host::Outcome::kDone);
     h->Stop();
     ASSERT_TRUE(rec.recorder->Flush());
     all = h->EventsSince(0, 100000, "", &last);
@@ -505,7 +505,7 @@ TEST(HostRecovery, EventsResumeExactlyAcrossRestarts) {
       if (e.value("run", "") == "r1") run_want.push_back(e["seq"].get<std::uint64_t>());
     EXPECT_EQ(Seqs(h->EventsSince(0, 100000, "r1", &last2)), run_want);
     h->Start();
-    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).status, 200);
+    EXPECT_EQ(WriteTag(*h, "LC1.sp", 7.0).outcome, host::Outcome::kDone);
     const auto fresh = h->EventsSince(last, 100000, "", &last2);
     ASSERT_EQ(fresh.size(), 1u);
     EXPECT_GT(fresh[0]["seq"].get<std::uint64_t>(), last) << "a new event never reuses a seq";
