@@ -1130,283 +1130,312 @@ std::string Instance::Describe(Index ti) const {
   return out;
 }
 
+// ---- Commands ----
+//
+// Apply checks that the command is valid in the run state, then hands it to the part for its
+// kind. Each part checks the command against the chart and the state and either refuses it
+// (Refuse: a refusal event, nothing changed) or accepts it (Accept: a command event) and
+// carries it out. A mode change that would write values can instead ask for confirmation.
+
+/// One command being applied: what, when, and what came of it.
+struct Instance::Applying {
+  const Command& cmd;
+  double at;         ///< the time the command is applied (event time)
+  std::string text;  ///< the command as the event log shows it
+  CommandResult res;
+};
+
+void Instance::Refuse(Applying& a, std::string why) {
+  a.res.status = CommandResult::Status::kRefused;
+  a.res.message = std::move(why);
+  a.res.valid = ValidCommands();
+  Event& e = events_.emplace_back();
+  e.type = EventType::kRefused;
+  e.scan = state_.scan;
+  e.time = a.at;
+  e.text = a.text;
+  e.detail = a.res.message;
+}
+
+void Instance::Accept(Applying& a) {
+  a.res.status = CommandResult::Status::kAccepted;
+  Event& e = events_.emplace_back();
+  e.type = EventType::kCommand;
+  e.scan = state_.scan;
+  e.time = a.at;
+  e.text = a.text;
+}
+
 CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
   auto& s = state_;
-  const double at = now ? std::max(*now, s.clock) : s.clock;
-  event_time_ = at;
-  const Chart& c = *chart_;
-  CommandResult res;
-  const std::string text = CommandToJson(cmd);
-  auto refuse = [&](std::string why) {
-    res.status = CommandResult::Status::kRefused;
-    res.message = std::move(why);
-    res.valid = ValidCommands();
-    Event& e = events_.emplace_back();
-    e.type = EventType::kRefused;
-    e.scan = s.scan;
-    e.time = at;
-    e.text = text;
-    e.detail = res.message;
-    return res;
-  };
-  auto valid_here = [&] {
-    auto v = ValidCommands();
-    return std::find(v.begin(), v.end(), CommandName(cmd.kind)) != v.end();
-  };
-  if (!valid_here()) {
-    std::string list;
-    for (const auto& v : ValidCommands()) list += (list.empty() ? "" : ", ") + v;
-    return refuse(std::string("command '") + CommandName(cmd.kind) + "' is not valid in state '" +
-                  RunStateName(s.run_state) + "'; valid: " + list);
+  Applying a{cmd, now ? std::max(*now, s.clock) : s.clock, CommandToJson(cmd), {}};
+  event_time_ = a.at;
+  const auto valid = ValidCommands();
+  if (std::find(valid.begin(), valid.end(), CommandName(cmd.kind)) == valid.end()) {
+    Refuse(a, std::string("command '") + CommandName(cmd.kind) + "' is not valid in state '" +
+                  RunStateName(s.run_state) + "'; valid: " + JoinNames(valid));
+    return std::move(a.res);
   }
-  auto accept = [&] {
-    res.status = CommandResult::Status::kAccepted;
-    Event& e = events_.emplace_back();
-    e.type = EventType::kCommand;
-    e.scan = s.scan;
-    e.time = at;
-    e.text = text;
-  };
   ++stamp_;
   switch (cmd.kind) {
-    case CommandKind::kStart: {
-      // The chart owns the tags it writes while it runs.
-      std::string taken;
-      for (std::size_t i = 0; i < binding_.size(); ++i) {
-        const std::string& owner = table_->claimant(binding_[i]);
-        if (c.tags()[i].written && !owner.empty() && owner != options_.name)
-          taken += (taken.empty() ? "" : ", ") + c.tags()[i].name + " (" + owner + ")";
-      }
-      if (!taken.empty()) return refuse("tags the chart writes are owned by others: " + taken);
-      std::string fixed;
-      for (std::size_t i = 0; i < binding_.size(); ++i)
-        if (c.tags()[i].written && !table_->read_only(binding_[i]).empty())
-          fixed += (fixed.empty() ? "" : ", ") + c.tags()[i].name + " " +
-                   table_->read_only(binding_[i]);
-      if (!fixed.empty()) return refuse("the chart writes read-only tags: " + fixed);
-      lock_warned_.assign(binding_.size(), 0);
-      for (std::size_t i = 0; i < binding_.size(); ++i)
-        if (c.tags()[i].written) table_->Claim(binding_[i], options_.name);
-      accept();
-      ResetState();
-      s.initialise = true;
-      SetRunState(RunState::kRunning);
-      break;
-    }
+    case CommandKind::kStart: ApplyStart(a); break;
     case CommandKind::kHold:
-      accept();
+      Accept(a);
       SetRunState(RunState::kHeld);
       break;
     case CommandKind::kResume:
-      accept();
+      Accept(a);
       SetRunState(RunState::kRunning);
       break;
     case CommandKind::kStop:
-      accept();
+      Accept(a);
       WithdrawAll(WithdrawReason::kStopped);
       LapseQueued(LapseReason::kStopped);
       SetRunState(RunState::kStopped);
       break;
     case CommandKind::kAbort:
-      accept();
+      Accept(a);
       AbortAll();
       SetRunState(RunState::kAborted);
       break;
     case CommandKind::kReset:
-      accept();
+      Accept(a);
       ResetState();
       SetRunState(RunState::kIdle);
       break;
-    case CommandKind::kAcknowledge: {
-      if (cmd.request) {
-        Request* r = nullptr;
-        for (auto& q : s.requests)
-          if (q.seq == *cmd.request) r = &q;
-        if (!r) {
-          std::string pending;
-          for (const auto& q : s.requests)
-            pending += (pending.empty() ? "" : ", ") + std::to_string(q.seq) + " (" +
-                       c.transition_id(q.transition) + ")";
-          return refuse("no pending request " + std::to_string(*cmd.request) +
-                        (pending.empty() ? "; none is pending" : "; pending: " + pending));
-        }
-        if (r->acknowledged)
-          return refuse("request " + std::to_string(r->seq) + " is already acknowledged");
-        accept();
-        r->acknowledged = true;
-        Emit(EventType::kAcknowledged, r->transition, kNone, r->seq);
-      } else {
-        auto it = std::find_if(s.alarms.begin(), s.alarms.end(),
-                               [&](const Alarm& a) { return a.seq == *cmd.alarm; });
-        if (it == s.alarms.end()) {
-          std::string pending;
-          for (const auto& a : s.alarms)
-            pending += (pending.empty() ? "" : ", ") + std::to_string(a.seq) + " (" +
-                       c.step_id(a.step) + ")";
-          return refuse("no alarm " + std::to_string(*cmd.alarm) +
-                        (pending.empty() ? "; none is raised" : "; raised: " + pending));
-        }
-        accept();
-        Index step = it->step;
-        std::int64_t seq = it->seq;
-        s.alarms.erase(it);
-        // As in S7-GRAPH, the acknowledgement restarts the supervision time, from the moment
-        // of the acknowledgement (chart time does not advance while held).
-        s.supervision_from[U(step)] =
-            s.run_state == RunState::kRunning ? SnapTime(s.chart_time + (at - s.clock)) : s.chart_time;
-        s.timed_out[U(step)] = 0;
-        Emit(EventType::kAlarmAcknowledged, step, kNone, seq);
-      }
+    case CommandKind::kAcknowledge:
+      if (cmd.request) AcknowledgeRequest(a);
+      else AcknowledgeAlarm(a);
       break;
-    }
-    case CommandKind::kFire: {
-      Index ti = c.FindTransition(cmd.transition);
-      if (ti == kNone) return refuse("unknown transition '" + cmd.transition + "'");
-      if (EffectiveModeOfTransition(ti) != Mode::kManual)
-        return refuse("transition '" + cmd.transition + "' is in " +
-                      charts::ModeName(EffectiveModeOfTransition(ti)) +
-                      " mode; the operator fires transitions in manual mode");
-      if (!Enabled(ti)) {
-        std::string inactive;
-        for (Index f : c.transition(ti).from)
-          if (!s.active[U(f)]) inactive += (inactive.empty() ? "" : ", ") + c.step_id(f);
-        return refuse("transition '" + cmd.transition + "' is not enabled" +
-                      (inactive.empty() ? std::string(": the exit step of its macro step is not active")
-                                        : ": inactive preceding steps " + inactive));
-      }
-      if (std::find(s.forced_fire.begin(), s.forced_fire.end(), ti) != s.forced_fire.end())
-        return refuse("transition '" + cmd.transition +
-                      "' is already commanded to fire at the next scan");
-      accept();
-      s.forced_fire.push_back(ti);
-      break;
-    }
-    case CommandKind::kStep: {
-      Index si = c.FindStep(cmd.step);
-      if (si == kNone) return refuse("unknown step '" + cmd.step + "'");
-      if (EffectiveModeOfStep(si) != Mode::kManual)
-        return refuse("step '" + cmd.step + "' is in " +
-                      charts::ModeName(EffectiveModeOfStep(si)) +
-                      " mode; steps are switched on and off in manual mode");
-      if (cmd.on && s.active[U(si)]) return refuse("step '" + cmd.step + "' is already active");
-      if (!cmd.on && !s.active[U(si)]) return refuse("step '" + cmd.step + "' is not active");
-      Index p = c.step(si).parent;
-      if (cmd.on && p != kNone && !s.active[U(p)])
-        return refuse("step '" + cmd.step + "' is inside macro step '" + c.step_id(p) +
-                      "', which is not active");
-      for (const auto& [queued, on] : s.forced_step)
-        if (queued == si)
-          return refuse("step '" + cmd.step + "' is already commanded to switch " +
-                        (on ? "on" : "off") + " at the next scan");
-      accept();
-      s.forced_step.emplace_back(si, cmd.on);
-      break;
-    }
-    case CommandKind::kMode: {
-      Index macro = kNone;
-      if (!cmd.macro.empty()) {
-        macro = c.FindStep(cmd.macro);
-        if (macro == kNone || c.step(macro).kind != StepKind::kMacro)
-          return refuse("'" + cmd.macro + "' is not a macro step");
-      }
-      auto in_scope = [&](Index step) {
-        if (macro == kNone) return true;
-        return step > macro && step < c.step(macro).inside_end;
-      };
-      // Modes of the active steps in scope, before and after.
-      std::vector<Mode> before;
-      for (Index a : s.active_list)
-        if (in_scope(a)) before.push_back(EffectiveModeOfStep(a));
-      const Mode saved_mode = s.mode;
-      const std::vector<std::uint8_t> saved_macro_modes = s.macro_mode;
-      if (macro == kNone) s.mode = cmd.mode;
-      else s.macro_mode[U(macro)] = cmd.clear ? 0 : static_cast<std::uint8_t>(1 + static_cast<int>(cmd.mode));
-      std::vector<Index> resumed;  // active steps in scope that leave manual mode
-      std::size_t k = 0;
-      for (Index a : s.active_list)
-        if (in_scope(a)) {
-          if (before[k] == Mode::kManual && EffectiveModeOfStep(a) != Mode::kManual)
-            resumed.push_back(a);
-          ++k;
-        }
-      if (!resumed.empty() && !cmd.confirm) {
-        // Show what will be written before it is confirmed.
-        s.mode = saved_mode;
-        s.macro_mode = saved_macro_modes;
-        res.status = CommandResult::Status::kNeedsConfirmation;
-        for (const auto& p : Suggestions())
-          if (std::find(resumed.begin(), resumed.end(), p.step) != resumed.end())
-            res.preview.push_back(p);
-        res.message = "leaving manual mode writes " + std::to_string(res.preview.size()) +
-                      " value(s); repeat with \"confirm\": true";
-        return res;
-      }
-      accept();
-      Emit(EventType::kMode, macro, kNone, 0, 0,
-           static_cast<std::uint8_t>(cmd.clear ? 255 : static_cast<int>(cmd.mode)));
-      // Queued operator firings and step switches that left manual mode are cancelled: the
-      // operator's manual actions do not carry over into automatic evolution.
-      for (std::size_t q = 0; q < s.forced_fire.size();) {
-        const Index ti = s.forced_fire[q];
-        if (EffectiveModeOfTransition(ti) == Mode::kManual) {
-          ++q;
-          continue;
-        }
-        Lapse(CommandKind::kFire, ti, LapseReason::kModeLeft);
-        s.forced_fire.erase(s.forced_fire.begin() + static_cast<std::ptrdiff_t>(q));
-      }
-      for (std::size_t q = 0; q < s.forced_step.size();) {
-        const auto [step, on] = s.forced_step[q];
-        if (EffectiveModeOfStep(step) == Mode::kManual) {
-          ++q;
-          continue;
-        }
-        Lapse(CommandKind::kStep, step, LapseReason::kModeLeft, kNone, on);
-        s.forced_step.erase(s.forced_step.begin() + static_cast<std::ptrdiff_t>(q));
-      }
-      // Active elements leaving manual write their present value now; N actions are asserted.
-      for (Index a : resumed) {
-        const Step& st = c.step(a);
-        if (st.kind == StepKind::kStepChange) Assign(st.tag, s.element_value[U(a)], a);
-        for (expr::Slot n : st.n_targets) Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, a);
-      }
-      // IEC boolean actions whose mode governs through a resumed step are written now.
-      for (std::size_t i = 0; i < c.iec_actions().size(); ++i) {
-        const auto& act = c.iec_actions()[i];
-        const auto& ac = s.actions[i];
-        if (act.boolean && ac.holder != kNone &&
-            std::find(resumed.begin(), resumed.end(), ac.holder) != resumed.end())
-          Assign(act.target, ac.q ? 1.0 : 0.0, ac.holder);
-      }
-      for (auto& by : s.suggested_by)
-        if (by != kNone && std::find(resumed.begin(), resumed.end(), by) != resumed.end()) by = kNone;
-      WriteOutputs();
-      break;
-    }
-    case CommandKind::kSet: {
-      auto idx = table_->Find(cmd.tag);
-      const std::string writer = cmd.user.empty() ? "operator" : cmd.user;
-      const std::string owner_before = idx ? table_->claimant(*idx) : std::string();
-      std::string why;
-      // CheckedWrite refuses before it changes anything.
-      if (table_->CheckedWrite(cmd.tag, cmd.value, at, writer, cmd.takeover, &why) !=
-          tags::TagTable::WriteStatus::kOk)
-        return refuse(why);
-      accept();
-      if (!owner_before.empty() && owner_before != writer) {
-        Event& e = events_.emplace_back();
-        e.type = EventType::kTakeover;
-        e.scan = s.scan;
-        e.time = at;
-        e.text = cmd.tag;
-        e.detail = writer + " took over from " + owner_before;
-      }
-      for (std::size_t i = 0; i < binding_.size(); ++i)
-        if (binding_[i] == *idx) s.slots[i] = table_->value(*idx);
-      break;
-    }
+    case CommandKind::kFire: ApplyFire(a); break;
+    case CommandKind::kStep: ApplyStep(a); break;
+    case CommandKind::kMode: ApplyMode(a); break;
+    case CommandKind::kSet: ApplySet(a); break;
   }
-  return res;
+  return std::move(a.res);
+}
+
+void Instance::ApplyStart(Applying& a) {
+  const Chart& c = *chart_;
+  // The chart owns the tags it writes while it runs.
+  std::string taken;
+  for (std::size_t i = 0; i < binding_.size(); ++i) {
+    const std::string& owner = table_->claimant(binding_[i]);
+    if (c.tags()[i].written && !owner.empty() && owner != options_.name)
+      taken += (taken.empty() ? "" : ", ") + c.tags()[i].name + " (" + owner + ")";
+  }
+  if (!taken.empty()) return Refuse(a, "tags the chart writes are owned by others: " + taken);
+  std::string fixed;
+  for (std::size_t i = 0; i < binding_.size(); ++i)
+    if (c.tags()[i].written && !table_->read_only(binding_[i]).empty())
+      fixed += (fixed.empty() ? "" : ", ") + c.tags()[i].name + " " + table_->read_only(binding_[i]);
+  if (!fixed.empty()) return Refuse(a, "the chart writes read-only tags: " + fixed);
+  lock_warned_.assign(binding_.size(), 0);
+  for (std::size_t i = 0; i < binding_.size(); ++i)
+    if (c.tags()[i].written) table_->Claim(binding_[i], options_.name);
+  Accept(a);
+  ResetState();
+  state_.initialise = true;
+  SetRunState(RunState::kRunning);
+}
+
+void Instance::AcknowledgeRequest(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  Request* r = nullptr;
+  for (auto& q : s.requests)
+    if (q.seq == *a.cmd.request) r = &q;
+  if (!r) {
+    std::string pending;
+    for (const auto& q : s.requests)
+      pending += (pending.empty() ? "" : ", ") + std::to_string(q.seq) + " (" + c.transition_id(q.transition) + ")";
+    return Refuse(a, "no pending request " + std::to_string(*a.cmd.request) +
+                         (pending.empty() ? "; none is pending" : "; pending: " + pending));
+  }
+  if (r->acknowledged) return Refuse(a, "request " + std::to_string(r->seq) + " is already acknowledged");
+  Accept(a);
+  r->acknowledged = true;
+  Emit(EventType::kAcknowledged, r->transition, kNone, r->seq);
+}
+
+void Instance::AcknowledgeAlarm(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  auto it = std::find_if(s.alarms.begin(), s.alarms.end(), [&](const Alarm& x) { return x.seq == *a.cmd.alarm; });
+  if (it == s.alarms.end()) {
+    std::string pending;
+    for (const auto& x : s.alarms)
+      pending += (pending.empty() ? "" : ", ") + std::to_string(x.seq) + " (" + c.step_id(x.step) + ")";
+    return Refuse(a, "no alarm " + std::to_string(*a.cmd.alarm) +
+                         (pending.empty() ? "; none is raised" : "; raised: " + pending));
+  }
+  Accept(a);
+  const Index step = it->step;
+  const std::int64_t seq = it->seq;
+  s.alarms.erase(it);
+  // As in S7-GRAPH, the acknowledgement restarts the supervision time, from the moment of the
+  // acknowledgement (chart time does not advance while held).
+  s.supervision_from[U(step)] =
+      s.run_state == RunState::kRunning ? SnapTime(s.chart_time + (a.at - s.clock)) : s.chart_time;
+  s.timed_out[U(step)] = 0;
+  Emit(EventType::kAlarmAcknowledged, step, kNone, seq);
+}
+
+void Instance::ApplyFire(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  const std::string& name = a.cmd.transition;
+  const Index ti = c.FindTransition(name);
+  if (ti == kNone) return Refuse(a, "unknown transition '" + name + "'");
+  if (EffectiveModeOfTransition(ti) != Mode::kManual)
+    return Refuse(a, "transition '" + name + "' is in " + charts::ModeName(EffectiveModeOfTransition(ti)) +
+                         " mode; the operator fires transitions in manual mode");
+  if (!Enabled(ti)) {
+    std::string inactive;
+    for (Index f : c.transition(ti).from)
+      if (!s.active[U(f)]) inactive += (inactive.empty() ? "" : ", ") + c.step_id(f);
+    return Refuse(a, "transition '" + name + "' is not enabled" +
+                         (inactive.empty() ? std::string(": the exit step of its macro step is not active")
+                                           : ": inactive preceding steps " + inactive));
+  }
+  if (std::find(s.forced_fire.begin(), s.forced_fire.end(), ti) != s.forced_fire.end())
+    return Refuse(a, "transition '" + name + "' is already commanded to fire at the next scan");
+  Accept(a);
+  s.forced_fire.push_back(ti);
+}
+
+void Instance::ApplyStep(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  const std::string& name = a.cmd.step;
+  const bool on = a.cmd.on;
+  const Index si = c.FindStep(name);
+  if (si == kNone) return Refuse(a, "unknown step '" + name + "'");
+  if (EffectiveModeOfStep(si) != Mode::kManual)
+    return Refuse(a, "step '" + name + "' is in " + charts::ModeName(EffectiveModeOfStep(si)) +
+                         " mode; steps are switched on and off in manual mode");
+  if (on && s.active[U(si)]) return Refuse(a, "step '" + name + "' is already active");
+  if (!on && !s.active[U(si)]) return Refuse(a, "step '" + name + "' is not active");
+  const Index p = c.step(si).parent;
+  if (on && p != kNone && !s.active[U(p)])
+    return Refuse(a, "step '" + name + "' is inside macro step '" + c.step_id(p) + "', which is not active");
+  for (const auto& [queued, queued_on] : s.forced_step)
+    if (queued == si)
+      return Refuse(a, "step '" + name + "' is already commanded to switch " + (queued_on ? "on" : "off") +
+                           " at the next scan");
+  Accept(a);
+  s.forced_step.emplace_back(si, on);
+}
+
+void Instance::ApplyMode(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  const Command& cmd = a.cmd;
+  Index macro = kNone;
+  if (!cmd.macro.empty()) {
+    macro = c.FindStep(cmd.macro);
+    if (macro == kNone || c.step(macro).kind != StepKind::kMacro)
+      return Refuse(a, "'" + cmd.macro + "' is not a macro step");
+  }
+  auto in_scope = [&](Index step) { return macro == kNone || (step > macro && step < c.step(macro).inside_end); };
+  // Modes of the active steps in scope, before and after.
+  std::vector<Mode> before;
+  for (Index x : s.active_list)
+    if (in_scope(x)) before.push_back(EffectiveModeOfStep(x));
+  const Mode saved_mode = s.mode;
+  const std::vector<std::uint8_t> saved_macro_modes = s.macro_mode;
+  if (macro == kNone) s.mode = cmd.mode;
+  else s.macro_mode[U(macro)] = cmd.clear ? 0 : static_cast<std::uint8_t>(1 + static_cast<int>(cmd.mode));
+  std::vector<Index> resumed;  // active steps in scope that leave manual mode
+  std::size_t k = 0;
+  for (Index x : s.active_list)
+    if (in_scope(x)) {
+      if (before[k] == Mode::kManual && EffectiveModeOfStep(x) != Mode::kManual) resumed.push_back(x);
+      ++k;
+    }
+  if (!resumed.empty() && !cmd.confirm) {
+    // Show what will be written before it is confirmed.
+    s.mode = saved_mode;
+    s.macro_mode = saved_macro_modes;
+    a.res.status = CommandResult::Status::kNeedsConfirmation;
+    for (const auto& p : Suggestions())
+      if (std::find(resumed.begin(), resumed.end(), p.step) != resumed.end()) a.res.preview.push_back(p);
+    a.res.message = "leaving manual mode writes " + std::to_string(a.res.preview.size()) +
+                    " value(s); repeat with \"confirm\": true";
+    return;
+  }
+  Accept(a);
+  Emit(EventType::kMode, macro, kNone, 0, 0, static_cast<std::uint8_t>(cmd.clear ? 255 : static_cast<int>(cmd.mode)));
+  CancelQueuedOutsideManual();
+  WriteResumed(resumed);
+}
+
+void Instance::CancelQueuedOutsideManual() {
+  // Queued operator firings and step switches that left manual mode are cancelled: the
+  // operator's manual actions do not carry over into automatic evolution.
+  auto& s = state_;
+  for (std::size_t q = 0; q < s.forced_fire.size();) {
+    const Index ti = s.forced_fire[q];
+    if (EffectiveModeOfTransition(ti) == Mode::kManual) {
+      ++q;
+      continue;
+    }
+    Lapse(CommandKind::kFire, ti, LapseReason::kModeLeft);
+    s.forced_fire.erase(s.forced_fire.begin() + static_cast<std::ptrdiff_t>(q));
+  }
+  for (std::size_t q = 0; q < s.forced_step.size();) {
+    const auto [step, on] = s.forced_step[q];
+    if (EffectiveModeOfStep(step) == Mode::kManual) {
+      ++q;
+      continue;
+    }
+    Lapse(CommandKind::kStep, step, LapseReason::kModeLeft, kNone, on);
+    s.forced_step.erase(s.forced_step.begin() + static_cast<std::ptrdiff_t>(q));
+  }
+}
+
+void Instance::WriteResumed(const std::vector<Index>& resumed) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  auto was_resumed = [&](Index step) { return std::find(resumed.begin(), resumed.end(), step) != resumed.end(); };
+  // Active elements leaving manual write their present value now; N actions are asserted.
+  for (Index x : resumed) {
+    const Step& st = c.step(x);
+    if (st.kind == StepKind::kStepChange) Assign(st.tag, s.element_value[U(x)], x);
+    for (expr::Slot n : st.n_targets) Assign(n, s.n_count[n] > 0 ? 1.0 : 0.0, x);
+  }
+  // IEC boolean actions whose mode governs through a resumed step are written now.
+  for (std::size_t i = 0; i < c.iec_actions().size(); ++i) {
+    const auto& act = c.iec_actions()[i];
+    const auto& ac = s.actions[i];
+    if (act.boolean && ac.holder != kNone && was_resumed(ac.holder)) Assign(act.target, ac.q ? 1.0 : 0.0, ac.holder);
+  }
+  for (auto& by : s.suggested_by)
+    if (by != kNone && was_resumed(by)) by = kNone;
+  WriteOutputs();
+}
+
+void Instance::ApplySet(Applying& a) {
+  auto& s = state_;
+  const Command& cmd = a.cmd;
+  auto idx = table_->Find(cmd.tag);
+  const std::string writer = cmd.user.empty() ? "operator" : cmd.user;
+  const std::string owner_before = idx ? table_->claimant(*idx) : std::string();
+  std::string why;
+  // CheckedWrite refuses before it changes anything.
+  if (table_->CheckedWrite(cmd.tag, cmd.value, a.at, writer, cmd.takeover, &why) != tags::TagTable::WriteStatus::kOk)
+    return Refuse(a, why);
+  Accept(a);
+  if (!owner_before.empty() && owner_before != writer) {
+    Event& e = events_.emplace_back();
+    e.type = EventType::kTakeover;
+    e.scan = s.scan;
+    e.time = a.at;
+    e.text = cmd.tag;
+    e.detail = writer + " took over from " + owner_before;
+  }
+  for (std::size_t i = 0; i < binding_.size(); ++i)
+    if (binding_[i] == *idx) s.slots[i] = table_->value(*idx);
 }
 
 }  // namespace gradeflow::engine

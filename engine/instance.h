@@ -288,6 +288,22 @@ class Instance {
             double value = 0, std::uint8_t code = 0);
   void SetRunState(RunState s);
   void AbortAll();
+
+  // Commands (Apply): one part per kind; each refuses or accepts (engine/instance.cc).
+  struct Applying;
+  void Refuse(Applying& a, std::string why);
+  void Accept(Applying& a);
+  void ApplyStart(Applying& a);
+  void AcknowledgeRequest(Applying& a);
+  void AcknowledgeAlarm(Applying& a);
+  void ApplyFire(Applying& a);
+  void ApplyStep(Applying& a);
+  void ApplyMode(Applying& a);
+  void ApplySet(Applying& a);
+  /// After a mode change: queued firings and step switches no longer in manual mode lapse.
+  void CancelQueuedOutsideManual();
+  /// After a mode change: the active elements that left manual mode write their values now.
+  void WriteResumed(const std::vector<Index>& resumed);
   void ReleaseTags();
   /// The first tag of bad quality a condition reads, or kNone.
   std::int64_t BadTagRead(const expr::Program& p) const;

@@ -23,7 +23,7 @@ namespace {
 using host::Reply;
 using host::Request;
 
-/// The HTTP status of a live-core outcome (docs/api.md, "Errors").
+/// The HTTP status of a live-core outcome (docs/api.md, "Conventions").
 int HttpStatus(host::Outcome o) {
   switch (o) {
     case host::Outcome::kDone: return 200;
