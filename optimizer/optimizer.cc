@@ -696,6 +696,247 @@ bool Solve(const Problem& problem, const SolveOptions& options, Solution* soluti
   return Solve(*plant, problem, options, solution, error);
 }
 
+namespace {
+
+// ---- Solve's phases ----
+
+/// The first start: the given one, else naive (u = the new grade's u, equal segments).
+Eigen::VectorXd FirstStart(const plants::Plant& plant, const Problem& problem, const Parameterization& par,
+                           const Eigen::VectorXd& u_new) {
+  Eigen::VectorXd p0 = par.NaiveStart(u_new);
+  for (const auto& st : problem.start) {
+    const int j = plant.FindInput(st.input);
+    const auto& c = par.control(j);
+    for (int i = 0; i < c.num_values; ++i) p0(c.value_offset + i) = std::clamp(st.values[i], c.lo, c.hi);
+    if (!st.breakpoints.empty())
+      for (int k = 1; k < c.segments; ++k) {
+        const int pi = par.BreakpointIndex(j, k);
+        if (pi >= 0) p0(pi) = st.breakpoints[k];
+      }
+  }
+  return p0;
+}
+
+/// The equal-segment solve of a problem with free switching times of long ramps, and what it
+/// cost (counted into the solution's totals).
+struct Stage {
+  bool have{false};  ///< it converged within the terminal tolerance: p is a feasible point
+  Eigen::VectorXd p;
+  double cost{0};
+  long integrations{0}, steps{0};
+  int evaluations{0};
+  double integration_time{0}, sens_time{0};
+};
+
+/// Free switching times of long ramps: also solve with equal fixed segments. With ramps the
+/// switching times are nearly flat directions near the optimum, SLSQP from the naive start
+/// crawls and can end above the equal-segment optimum; that optimum is a feasible point of the
+/// free problem, reported when it is better. (Starting the free solve from it does worse: SLSQP
+/// then trades feasibility for tiny cost changes and makes no progress.)
+Stage SolveStage(const plants::Plant& plant, const Problem& problem, const Parameterization& par,
+                 const Eigen::VectorXd& u_new, const SolveOptions& options) {
+  Stage stage;
+  bool long_free_ramps = false;
+  for (int j = 0; j < par.num_controls(); ++j)
+    long_free_ramps = long_free_ramps || (par.control(j).order == 1 && par.control(j).group >= 0 &&
+                                          par.control(j).segments >= 3);
+  if (!problem.start.empty() || !long_free_ramps || !problem.staged) return stage;
+  Problem fixed = problem;
+  fixed.common_times = false;
+  fixed.multistart = 0;
+  fixed.staged = false;
+  for (auto& c : fixed.controls) c.times = Times::kFixed;
+  SolveOptions o1;
+  o1.trajectories = false;
+  o1.progress = options.progress;
+  Solution s1;
+  std::string e1;
+  if (Solve(plant, fixed, o1, &s1, &e1) && s1.max_residual <= problem.terminal_tolerance) {
+    stage.p = par.NaiveStart(u_new);  // equal breakpoints
+    for (int j = 0; j < par.num_controls(); ++j) {
+      const auto& c = par.control(j);
+      const auto& segs = s1.controls[j].segments;
+      int i = c.value_offset;
+      for (int k = 0; k < c.segments; ++k) {
+        stage.p(i++) = segs[k].start_value;
+        if (c.order == 1 && !c.continuous) stage.p(i++) = segs[k].end_value;
+      }
+      if (c.order == 1 && c.continuous) stage.p(i) = segs.back().end_value;
+    }
+    stage.have = true;
+    stage.cost = s1.cost;
+  }
+  stage.integrations = s1.integrations;
+  stage.steps = s1.integrator_steps;
+  stage.evaluations = s1.iterations;
+  stage.integration_time = s1.timings.integration;
+  stage.sens_time = s1.timings.sensitivities;
+  return stage;
+}
+
+/// The largest terminal violation at a point (infinite where the simulation fails).
+double ViolationAt(Nlp& nlp, const std::vector<double>& y, const Eigen::VectorXd& xf) {
+  const Evaluation& ev = nlp.At(y.data(), false);
+  if (!ev.ok) return std::numeric_limits<double>::infinity();
+  double v = 0;
+  for (int i : nlp.terminal()) v = std::max(v, std::abs(ev.x_final(i) - xf(i)));
+  return v;
+}
+
+/// One start of the NLP from *y: SLSQP (restarted while it stops off the constraints), Newton
+/// steps onto the terminal constraints, the best point seen if better, and Newton steps on the
+/// KKT system when SLSQP stopped short. *y ends at the start's reported point.
+StartResult RunStart(Nlp& nlp, const Problem& problem, const Eigen::VectorXd& xf, int start,
+                     std::vector<double>* yp, std::string* error) {
+  std::vector<double>& y = *yp;
+  nlp.BeginStart(start);
+  const int evals_before = nlp.evaluations();
+  // With free switching times SLSQP can crawl along their flat directions to its limit: part
+  // of the budget is kept for the Newton steps below.
+  const int newton_reserve = problem.algorithm == Algorithm::kSlsqp && nlp.free_times()
+                                 ? std::min(problem.max_evaluations / 2, 20 * (nlp.size() + 8))
+                                 : 0;
+  const int slsqp_budget = problem.max_evaluations - newton_reserve;
+  nlopt_result r = nlp.Run(&y, slsqp_budget, error);
+  const bool kkt_stop = nlp.kkt_stopped();
+  if (kkt_stop) y = nlp.kkt_point();
+  // SLSQP can stop early (or claim success) off the constraints: restart it from where it
+  // stopped, a few times, while that keeps improving the residual.
+  for (int again = 0; again < 3 && !nlp.stopped(); ++again) {
+    const Evaluation& e = nlp.At(y.data(), false);
+    double viol = 0;
+    if (e.ok)
+      for (int i : nlp.terminal()) viol = std::max(viol, std::abs(e.x_final(i) - xf(i)));
+    if (e.ok && viol <= problem.terminal_tolerance && NormalStop(r)) break;
+    if (r == NLOPT_MAXEVAL_REACHED || r == NLOPT_FORCED_STOP || r == NLOPT_INVALID_ARGS) break;
+    r = nlp.Run(&y, slsqp_budget, error);
+  }
+  nlp.Tighten();  // what follows, and every reported value, at the problem's tolerances
+  // The reported point: NLopt's after Newton steps onto the terminal constraints, or the best
+  // point seen if that is better (feasible and cheaper, or less violating). A KKT stop's point
+  // is feasible to 1 % of the tolerance and verified first-order optimal: it is reported as it
+  // is.
+  double viol = nlp.stopped() || kkt_stop ? ViolationAt(nlp, y, xf) : nlp.Polish(&y, 3);
+  const auto best = nlp.best();
+  if (!kkt_stop && best.valid && best.y != y) {
+    std::vector<double> yb = best.y;
+    const double vb = nlp.stopped() ? ViolationAt(nlp, yb, xf) : nlp.Polish(&yb, 3);
+    const double cb = nlp.At(yb.data(), false).cost;
+    const Evaluation& ey = nlp.At(y.data(), false);
+    const bool fy = ey.ok && viol <= problem.terminal_tolerance, fb = vb <= problem.terminal_tolerance;
+    if ((fb && !fy) || (fb && fy && cb < ey.cost - 1e-12) || (!fb && !fy && vb < viol)) {
+      y = yb;
+      viol = vb;
+    }
+  }
+  double kkt = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(y);
+  // SLSQP stopped short (typically its evaluation limit while crawling along flat switching-time
+  // directions) at a feasible point: Newton steps on the KKT system, kept when they reach a
+  // point that is feasible, no more expensive and closer to first-order optimality.
+  if (!nlp.stopped() && !NormalStop(r) && kkt > kKktTolerance && viol <= problem.terminal_tolerance) {
+    std::vector<double> yn = y;
+    const double cost0 = nlp.At(y.data(), false).cost;
+    nlp.NewtonKkt(&yn, 20, 0.1 * kKktTolerance, evals_before + problem.max_evaluations);
+    const double vn = nlp.stopped() ? ViolationAt(nlp, yn, xf) : nlp.Polish(&yn, 3);
+    const double kn = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(yn);
+    const Evaluation& en = nlp.At(yn.data(), false);
+    if (en.ok && vn <= problem.terminal_tolerance && kn < kkt && en.cost <= cost0 + 1e-9) {
+      y = yn;
+      viol = vn;
+      kkt = kn;
+    }
+  }
+  StartResult sr;
+  sr.index = start;
+  sr.kkt_residual = kkt;
+  sr.evaluations = nlp.evaluations() - evals_before;
+  sr.nlopt_result = NloptName(r);
+  sr.first_order_stop = kkt_stop;
+  const Evaluation& ef = nlp.At(y.data(), false);
+  sr.cost = ef.ok ? ef.cost : std::numeric_limits<double>::quiet_NaN();
+  sr.max_residual = viol;
+  const bool feasible = viol <= problem.terminal_tolerance;
+  sr.status = feasible && (NormalStop(r) || kkt <= kKktTolerance) ? Status::kConverged
+              : NormalStop(r) && !nlp.stopped()                  ? Status::kInfeasible
+                                                                  : Status::kNotConverged;
+  return sr;
+}
+
+/// How starts compare: converged first, then feasible, then the rest.
+int Rank(const StartResult& r, const Problem& problem) {
+  return r.status == Status::kConverged ? 0 : r.max_residual <= problem.terminal_tolerance ? 1 : 2;
+}
+
+/// Whether start a is better than b: a better rank, or the same rank and cheaper (converged,
+/// feasible) or less violating.
+bool Better(const StartResult& a, const StartResult& b, const Problem& problem) {
+  const int ra = Rank(a, problem), rb = Rank(b, problem);
+  return ra < rb || (ra == rb && (ra < 2 ? a.cost < b.cost : a.max_residual < b.max_residual));
+}
+
+/// The solution's message for its status.
+std::string StatusMessage(const StartResult& best, Status status, bool stage_reported, bool stopped) {
+  switch (status) {
+    case Status::kConverged:
+      return best.first_order_stop
+                 ? "converged: first-order optimality verified (KKT residual within 1e-6); the solver was "
+                   "stopped there"
+             : NormalStop(NloptFromName(best.nlopt_result))
+                 ? "converged (" + best.nlopt_result + ")"
+                 : "converged: first-order optimality verified (KKT residual within 1e-6) after " +
+                       best.nlopt_result;
+    case Status::kInfeasible:
+      return "the solver stopped (" + best.nlopt_result +
+             ") at a point that violates the terminal constraints: the problem may be infeasible "
+             "(a longer horizon or wider bounds may help); the least-violating point is reported";
+    default:
+      if (stage_reported)
+        return "not converged (" + best.nlopt_result +
+               "); the equal-segment optimum is reported: it is better than the free-time solver's point";
+      return stopped ? "stopped on request; the best point so far is reported"
+                     : "not converged (" + best.nlopt_result + "); the best point is reported";
+  }
+}
+
+/// The segments of every control at physical parameters p.
+std::vector<ControlSolution> ControlsAt(const plants::Plant& plant, const Parameterization& par,
+                                        const Eigen::VectorXd& p) {
+  std::vector<ControlSolution> out;
+  std::vector<double> bp;
+  for (int j = 0; j < par.num_controls(); ++j) {
+    ControlSolution cs;
+    cs.input = plant.inputs()[j].name;
+    cs.order = par.control(j).order;
+    par.Breakpoints(p.data(), j, &bp);
+    for (int k = 0; k < par.control(j).segments; ++k) {
+      Segment sg;
+      sg.start = bp[k];
+      sg.duration = bp[k + 1] - bp[k];
+      par.SegmentValues(p.data(), j, k, &sg.start_value, &sg.end_value);
+      cs.segments.push_back(sg);
+    }
+    out.push_back(std::move(cs));
+  }
+  return out;
+}
+
+/// Sampled trajectories with the plant's names.
+Trajectories TrajectoriesOf(const plants::Plant& plant, const internal::Samples& smp) {
+  Trajectories tr;
+  for (const auto& q : plant.states()) tr.state_names.push_back(q.name);
+  for (const auto& q : plant.outputs()) tr.output_names.push_back(q.name);
+  for (const auto& q : plant.inputs()) tr.input_names.push_back(q.name);
+  tr.t = smp.t;
+  for (std::size_t i = 0; i < smp.t.size(); ++i) {
+    tr.x.push_back(ToStd(smp.x[i]));
+    tr.y.push_back(ToStd(smp.y[i]));
+    tr.u.push_back(ToStd(smp.u[i]));
+  }
+  return tr;
+}
+
+}  // namespace
+
 bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions& options, Solution* solution,
            std::string* error) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -732,173 +973,34 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
   }
   Nlp nlp(plant, problem, par, sim.get(), to.x, from.u, options);
   for (int i : nlp.terminal()) s.terminal_states.push_back(plant.states()[i].name);
-
-  // The first start: the given one, else naive (u = the new grade's u, equal segments).
-  Eigen::VectorXd p0 = par.NaiveStart(to.u);
-  for (const auto& st : problem.start) {
-    const int j = plant.FindInput(st.input);
-    const auto& c = par.control(j);
-    for (int i = 0; i < c.num_values; ++i) p0(c.value_offset + i) = std::clamp(st.values[i], c.lo, c.hi);
-    if (!st.breakpoints.empty())
-      for (int k = 1; k < c.segments; ++k) {
-        const int pi = par.BreakpointIndex(j, k);
-        if (pi >= 0) p0(pi) = st.breakpoints[k];
-      }
-  }
+  const Eigen::VectorXd p0 = FirstStart(plant, problem, par, to.u);
   s.timings.setup = Seconds(t_start);
+
+  // The NLP: the equal-segment stage, then every start; the best start is kept.
   const auto t_nlp = std::chrono::steady_clock::now();
-  // Free switching times of long ramps: also solve with equal fixed segments. With ramps the
-  // switching times are nearly flat directions near the optimum, SLSQP from the naive start
-  // crawls and can end above the equal-segment optimum; that optimum is a feasible point of
-  // the free problem, reported when it is better. (Starting the free solve from it does worse:
-  // SLSQP then trades feasibility for tiny cost changes and makes no progress.)
-  long stage_integrations = 0, stage_steps = 0;
-  Eigen::VectorXd p_stage;
-  bool have_stage = false;
-  double stage_cost = 0;
-  int stage_evaluations = 0;
-  double stage_integration_time = 0, stage_sens_time = 0;
-  bool long_free_ramps = false;
-  for (int j = 0; j < par.num_controls(); ++j)
-    long_free_ramps = long_free_ramps || (par.control(j).order == 1 && par.control(j).group >= 0 &&
-                                          par.control(j).segments >= 3);
-  if (problem.start.empty() && long_free_ramps && problem.staged) {
-    Problem fixed = problem;
-    fixed.common_times = false;
-    fixed.multistart = 0;
-    fixed.staged = false;
-    for (auto& c : fixed.controls) c.times = Times::kFixed;
-    SolveOptions o1;
-    o1.trajectories = false;
-    o1.progress = options.progress;
-    Solution s1;
-    std::string e1;
-    if (Solve(plant, fixed, o1, &s1, &e1) && s1.max_residual <= problem.terminal_tolerance) {
-      p_stage = par.NaiveStart(to.u);  // equal breakpoints
-      for (int j = 0; j < par.num_controls(); ++j) {
-        const auto& c = par.control(j);
-        const auto& segs = s1.controls[j].segments;
-        int i = c.value_offset;
-        for (int k = 0; k < c.segments; ++k) {
-          p_stage(i++) = segs[k].start_value;
-          if (c.order == 1 && !c.continuous) p_stage(i++) = segs[k].end_value;
-        }
-        if (c.order == 1 && c.continuous) p_stage(i) = segs.back().end_value;
-      }
-      have_stage = true;
-      stage_cost = s1.cost;
-    }
-    stage_integrations = s1.integrations;
-    stage_steps = s1.integrator_steps;
-    stage_evaluations = s1.iterations;
-    stage_integration_time = s1.timings.integration;
-    stage_sens_time = s1.timings.sensitivities;
-  }
+  const Stage stage = SolveStage(plant, problem, par, to.u, options);
   if (!sim->CostWithoutIntegration(p0, &s.initial_cost)) {
     const Evaluation e0 = sim->Evaluate(p0, false);
     if (e0.ok) s.initial_cost = e0.cost;
   }
-
   std::mt19937_64 rng(problem.seed);
   std::vector<double> best_y;
   StartResult best_start;
   bool have_best = false;
-  auto rank = [&](const StartResult& r) {  // converged first, then feasible, then by cost/violation
-    return r.status == Status::kConverged ? 0 : r.max_residual <= problem.terminal_tolerance ? 1 : 2;
-  };
   for (int start = 0; start <= problem.multistart && !nlp.stopped(); ++start) {
     std::vector<double> y = start == 0 ? nlp.ToScaled(p0) : nlp.RandomStart(&rng);
-    nlp.BeginStart(start);
-    const int evals_before = nlp.evaluations();
-    // With free switching times SLSQP can crawl along their flat directions to its limit: part
-    // of the budget is kept for the Newton steps below.
-    const int newton_reserve = problem.algorithm == Algorithm::kSlsqp && nlp.free_times()
-                                   ? std::min(problem.max_evaluations / 2, 20 * (nlp.size() + 8))
-                                   : 0;
-    const int slsqp_budget = problem.max_evaluations - newton_reserve;
-    nlopt_result r = nlp.Run(&y, slsqp_budget, error);
-    const bool kkt_stop = nlp.kkt_stopped();
-    if (kkt_stop) y = nlp.kkt_point();
-    // SLSQP can stop early (or claim success) off the constraints: restart it from where it
-    // stopped, a few times, while that keeps improving the residual.
-    for (int again = 0; again < 3 && !nlp.stopped(); ++again) {
-      const Evaluation& e = nlp.At(y.data(), false);
-      double viol = 0;
-      if (e.ok)
-        for (int i : nlp.terminal()) viol = std::max(viol, std::abs(e.x_final(i) - to.x(i)));
-      if (e.ok && viol <= problem.terminal_tolerance && NormalStop(r)) break;
-      if (r == NLOPT_MAXEVAL_REACHED || r == NLOPT_FORCED_STOP || r == NLOPT_INVALID_ARGS) break;
-      r = nlp.Run(&y, slsqp_budget, error);
-    }
-    nlp.Tighten();  // what follows, and every reported value, at the problem's tolerances
-    // The reported point: NLopt's after Newton steps onto the terminal constraints, or the
-    // best point seen if that is better (feasible and cheaper, or less violating).
-    auto violation_of = [&](const std::vector<double>& yy) {
-      const Evaluation& ev = nlp.At(yy.data(), false);
-      double v = ev.ok ? 0 : std::numeric_limits<double>::infinity();
-      if (ev.ok)
-        for (int i : nlp.terminal()) v = std::max(v, std::abs(ev.x_final(i) - to.x(i)));
-      return v;
-    };
-    // A KKT stop's point is feasible to 1 % of the tolerance and verified first-order optimal:
-    // it is reported as it is.
-    double viol = nlp.stopped() || kkt_stop ? violation_of(y) : nlp.Polish(&y, 3);
-    const auto best = nlp.best();
-    if (!kkt_stop && best.valid && best.y != y) {
-      std::vector<double> yb = best.y;
-      const double vb = nlp.stopped() ? violation_of(yb) : nlp.Polish(&yb, 3);
-      const double cb = nlp.At(yb.data(), false).cost;
-      const Evaluation& ey = nlp.At(y.data(), false);
-      const bool fy = ey.ok && viol <= problem.terminal_tolerance, fb = vb <= problem.terminal_tolerance;
-      if ((fb && !fy) || (fb && fy && cb < ey.cost - 1e-12) || (!fb && !fy && vb < viol)) {
-        y = yb;
-        viol = vb;
-      }
-    }
-    double kkt = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(y);
-    // SLSQP stopped short (typically its evaluation limit while crawling along flat switching-time
-    // directions) at a feasible point: Newton steps on the KKT system, kept when they reach a
-    // point that is feasible, no more expensive and closer to first-order optimality.
-    if (!nlp.stopped() && !NormalStop(r) && kkt > kKktTolerance && viol <= problem.terminal_tolerance) {
-      std::vector<double> yn = y;
-      const double cost0 = nlp.At(y.data(), false).cost;
-      nlp.NewtonKkt(&yn, 20, 0.1 * kKktTolerance, evals_before + problem.max_evaluations);
-      const double vn = nlp.stopped() ? violation_of(yn) : nlp.Polish(&yn, 3);
-      const double kn = nlp.stopped() ? std::numeric_limits<double>::infinity() : nlp.KktResidual(yn);
-      const Evaluation& en = nlp.At(yn.data(), false);
-      if (en.ok && vn <= problem.terminal_tolerance && kn < kkt && en.cost <= cost0 + 1e-9) {
-        y = yn;
-        viol = vn;
-        kkt = kn;
-      }
-    }
-    StartResult sr;
-    sr.index = start;
-    sr.kkt_residual = kkt;
-    sr.evaluations = nlp.evaluations() - evals_before;
-    sr.nlopt_result = NloptName(r);
-    sr.first_order_stop = kkt_stop;
-    const Evaluation& ef = nlp.At(y.data(), false);
-    sr.cost = ef.ok ? ef.cost : std::numeric_limits<double>::quiet_NaN();
-    sr.max_residual = viol;
-    const bool feasible = viol <= problem.terminal_tolerance;
-    sr.status = feasible && (NormalStop(r) || kkt <= kKktTolerance) ? Status::kConverged
-                : NormalStop(r) && !nlp.stopped() ? Status::kInfeasible
-                                                  : Status::kNotConverged;
+    const StartResult sr = RunStart(nlp, problem, to.x, start, &y, error);
     s.starts.push_back(sr);
     if (options.start_done) options.start_done(sr);
-    const bool better = !have_best || rank(sr) < rank(best_start) ||
-                        (rank(sr) == rank(best_start) &&
-                         (rank(sr) < 2 ? sr.cost < best_start.cost : sr.max_residual < best_start.max_residual));
-    if (better) {
+    if (!have_best || Better(sr, best_start, problem)) {
       have_best = true;
       best_start = sr;
       best_y = y;
     }
   }
   bool stage_reported = false;
-  if (have_stage && (rank(best_start) == 2 || stage_cost < best_start.cost - 1e-12)) {
-    best_y = nlp.ToScaled(p_stage);
+  if (stage.have && (Rank(best_start, problem) == 2 || stage.cost < best_start.cost - 1e-12)) {
+    best_y = nlp.ToScaled(stage.p);
     const Evaluation& es = nlp.At(best_y.data(), false);
     if (es.ok) {
       stage_reported = true;
@@ -940,65 +1042,16 @@ bool Solve(const plants::Plant& plant, const Problem& given, const SolveOptions&
     s.status = best_start.status;
     s.kkt_residual = best_start.kkt_residual;
     s.nlopt_result = best_start.nlopt_result;
-    switch (s.status) {
-      case Status::kConverged:
-        s.message = best_start.first_order_stop
-                        ? "converged: first-order optimality verified (KKT residual within 1e-6); the solver was "
-                          "stopped there"
-                    : NormalStop(NloptFromName(best_start.nlopt_result))
-                        ? "converged (" + best_start.nlopt_result + ")"
-                        : "converged: first-order optimality verified (KKT residual within 1e-6) after " +
-                              best_start.nlopt_result;
-        break;
-      case Status::kInfeasible:
-        s.message = "the solver stopped (" + best_start.nlopt_result +
-                    ") at a point that violates the terminal constraints: the problem may be infeasible "
-                    "(a longer horizon or wider bounds may help); the least-violating point is reported";
-        break;
-      default:
-        if (stage_reported) {
-          s.message = "not converged (" + best_start.nlopt_result +
-                      "); the equal-segment optimum is reported: it is better than the free-time solver's point";
-          break;
-        }
-        s.message = nlp.stopped() ? "stopped on request; the best point so far is reported"
-                                  : "not converged (" + best_start.nlopt_result + "); the best point is reported";
-    }
+    s.message = StatusMessage(best_start, s.status, stage_reported, nlp.stopped());
   }
-  // Segments per control.
-  std::vector<double> bp;
-  for (int j = 0; j < par.num_controls(); ++j) {
-    ControlSolution cs;
-    cs.input = plant.inputs()[j].name;
-    cs.order = par.control(j).order;
-    par.Breakpoints(p.data(), j, &bp);
-    for (int k = 0; k < par.control(j).segments; ++k) {
-      Segment sg;
-      sg.start = bp[k];
-      sg.duration = bp[k + 1] - bp[k];
-      par.SegmentValues(p.data(), j, k, &sg.start_value, &sg.end_value);
-      cs.segments.push_back(sg);
-    }
-    s.controls.push_back(std::move(cs));
-  }
-  if (sampled) {
-    auto& tr = s.trajectories;
-    for (const auto& q : plant.states()) tr.state_names.push_back(q.name);
-    for (const auto& q : plant.outputs()) tr.output_names.push_back(q.name);
-    for (const auto& q : plant.inputs()) tr.input_names.push_back(q.name);
-    tr.t = smp.t;
-    for (std::size_t i = 0; i < smp.t.size(); ++i) {
-      tr.x.push_back(ToStd(smp.x[i]));
-      tr.y.push_back(ToStd(smp.y[i]));
-      tr.u.push_back(ToStd(smp.u[i]));
-    }
-  }
+  s.controls = ControlsAt(plant, par, p);
+  if (sampled) s.trajectories = TrajectoriesOf(plant, smp);
   const auto& st = sim->stats();
-  s.iterations = nlp.evaluations() + stage_evaluations;
-  s.integrations = st.simulations + stage_integrations;
-  s.integrator_steps = st.steps + stage_steps;
-  s.timings.integration = st.seconds + stage_integration_time;
-  s.timings.sensitivities = st.seconds_sens + stage_sens_time;
+  s.iterations = nlp.evaluations() + stage.evaluations;
+  s.integrations = st.simulations + stage.integrations;
+  s.integrator_steps = st.steps + stage.steps;
+  s.timings.integration = st.seconds + stage.integration_time;
+  s.timings.sensitivities = st.seconds_sens + stage.sens_time;
   s.timings.total = Seconds(t_start);
   return true;
 }
