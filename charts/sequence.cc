@@ -242,26 +242,19 @@ const TagValue* FindValue(const std::vector<TagValue>& values, const std::string
 
 }  // namespace
 
-std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChartOptions& L,
-                                           std::vector<Problem>* problems) {
-  auto found = CheckSequence(s);
-  if (!found.empty()) {
-    problems->insert(problems->end(), found.begin(), found.end());
-    return std::nullopt;
-  }
-  const std::string from_id = "Grade_" + s.from_grade;
-  const std::string to_id = "Grade_" + s.to_grade;
-  const std::string macro = "Change";
-  const double col = L.column, row = L.row;
+namespace {
 
-  ChartDef def;
-  def.version = "1.2";  // final steps (chart format 1.2)
-  def.name = !s.name.empty() ? s.name
-                             : (s.plant.empty() ? std::string() : s.plant + ": ") + "grade " +
-                                   s.from_grade + " to grade " + s.to_grade;
-  def.options.alternatives = AlternativePolicy::kPriority;  // the start check, then refusals
+// ---- SequenceToChartDef's parts, in document order ----
 
-  // ---- Metadata: provenance ----
+/// The names and the grid every part of a sequence's chart uses.
+struct SequenceGrid {
+  const Sequence& s;
+  double col, row;
+  std::string from_id, to_id, macro;
+};
+
+/// The chart's metadata: the provenance record, then the sequence's own metadata XML.
+bool AddMetadata(const Sequence& s, ChartDef* def, std::vector<Problem>* problems) {
   Provenance prov = s.provenance;
   prov.from_grade = s.from_grade;
   prov.to_grade = s.to_grade;
@@ -279,18 +272,22 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
     p.element = "metadata_xml";
     p.message = "the metadata XML is not well formed";
     problems->push_back(std::move(p));
-    return std::nullopt;
+    return false;
   }
-  def.metadata = *canon;
+  def->metadata = *canon;
+  return true;
+}
 
-  // ---- The from-grade and the start check ----
-  StepDef grade_from = MakeStep(from_id, StepKind::kStep, "Grade " + s.from_grade + " in production",
-                                0, 0, "");
+/// The from-grade's step, the start check into the macro step, and one refusal per check,
+/// each into its own final step whose label is the reason.
+void AddStartCheck(const SequenceGrid& g, ChartDef* def) {
+  const Sequence& s = g.s;
+  StepDef grade_from = MakeStep(g.from_id, StepKind::kStep, "Grade " + s.from_grade + " in production", 0, 0, "");
   grade_from.initial = true;
-  def.steps.push_back(grade_from);
+  def->steps.push_back(grade_from);
 
   std::vector<std::string> conds, what;
-  const std::string delay = s.start_check.delay > 0 ? from_id + ".t >= " + Exact(s.start_check.delay) : "";
+  const std::string delay = s.start_check.delay > 0 ? g.from_id + ".t >= " + Exact(s.start_check.delay) : "";
   if (!delay.empty()) conds.push_back(delay);
   for (const auto& e : s.start_check.values) {
     conds.push_back(ValueCondition(e));
@@ -308,38 +305,133 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
     for (std::size_t i = 0; i < what.size(); ++i) start_label += (i ? ", " : "") + what[i];
     start_label += ")";
   }
-  TransitionDef start = MakeTransition("Start", {from_id}, {macro}, check.empty() ? "true" : check,
-                                       start_label, 0, row / 2, "");
+  TransitionDef start = MakeTransition("Start", {g.from_id}, {g.macro}, check.empty() ? "true" : check,
+                                       start_label, 0, g.row / 2, "");
   start.priority = 0;
-  def.transitions.push_back(start);
+  def->transitions.push_back(start);
 
-  // One refusal per check, each into its own terminal step whose label is the reason.
   std::int64_t prio = 1;
   auto refuse = [&](const std::string& part, const std::string& failing, const std::string& reason) {
-    const double x = col * static_cast<double>(prio);
+    const double x = g.col * static_cast<double>(prio);
     const std::string cond = (delay.empty() ? "" : delay + " and ") + "not (" + failing + ")";
-    TransitionDef t = MakeTransition("Refuse_" + part, {from_id}, {"Refused_" + part}, cond,
-                                     "refuse the start: " + reason, x, row / 2, "");
+    TransitionDef t = MakeTransition("Refuse_" + part, {g.from_id}, {"Refused_" + part}, cond,
+                                     "refuse the start: " + reason, x, g.row / 2, "");
     t.priority = prio++;
     t.confirm = false;
-    def.transitions.push_back(t);
-    StepDef refused =
-        MakeStep("Refused_" + part, StepKind::kStep, "start refused: " + reason, x, row, "");
+    def->transitions.push_back(t);
+    StepDef refused = MakeStep("Refused_" + part, StepKind::kStep, "start refused: " + reason, x, g.row, "");
     refused.final = true;  // the sequence ends here: the change was not started
-    def.steps.push_back(refused);
+    def->steps.push_back(refused);
   };
   for (const auto& e : s.start_check.values)
     refuse(IdPart(e.tag), ValueCondition(e),
-           e.tag + " is not within " + WithUnit(e.tolerance, e.unit) + " of grade " + s.from_grade +
-               "'s " + WithUnit(e.value, e.unit));
+           e.tag + " is not within " + WithUnit(e.tolerance, e.unit) + " of grade " + s.from_grade + "'s " +
+               WithUnit(e.value, e.unit));
   for (const auto& m : s.start_check.modes)
     refuse(IdPart(ModeTag(m)), ModeCondition(m),
            "loop " + m.loop + " is not in " + (m.automatic ? "automatic" : "manual") + " mode");
+}
 
-  // ---- The macro step: one branch per control, one per reference track ----
-  StepDef change = MakeStep(macro, StepKind::kMacro,
-                            "change " + s.from_grade + " to " + s.to_grade + " (" + Short(s.horizon) + " s)",
-                            0, row, "");
+/// The parallel branches inside the macro step, as they are made (their steps and transitions
+/// go into the chart after the split).
+struct Branches {
+  std::vector<std::string> firsts, lasts;  ///< each branch's first and last step
+  std::vector<StepDef> steps;
+  std::vector<TransitionDef> transitions;
+  std::size_t max_rows{0};
+};
+
+/// A control's branch: a step change or a ramp per segment, then its end step.
+void AddControlBranch(const SequenceGrid& g, const ControlTrack& c, double x, Branches* b) {
+  const Sequence& s = g.s;
+  const double row = g.row;
+  const std::string what_c = c.label.empty() ? c.name : c.label;
+  double prev_end = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const auto& sg = c.segments[k];
+    const std::string id = c.name + "_" + std::to_string(k + 1);
+    const double y = row * static_cast<double>(k + 1);
+    const bool jump = k == 0 || sg.start_value != prev_end;
+    StepDef st;
+    if (sg.order == 0) {
+      st = MakeStep(id, StepKind::kStepChange,
+                    "step " + c.name + " to " + WithUnit(sg.start_value, c.unit) + " for " + Short(sg.duration) + " s",
+                    x, y, g.macro);
+      st.value = Exact(sg.start_value);
+      prev_end = sg.start_value;
+    } else {
+      // A ramp from the tag's present value; a jump to its start value (u(0) free, or a
+      // discontinuous piecewise-linear control) is the S action, which runs before the ramp
+      // records its start.
+      std::string label = jump ? c.name + " to " + WithUnit(sg.start_value, c.unit) + ", then ramp to "
+                               : "ramp " + c.name + " to ";
+      label += WithUnit(sg.end_value, c.unit) + " in " + Short(sg.duration) + " s";
+      st = MakeStep(id, StepKind::kRamp, label, x, y, g.macro);
+      st.value = Exact(sg.end_value);
+      st.duration = Exact(sg.duration);
+      if (jump) st.actions.push_back(Action(Qualifier::kS, c.tag + " = " + Exact(sg.start_value)));
+      prev_end = sg.end_value;
+    }
+    st.tag = c.tag;
+    if (k == 0) b->firsts.push_back(id);
+    b->steps.push_back(st);
+    const bool last = k + 1 == c.segments.size();
+    const std::string next = last ? c.name + "_end" : c.name + "_" + std::to_string(k + 2);
+    TransitionDef t = MakeTransition(id + "_done", {id}, {next}, id + ".t >= " + Exact(sg.duration),
+                                     "after " + Short(sg.duration) + " s (t = " + Short(sg.start + sg.duration) + " s)",
+                                     x, y + row / 2, g.macro);
+    t.confirm = false;
+    b->transitions.push_back(t);
+  }
+  // End of the branch: the new grade's value when the hand-over has one (so that nothing waits
+  // on the join with the end-of-trajectory value), else hold.
+  const double y = row * static_cast<double>(c.segments.size() + 1);
+  const TagValue* hv = FindValue(s.hand_over.values, c.tag);
+  StepDef end;
+  if (hv) {
+    end = MakeStep(c.name + "_end", StepKind::kStepChange,
+                   what_c + " at grade " + s.to_grade + "'s " + WithUnit(hv->value, c.unit), x, y, g.macro);
+    end.tag = c.tag;
+    end.value = Exact(hv->value);
+  } else {
+    end = MakeStep(c.name + "_end", StepKind::kStep, what_c + " done", x, y, g.macro);
+  }
+  b->steps.push_back(end);
+  b->lasts.push_back(end.id);
+  b->max_rows = std::max(b->max_rows, c.segments.size() + 1);
+}
+
+/// A reference track's branch: its function table, then its end step.
+void AddReferenceBranch(const SequenceGrid& g, const ReferenceTrack& r, double x, Branches* b) {
+  const double row = g.row;
+  const std::string id = "SP_" + r.name;
+  const double tf = std::max(r.points.back().t, g.s.horizon);
+  StepDef st = MakeStep(id, StepKind::kFunctionTable,
+                        (r.label.empty() ? r.tag : r.label) + " from " + WithUnit(r.points.front().value, r.unit) +
+                            " to " + WithUnit(r.points.back().value, r.unit) + " (" +
+                            std::to_string(r.points.size()) + " points)",
+                        x, row, g.macro);
+  st.tag = r.tag;
+  st.table = r.points;
+  b->steps.push_back(st);
+  b->firsts.push_back(id);
+  TransitionDef t = MakeTransition(id + "_done", {id}, {id + "_end"}, id + ".t >= " + Exact(tf),
+                                   "after " + Short(tf) + " s", x, row * 1.5, g.macro);
+  t.confirm = false;
+  b->transitions.push_back(t);
+  b->steps.push_back(MakeStep(id + "_end", StepKind::kStep, r.tag + " at " + WithUnit(r.points.back().value, r.unit),
+                              x, row * 2, g.macro));
+  b->lasts.push_back(id + "_end");
+  b->max_rows = std::max<std::size_t>(b->max_rows, 2);
+}
+
+/// The macro step of the change (with the abort's A action): one parallel branch per control
+/// and per reference track, between its enter and exit steps.
+void AddChange(const SequenceGrid& g, ChartDef* def) {
+  const Sequence& s = g.s;
+  const double row = g.row;
+  StepDef change = MakeStep(g.macro, StepKind::kMacro,
+                            "change " + s.from_grade + " to " + s.to_grade + " (" + Short(s.horizon) + " s)", 0, row, "");
   {
     std::string abort_text;
     for (const auto& tag : s.abort.hold) abort_text += (abort_text.empty() ? "" : "; ") + tag + " = " + tag;
@@ -347,145 +439,83 @@ std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChar
     if (!set.empty()) abort_text += (abort_text.empty() ? "" : "; ") + set;
     if (!abort_text.empty()) change.actions.push_back(Action(Qualifier::kA, abort_text));
   }
-  def.steps.push_back(change);
+  def->steps.push_back(change);
 
   const std::size_t branches = s.controls.size() + s.references.size();
   auto column_x = [&](std::size_t i) {
-    return (static_cast<double>(i) - static_cast<double>(branches - 1) / 2.0) * col;
+    return (static_cast<double>(i) - static_cast<double>(branches - 1) / 2.0) * g.col;
   };
-  StepDef enter = MakeStep(macro + "_enter", StepKind::kStep, "begin the change", 0, 0, macro);
+  StepDef enter = MakeStep(g.macro + "_enter", StepKind::kStep, "begin the change", 0, 0, g.macro);
   enter.enter = true;
-  def.steps.push_back(enter);
+  def->steps.push_back(enter);
 
-  std::vector<std::string> firsts, lasts;
-  std::vector<StepDef> inside;
-  std::vector<TransitionDef> inside_t;
-  std::size_t max_rows = 0;
-  for (std::size_t i = 0; i < s.controls.size(); ++i) {
-    const auto& c = s.controls[i];
-    const double x = column_x(i);
-    const std::string what_c = c.label.empty() ? c.name : c.label;
-    double prev_end = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t k = 0; k < c.segments.size(); ++k) {
-      const auto& g = c.segments[k];
-      const std::string id = c.name + "_" + std::to_string(k + 1);
-      const double y = row * static_cast<double>(k + 1);
-      const bool jump = k == 0 || g.start_value != prev_end;
-      StepDef st;
-      if (g.order == 0) {
-        st = MakeStep(id, StepKind::kStepChange,
-                      "step " + c.name + " to " + WithUnit(g.start_value, c.unit) + " for " +
-                          Short(g.duration) + " s",
-                      x, y, macro);
-        st.value = Exact(g.start_value);
-        prev_end = g.start_value;
-      } else {
-        // A ramp from the tag's present value; a jump to its start value (u(0) free, or a
-        // discontinuous piecewise-linear control) is the S action, which runs before the ramp
-        // records its start.
-        std::string label = jump ? c.name + " to " + WithUnit(g.start_value, c.unit) + ", then ramp to "
-                                 : "ramp " + c.name + " to ";
-        label += WithUnit(g.end_value, c.unit) + " in " + Short(g.duration) + " s";
-        st = MakeStep(id, StepKind::kRamp, label, x, y, macro);
-        st.value = Exact(g.end_value);
-        st.duration = Exact(g.duration);
-        if (jump) st.actions.push_back(Action(Qualifier::kS, c.tag + " = " + Exact(g.start_value)));
-        prev_end = g.end_value;
-      }
-      st.tag = c.tag;
-      if (k == 0) firsts.push_back(id);
-      inside.push_back(st);
-      const bool last = k + 1 == c.segments.size();
-      const std::string next = last ? c.name + "_end" : c.name + "_" + std::to_string(k + 2);
-      TransitionDef t = MakeTransition(
-          id + "_done", {id}, {next}, id + ".t >= " + Exact(g.duration),
-          "after " + Short(g.duration) + " s (t = " + Short(g.start + g.duration) + " s)", x,
-          y + row / 2, macro);
-      t.confirm = false;
-      inside_t.push_back(t);
-    }
-    // End of the branch: the new grade's value when the hand-over has one (so that nothing
-    // waits on the join with the end-of-trajectory value), else hold.
-    const double y = row * static_cast<double>(c.segments.size() + 1);
-    const TagValue* hv = FindValue(s.hand_over.values, c.tag);
-    StepDef end;
-    if (hv) {
-      end = MakeStep(c.name + "_end", StepKind::kStepChange,
-                     what_c + " at grade " + s.to_grade + "'s " + WithUnit(hv->value, c.unit), x, y, macro);
-      end.tag = c.tag;
-      end.value = Exact(hv->value);
-    } else {
-      end = MakeStep(c.name + "_end", StepKind::kStep, what_c + " done", x, y, macro);
-    }
-    inside.push_back(end);
-    lasts.push_back(end.id);
-    max_rows = std::max(max_rows, c.segments.size() + 1);
-  }
-  for (std::size_t j = 0; j < s.references.size(); ++j) {
-    const auto& r = s.references[j];
-    const double x = column_x(s.controls.size() + j);
-    const std::string id = "SP_" + r.name;
-    const double tf = std::max(r.points.back().t, s.horizon);
-    StepDef st = MakeStep(id, StepKind::kFunctionTable,
-                          (r.label.empty() ? r.tag : r.label) + " from " +
-                              WithUnit(r.points.front().value, r.unit) + " to " +
-                              WithUnit(r.points.back().value, r.unit) + " (" +
-                              std::to_string(r.points.size()) + " points)",
-                          x, row, macro);
-    st.tag = r.tag;
-    st.table = r.points;
-    inside.push_back(st);
-    firsts.push_back(id);
-    TransitionDef t = MakeTransition(id + "_done", {id}, {id + "_end"}, id + ".t >= " + Exact(tf),
-                                     "after " + Short(tf) + " s", x, row * 1.5, macro);
-    t.confirm = false;
-    inside_t.push_back(t);
-    inside.push_back(MakeStep(id + "_end", StepKind::kStep,
-                              r.tag + " at " + WithUnit(r.points.back().value, r.unit), x, row * 2, macro));
-    lasts.push_back(id + "_end");
-    max_rows = std::max<std::size_t>(max_rows, 2);
-  }
-  TransitionDef split = MakeTransition(macro + "_split", {macro + "_enter"}, firsts, "true",
-                                       "start every control and setpoint track", 0, row / 2, macro);
+  Branches b;
+  for (std::size_t i = 0; i < s.controls.size(); ++i) AddControlBranch(g, s.controls[i], column_x(i), &b);
+  for (std::size_t j = 0; j < s.references.size(); ++j)
+    AddReferenceBranch(g, s.references[j], column_x(s.controls.size() + j), &b);
+  TransitionDef split = MakeTransition(g.macro + "_split", {g.macro + "_enter"}, b.firsts, "true",
+                                       "start every control and setpoint track", 0, row / 2, g.macro);
   split.confirm = false;
-  def.transitions.push_back(split);
-  for (auto& st : inside) def.steps.push_back(std::move(st));
-  for (auto& t : inside_t) def.transitions.push_back(std::move(t));
-  const double join_y = row * static_cast<double>(max_rows) + row / 2;
-  TransitionDef join = MakeTransition(macro + "_join", lasts, {macro + "_exit"}, "true",
-                                      "every track is done", 0, join_y, macro);
+  def->transitions.push_back(split);
+  for (auto& st : b.steps) def->steps.push_back(std::move(st));
+  for (auto& t : b.transitions) def->transitions.push_back(std::move(t));
+  const double join_y = row * static_cast<double>(b.max_rows) + row / 2;
+  TransitionDef join = MakeTransition(g.macro + "_join", b.lasts, {g.macro + "_exit"}, "true",
+                                      "every track is done", 0, join_y, g.macro);
   join.confirm = false;
-  def.transitions.push_back(join);
-  StepDef exit = MakeStep(macro + "_exit", StepKind::kStep,
-                          "trajectory done (t = " + Short(s.horizon) + " s)", 0, join_y + row / 2, macro);
+  def->transitions.push_back(join);
+  StepDef exit = MakeStep(g.macro + "_exit", StepKind::kStep, "trajectory done (t = " + Short(s.horizon) + " s)", 0,
+                          join_y + row / 2, g.macro);
   exit.exit = true;
-  def.steps.push_back(exit);
+  def->steps.push_back(exit);
+}
 
-  // ---- Hand-over to the new grade, and the abort ----
+/// The hand-over to the new grade's final step, and the abort into its own.
+void AddHandOverAndAbort(const SequenceGrid& g, ChartDef* def) {
+  const Sequence& s = g.s;
+  const double row = g.row;
   TransitionDef hand = MakeTransition(
-      "Hand_over", {macro}, {to_id}, s.hand_over.condition.empty() ? "true" : s.hand_over.condition,
-      "hand over to grade " + s.to_grade + (s.hand_over.condition.empty() ? "" : " when " + s.hand_over.condition),
-      0, row * 1.5, "");
-  def.transitions.push_back(hand);
-  StepDef grade_to = MakeStep(to_id, StepKind::kStep, "Grade " + s.to_grade + " in production", 0,
-                              row * 2, "");
+      "Hand_over", {g.macro}, {g.to_id}, s.hand_over.condition.empty() ? "true" : s.hand_over.condition,
+      "hand over to grade " + s.to_grade + (s.hand_over.condition.empty() ? "" : " when " + s.hand_over.condition), 0,
+      row * 1.5, "");
+  def->transitions.push_back(hand);
+  StepDef grade_to = MakeStep(g.to_id, StepKind::kStep, "Grade " + s.to_grade + " in production", 0, row * 2, "");
   grade_to.final = true;  // the sequence ends at the new grade
-  if (!s.hand_over.values.empty())
-    grade_to.actions.push_back(Action(Qualifier::kS, Statements(s.hand_over.values)));
-  def.steps.push_back(grade_to);
-  if (!s.abort.condition.empty()) {
-    TransitionDef ab = MakeTransition("Abort", {macro}, {"Aborted"}, s.abort.condition,
-                                      "abort the change when " + s.abort.condition, -col, row * 1.5, "");
-    ab.exception = true;
-    ab.confirm = false;
-    def.transitions.push_back(ab);
-    StepDef aborted = MakeStep("Aborted", StepKind::kStep,
-                               "change aborted: present values held, loops in stationary control",
-                               -col, row * 2, "");
-    aborted.final = true;
-    def.steps.push_back(aborted);
+  if (!s.hand_over.values.empty()) grade_to.actions.push_back(Action(Qualifier::kS, Statements(s.hand_over.values)));
+  def->steps.push_back(grade_to);
+  if (s.abort.condition.empty()) return;
+  TransitionDef ab = MakeTransition("Abort", {g.macro}, {"Aborted"}, s.abort.condition,
+                                    "abort the change when " + s.abort.condition, -g.col, row * 1.5, "");
+  ab.exception = true;
+  ab.confirm = false;
+  def->transitions.push_back(ab);
+  StepDef aborted = MakeStep("Aborted", StepKind::kStep,
+                             "change aborted: present values held, loops in stationary control", -g.col, row * 2, "");
+  aborted.final = true;
+  def->steps.push_back(aborted);
+}
+
+}  // namespace
+
+std::optional<ChartDef> SequenceToChartDef(const Sequence& s, const SequenceChartOptions& L,
+                                           std::vector<Problem>* problems) {
+  auto found = CheckSequence(s);
+  if (!found.empty()) {
+    problems->insert(problems->end(), found.begin(), found.end());
+    return std::nullopt;
   }
+  ChartDef def;
+  def.version = "1.2";  // final steps (chart format 1.2)
+  def.name = !s.name.empty() ? s.name
+                             : (s.plant.empty() ? std::string() : s.plant + ": ") + "grade " + s.from_grade +
+                                   " to grade " + s.to_grade;
+  def.options.alternatives = AlternativePolicy::kPriority;  // the start check, then refusals
+  if (!AddMetadata(s, &def, problems)) return std::nullopt;
+  const SequenceGrid g{s, L.column, L.row, "Grade_" + s.from_grade, "Grade_" + s.to_grade, "Change"};
   // Document order: depth first (a macro step, then its inside).
+  AddStartCheck(g, &def);
+  AddChange(g, &def);
+  AddHandOverAndAbort(g, &def);
   return def;
 }
 
