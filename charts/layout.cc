@@ -326,17 +326,11 @@ std::vector<double> Separate(const std::vector<double>& desired, double gap) {
   return out;
 }
 
-void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetrics& m,
-                 const TagCatalog* catalog, LevelLayout* level) {
+/// The level's boxes (its steps) and bars (its transitions), and the graph between them: one
+/// node per step, then one per transition, in document order.
+std::vector<Node> LevelNodes(const Chart& chart, const std::string& macro, const LayoutMetrics& m,
+                             const TagCatalog* catalog, LevelLayout* level) {
   const ChartDef& def = chart.def();
-  level->macro = macro;
-  if (macro.empty()) {
-    level->label = def.name;
-  } else {
-    const StepDef& ms = def.steps[U(chart.FindStep(macro))];
-    level->parent = ms.parent;
-    level->label = ms.label.empty() ? ms.id : ms.label;
-  }
   std::map<std::string, std::size_t> step_node;  // step id → node
   std::vector<Node> nodes;
   for (const auto& s : def.steps) {
@@ -353,8 +347,7 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
     b.max_time = s.max_time.value_or(0);
     b.label = s.label;
     b.text = StepText(def, s, catalog);
-    if (s.kind == StepKind::kStepChange || s.kind == StepKind::kRamp ||
-        s.kind == StepKind::kFunctionTable)
+    if (s.kind == StepKind::kStepChange || s.kind == StepKind::kRamp || s.kind == StepKind::kFunctionTable)
       b.tag = s.tag;
     Node n;
     n.is_step = true;
@@ -401,23 +394,28 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
       auto it = step_node.find(f);
       if (it != step_node.end()) nodes[it->second].succ.push_back(tn);
     }
-    for (const auto& s : t.to) {
-      auto it = step_node.find(s);
+    for (const auto& st : t.to) {
+      auto it = step_node.find(st);
       if (it != step_node.end()) nodes[tn].succ.push_back(it->second);
     }
     level->transitions.push_back(std::move(b));
   }
-  const std::size_t N = nodes.size();
-  if (N == 0) return;
+  return nodes;
+}
 
-  // Depth-first search from the initial (or enter) steps: preorder and back edges.
+/// Depth-first search from the initial (or enter) steps: preorder, and back edges split off
+/// (they are drawn as links on the left); then the forward predecessors. @returns the nodes in
+/// a topological order (Kahn, ties by preorder), after ranking each by its longest path.
+std::vector<std::size_t> OrderAndRank(const LevelLayout& level, bool top, std::vector<Node>* np) {
+  std::vector<Node>& nodes = *np;
+  const std::size_t N = nodes.size();
   std::vector<int> color(N, 0);
   std::size_t counter = 0;
   std::vector<std::size_t> roots;
   for (std::size_t i = 0; i < N; ++i) {
     if (!nodes[i].is_step) continue;
-    const StepBox& b = level->steps[nodes[i].index];
-    if (macro.empty() ? b.initial : b.enter) roots.push_back(i);
+    const StepBox& b = level.steps[nodes[i].index];
+    if (top ? b.initial : b.enter) roots.push_back(i);
   }
   for (std::size_t i = 0; i < N; ++i) roots.push_back(i);
   std::vector<std::vector<std::size_t>> forward(N);
@@ -450,7 +448,6 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
     nodes[v].succ = forward[v];
     for (std::size_t w : forward[v]) nodes[w].pred.push_back(v);
   }
-  // Topological order (Kahn, ties by preorder) and ranks by the longest path.
   std::vector<std::size_t> indeg(N), topo;
   for (std::size_t v = 0; v < N; ++v) indeg[v] = nodes[v].pred.size();
   auto by_order = [&](std::size_t a, std::size_t b) { return nodes[a].order > nodes[b].order; };
@@ -470,110 +467,128 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
     for (std::size_t p : nodes[v].pred) r = std::max(r, nodes[p].rank + 1);
     nodes[v].rank = r;
   }
-  // Width of each branch: the sum of the branches it owns (successors with no other predecessor).
-  auto owned = [&](std::size_t v) {
-    std::vector<std::size_t> o;
-    for (std::size_t w : nodes[v].succ)
-      if (nodes[w].pred.size() == 1) o.push_back(w);
-    return o;
-  };
+  return topo;
+}
+
+/// The branches a node owns: its successors with no other predecessor.
+std::vector<std::size_t> Owned(const std::vector<Node>& nodes, std::size_t v) {
+  std::vector<std::size_t> o;
+  for (std::size_t w : nodes[v].succ)
+    if (nodes[w].pred.size() == 1) o.push_back(w);
+  return o;
+}
+
+/// Width of each branch (in columns): the sum of the branches it owns, at least 1.
+void BranchWidths(const std::vector<std::size_t>& topo, std::vector<Node>* np) {
+  std::vector<Node>& nodes = *np;
   for (auto it = topo.rbegin(); it != topo.rend(); ++it) {
     double sum = 0;
-    for (std::size_t w : owned(*it)) sum += nodes[w].width;
+    for (std::size_t w : Owned(nodes, *it)) sum += nodes[w].width;
     nodes[*it].width = std::max(1.0, sum);
   }
+}
 
-  // Explicit positions when every element of the level has them and no two coincide.
-  bool explicit_xy = true;
+/// The chart's own positions, when every element of the level has them and no two coincide,
+/// scaled to the metrics' column and pitch. @returns false (nothing set) otherwise.
+bool ExplicitPositions(const ChartDef& def, const std::string& macro, const LayoutMetrics& m,
+                       std::vector<Node>* np) {
+  std::vector<Node>& nodes = *np;
+  const std::size_t N = nodes.size();
   {
     std::set<std::pair<double, double>> seen;
+    bool all = true;
     for (const auto& s : def.steps)
-      if (s.parent == macro)
-        explicit_xy = explicit_xy && s.layout.x && s.layout.y &&
-                      seen.insert({*s.layout.x, *s.layout.y}).second;
+      if (s.parent == macro) all = all && s.layout.x && s.layout.y && seen.insert({*s.layout.x, *s.layout.y}).second;
     for (const auto& t : def.transitions)
-      if (t.parent == macro)
-        explicit_xy = explicit_xy && t.layout.x && t.layout.y &&
-                      seen.insert({*t.layout.x, *t.layout.y}).second;
+      if (t.parent == macro) all = all && t.layout.x && t.layout.y && seen.insert({*t.layout.x, *t.layout.y}).second;
+    if (!all) return false;
   }
-  if (explicit_xy) {
-    std::vector<std::pair<double, double>> xy;
-    for (const auto& s : def.steps)
-      if (s.parent == macro) xy.emplace_back(*s.layout.x, *s.layout.y);
-    for (const auto& t : def.transitions)
-      if (t.parent == macro) xy.emplace_back(*t.layout.x, *t.layout.y);
-    // xy follows node order: steps first, then transitions, as nodes were made.
-    double min_dx = std::numeric_limits<double>::infinity();
-    double min_dy = std::numeric_limits<double>::infinity();
-    std::vector<double> ys;
-    for (std::size_t i = 0; i < N; ++i) {
-      ys.push_back(xy[i].second);
-      for (std::size_t j = i + 1; j < N; ++j)
-        if (std::abs(xy[i].second - xy[j].second) < 1e-9)
-          min_dx = std::min(min_dx, std::abs(xy[i].first - xy[j].first));
-    }
-    std::sort(ys.begin(), ys.end());
-    for (std::size_t i = 1; i < ys.size(); ++i)
-      if (ys[i] - ys[i - 1] > 1e-9) min_dy = std::min(min_dy, ys[i] - ys[i - 1]);
-    const double sy = std::isfinite(min_dy) ? (m.pitch / 2) / min_dy : 1.0;
-    const double sx = std::isfinite(min_dx) && min_dx > 1e-9 ? m.column / min_dx : sy;
-    for (std::size_t i = 0; i < N; ++i) {
-      nodes[i].x = xy[i].first * sx;
-      nodes[i].y = xy[i].second * sy;
-    }
-  } else {
-    // Desired x from the predecessors, rank by rank; then separate within each rank.
-    int max_rank = 0;
-    for (const auto& n : nodes) max_rank = std::max(max_rank, n.rank);
-    std::vector<std::vector<std::size_t>> ranks(U(max_rank) + 1);
-    for (std::size_t v = 0; v < N; ++v) ranks[U(nodes[v].rank)].push_back(v);
-    double source_x = 0;
-    std::vector<double> desired(N, 0);
-    for (auto& rank : ranks) {
-      std::sort(rank.begin(), rank.end(),
-                [&](std::size_t a, std::size_t b) { return nodes[a].order < nodes[b].order; });
-      for (std::size_t v : rank) {
-        const auto& pred = nodes[v].pred;
-        if (pred.empty()) {
-          desired[v] = source_x + (nodes[v].width - 1) / 2 * m.column;
-          source_x += nodes[v].width * m.column;
-        } else if (pred.size() == 1) {
-          const std::size_t p = pred[0];
-          const auto o = owned(p);
-          double total = 0, before = 0;
-          for (std::size_t w : o) {
-            if (w == v) before = total;
-            total += nodes[w].width;
-          }
-          desired[v] = nodes[p].x + (before + nodes[v].width / 2 - total / 2) * m.column;
-        } else {
-          double sum = 0;
-          for (std::size_t p : pred) sum += nodes[p].x;
-          desired[v] = sum / static_cast<double>(pred.size());
+  std::vector<std::pair<double, double>> xy;
+  for (const auto& s : def.steps)
+    if (s.parent == macro) xy.emplace_back(*s.layout.x, *s.layout.y);
+  for (const auto& t : def.transitions)
+    if (t.parent == macro) xy.emplace_back(*t.layout.x, *t.layout.y);
+  // xy follows node order: steps first, then transitions, as nodes were made.
+  double min_dx = std::numeric_limits<double>::infinity();
+  double min_dy = std::numeric_limits<double>::infinity();
+  std::vector<double> ys;
+  for (std::size_t i = 0; i < N; ++i) {
+    ys.push_back(xy[i].second);
+    for (std::size_t j = i + 1; j < N; ++j)
+      if (std::abs(xy[i].second - xy[j].second) < 1e-9) min_dx = std::min(min_dx, std::abs(xy[i].first - xy[j].first));
+  }
+  std::sort(ys.begin(), ys.end());
+  for (std::size_t i = 1; i < ys.size(); ++i)
+    if (ys[i] - ys[i - 1] > 1e-9) min_dy = std::min(min_dy, ys[i] - ys[i - 1]);
+  const double sy = std::isfinite(min_dy) ? (m.pitch / 2) / min_dy : 1.0;
+  const double sx = std::isfinite(min_dx) && min_dx > 1e-9 ? m.column / min_dx : sy;
+  for (std::size_t i = 0; i < N; ++i) {
+    nodes[i].x = xy[i].first * sx;
+    nodes[i].y = xy[i].second * sy;
+  }
+  return true;
+}
+
+/// Layered positions: y by rank; x desired from the predecessors, rank by rank (a source at
+/// the next free columns, an owned branch within its owner's width, a join at the mean of its
+/// predecessors), then separated by a column within each rank.
+void LayeredPositions(const LayoutMetrics& m, std::vector<Node>* np) {
+  std::vector<Node>& nodes = *np;
+  const std::size_t N = nodes.size();
+  int max_rank = 0;
+  for (const auto& n : nodes) max_rank = std::max(max_rank, n.rank);
+  std::vector<std::vector<std::size_t>> ranks(U(max_rank) + 1);
+  for (std::size_t v = 0; v < N; ++v) ranks[U(nodes[v].rank)].push_back(v);
+  double source_x = 0;
+  std::vector<double> desired(N, 0);
+  for (auto& rank : ranks) {
+    std::sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return nodes[a].order < nodes[b].order; });
+    for (std::size_t v : rank) {
+      const auto& pred = nodes[v].pred;
+      if (pred.empty()) {
+        desired[v] = source_x + (nodes[v].width - 1) / 2 * m.column;
+        source_x += nodes[v].width * m.column;
+      } else if (pred.size() == 1) {
+        const std::size_t p = pred[0];
+        const auto o = Owned(nodes, p);
+        double total = 0, before = 0;
+        for (std::size_t w : o) {
+          if (w == v) before = total;
+          total += nodes[w].width;
         }
+        desired[v] = nodes[p].x + (before + nodes[v].width / 2 - total / 2) * m.column;
+      } else {
+        double sum = 0;
+        for (std::size_t p : pred) sum += nodes[p].x;
+        desired[v] = sum / static_cast<double>(pred.size());
       }
-      std::stable_sort(rank.begin(), rank.end(),
-                       [&](std::size_t a, std::size_t b) { return desired[a] < desired[b]; });
-      std::vector<double> d;
-      for (std::size_t v : rank) d.push_back(desired[v]);
-      const auto x = Separate(d, m.column);
-      for (std::size_t k = 0; k < rank.size(); ++k) nodes[rank[k]].x = x[k];
     }
-    for (auto& n : nodes) {
-      const double half = std::floor(n.rank / 2.0);
-      n.y = half * m.pitch + (n.is_step ? 0.0 : m.pitch / 2);
-    }
+    std::stable_sort(rank.begin(), rank.end(), [&](std::size_t a, std::size_t b) { return desired[a] < desired[b]; });
+    std::vector<double> d;
+    for (std::size_t v : rank) d.push_back(desired[v]);
+    const auto x = Separate(d, m.column);
+    for (std::size_t k = 0; k < rank.size(); ++k) nodes[rank[k]].x = x[k];
   }
-  // Back links run in lanes on the left.
+  for (auto& n : nodes) {
+    const double half = std::floor(n.rank / 2.0);
+    n.y = half * m.pitch + (n.is_step ? 0.0 : m.pitch / 2);
+  }
+}
+
+constexpr double kLaneGap = 14;  ///< between the lanes of back links, on the left
+
+/// Moves the nodes onto the page (margins, room for the back links' lanes on the left), sizes
+/// the level and gives the boxes and bars their positions.
+void PlaceOnPage(const LayoutMetrics& m, std::vector<Node>* np, LevelLayout* level) {
+  std::vector<Node>& nodes = *np;
   std::size_t lanes = 0;
   for (const auto& n : nodes) lanes += n.back_succ.size();
-  const double lane_gap = 14;
   double min_x = std::numeric_limits<double>::infinity(), min_y = min_x;
   for (const auto& n : nodes) {
     min_x = std::min(min_x, n.x);
     min_y = std::min(min_y, n.y);
   }
-  const double dx = m.margin + static_cast<double>(lanes) * lane_gap + m.step_width / 2 - min_x;
+  const double dx = m.margin + static_cast<double>(lanes) * kLaneGap + m.step_width / 2 - min_x;
   const double dy = m.margin + m.step_height / 2 - min_y;
   double max_x = 0, max_y = 0;
   for (auto& n : nodes) {
@@ -582,7 +597,6 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
     max_x = std::max(max_x, n.x);
     max_y = std::max(max_y, n.y);
   }
-  level->from_chart = explicit_xy;
   level->width = max_x + m.step_width / 2 + m.text_room + m.margin;
   level->height = max_y + m.step_height / 2 + m.margin + 16;
   for (const auto& n : nodes) {
@@ -594,7 +608,14 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
       level->transitions[n.index].y = n.y;
     }
   }
+}
 
+/// The branch bars (splits and joins), the stubs from elements to their bars, the forward links
+/// and the back links in their lanes.
+void RouteLinks(const LayoutMetrics& m, const std::vector<Node>& nodes, LevelLayout* level) {
+  const std::size_t N = nodes.size();
+  std::size_t lanes = 0;
+  for (const auto& n : nodes) lanes += n.back_succ.size();
   // Bars.
   const double half_h = m.step_height / 2;
   const double bar_gap = 14, line_gap = 10, reach = 12;
@@ -701,7 +722,7 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
       l.to = id_of(b);
       l.back = true;
       l.exception = is_exception(a) || is_exception(b);
-      const double lx = m.margin + static_cast<double>(lanes - lane - 1) * lane_gap;
+      const double lx = m.margin + static_cast<double>(lanes - lane - 1) * kLaneGap;
       ++lane;
       const double down = bottom(a) + 16;
       // Arrive from above, on the link into b (or its join line): down into b.
@@ -711,6 +732,28 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
       level->links.push_back(std::move(l));
     }
   }
+}
+
+void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetrics& m,
+                 const TagCatalog* catalog, LevelLayout* level) {
+  const ChartDef& def = chart.def();
+  level->macro = macro;
+  if (macro.empty()) {
+    level->label = def.name;
+  } else {
+    const StepDef& ms = def.steps[U(chart.FindStep(macro))];
+    level->parent = ms.parent;
+    level->label = ms.label.empty() ? ms.id : ms.label;
+  }
+  std::vector<Node> nodes = LevelNodes(chart, macro, m, catalog, level);
+  if (nodes.empty()) return;
+  const std::vector<std::size_t> topo = OrderAndRank(*level, macro.empty(), &nodes);
+  BranchWidths(topo, &nodes);
+  const bool explicit_xy = ExplicitPositions(def, macro, m, &nodes);
+  if (!explicit_xy) LayeredPositions(m, &nodes);
+  level->from_chart = explicit_xy;
+  PlaceOnPage(m, &nodes, level);
+  RouteLinks(m, nodes, level);
 }
 
 double R(double v) { return std::round(v * 10) / 10; }
