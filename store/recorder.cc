@@ -102,9 +102,10 @@ bool Recorder::Push(Record record, std::function<void(bool committed)> done) {
 bool Recorder::Flush() {
   std::unique_lock lock(mutex_);
   const std::int64_t target = pushed_;
-  const std::int64_t failed_before = failed_;
   flushed_.wait(lock, [&] { return committed_seq_ >= target; });
-  return failed_ == failed_before;
+  const bool ok = failed_ == failed_at_flush_;
+  failed_at_flush_ = failed_;
+  return ok;
 }
 
 std::int64_t Recorder::written() const {

@@ -60,7 +60,9 @@ class Recorder {
 
   /// Queues a record. @returns false when the queue is full (the record is dropped).
   bool Push(Record record, std::function<void(bool committed)> done = nullptr);
-  /// Blocks until everything pushed before the call is committed. @returns false on a failure.
+  /// Blocks until everything pushed before the call is committed. @returns false when a record
+  /// failed since the previous Flush (or since the start): one pushed before this call, whether
+  /// it failed before the call or during it.
   bool Flush();
 
   std::int64_t written() const;   ///< records committed
@@ -87,6 +89,7 @@ class Recorder {
   std::deque<Item> queue_;
   std::int64_t pushed_{0}, committed_seq_{0};
   std::int64_t written_{0}, dropped_{0}, failed_{0};
+  std::int64_t failed_at_flush_{0};  ///< failed_ when the last Flush returned
   std::string last_error_;
   bool healthy_{true};
   bool stop_{false};
