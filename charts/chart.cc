@@ -190,24 +190,40 @@ std::string Join(const std::vector<std::string>& v, const char* sep) {
 
 }  // namespace
 
-std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
-                                                  std::vector<Problem>* problems) {
-  if (used_) throw std::logic_error("ChartBuilder::Build may be called only once");
-  used_ = true;
-  Reporter report(options.file, problems);
-  std::shared_ptr<Chart> chart(new Chart());
-  Chart& c = *chart;
-  c.def_ = std::move(def_);
-  ChartDef& d = c.def_;
+/// What Build's phases share: the chart being built, its definition, the problems, and what
+/// one phase finds for the next.
+struct ChartBuilder::Building {
+  Chart& c;
+  ChartDef& d;
+  Reporter& report;
+  const Options& options;
+  std::size_t ns, nt;  ///< steps, transitions
+  bool iec{false};     ///< IEC 61131-3 action semantics
+  std::int64_t minor{-1};  ///< the chart format's minor version (-1: not a 1.x version)
+  std::unordered_map<std::string, std::size_t> variable_index{};  ///< name → variable
+  std::unordered_map<std::string, std::size_t> action_index{};    ///< name → IEC named action
+  std::vector<char> reached{};  ///< per step: reachable from the initial (or enter) steps
 
+  bool is_action(std::string_view n) const { return iec && action_index.count(std::string(n)) != 0; }
+  bool is_body_action(std::string_view n) const {
+    auto it = iec ? action_index.find(std::string(n)) : action_index.end();
+    return it != action_index.end() && !Trim(d.named_actions[it->second].body).empty();
+  }
+};
+
+void ChartBuilder::CheckOptions(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
   // ---- Chart options -----------------------------------------------------------------------
   if (d.name.empty()) report.Error(1, "", "the chart has no name");
   if (d.options.max_iterations < 1 || d.options.max_iterations > 10000)
     report.Error(1, "", "max-iterations must be between 1 and 10000");
   if (d.options.scan_multiple < 1) report.Error(1, "", "scan-multiple must be at least 1");
-  const bool iec = d.options.actions == ActionSemantics::kIec;
+  bd.iec = d.options.actions == ActionSemantics::kIec;
+  const bool iec = bd.iec;
   // The minor version the chart says (-1: not a 1.x version), for features of later minors.
-  std::int64_t minor = -1;
+  std::int64_t& minor = bd.minor;
   if (d.version.rfind("1.", 0) == 0 && d.version.size() > 2 &&
       d.version.find_first_not_of("0123456789", 2) == std::string::npos)
     minor = d.version.size() > 6 ? 1000000 : std::stoll(d.version.substr(2));
@@ -230,9 +246,14 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     report.Warning(1, "", "final=\"true\" (final steps) is a feature of chart format 1.2, but "
                           "the chart says version \"" + d.version +
                           "\" (a reader of an older format refuses it): write version=\"1.2\"");
+}
 
+void ChartBuilder::ClaimIds(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
   // ---- Ids ---------------------------------------------------------------------------------
-  const std::size_t ns = d.steps.size(), nt = d.transitions.size();
+  const std::size_t ns = bd.ns, nt = bd.nt;
   std::map<std::string, int> first_line;  // id -> line of first definition
   auto claim_id = [&](const std::string& id, int line, const char* what) {
     if (!IsIdentifier(id)) {
@@ -277,9 +298,15 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
   };
   std::sort(c.step_index_.begin(), c.step_index_.end(), by_id);
   std::sort(c.transition_index_.begin(), c.transition_index_.end(), by_id);
+}
 
+void ChartBuilder::IndexVariables(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
   // ---- Variables ---------------------------------------------------------------------------
-  std::unordered_map<std::string, std::size_t> variable_index;
+  auto& variable_index = bd.variable_index;
+  const Options& options = bd.options;
   for (std::size_t i = 0; i < d.variables.size(); ++i) {
     const auto& v = d.variables[i];
     if (!IsIdentifier(v.name) || expr::IsReserved(v.name)) {
@@ -292,9 +319,17 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       report.Error(v.where.line, v.name,
                    "variable '" + v.name + "' has the name of a tag of the tag table");
   }
+}
 
+void ChartBuilder::IndexNamedActions(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
   // ---- IEC named actions: names ------------------------------------------------------------
-  std::unordered_map<std::string, std::size_t> action_index;
+  auto& action_index = bd.action_index;
+  const auto& variable_index = bd.variable_index;
+  const Options& options = bd.options;
+  const bool iec = bd.iec;
   if (iec) {
     for (std::size_t i = 0; i < d.named_actions.size(); ++i) {
       const auto& na = d.named_actions[i];
@@ -326,14 +361,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                      "(a named action without a body is the boolean tag of that name)");
     }
   }
-  auto is_action = [&](std::string_view n) {
-    return iec && action_index.count(std::string(n)) != 0;
-  };
-  auto is_body_action = [&](std::string_view n) {
-    auto it = iec ? action_index.find(std::string(n)) : action_index.end();
-    return it != action_index.end() && !Trim(d.named_actions[it->second].body).empty();
-  };
+}
 
+void ChartBuilder::StepHierarchy(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns;
   // ---- Steps: hierarchy --------------------------------------------------------------------
   c.steps_.resize(ns);
   for (std::size_t i = 0; i < ns; ++i) {
@@ -371,6 +405,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     if (sd.max_time && !(std::isfinite(*sd.max_time) && *sd.max_time > 0))
       report.Error(sd.where.line, sd.id, "max-time must be a positive number of seconds");
   }
+}
+
+void ChartBuilder::MacroContents(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns;
   // Macro contents: contiguous after the macro step (document order, depth first).
   for (std::size_t i = 0; i < ns; ++i) {
     Step& m = c.steps_[i];
@@ -415,7 +456,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                        "needs a transition from its enter step towards its exit step (use a "
                        "plain step for a single step)");
   }
+}
 
+void ChartBuilder::TransitionStructure(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t nt = bd.nt;
   // ---- Transitions: structure --------------------------------------------------------------
   c.transitions_.resize(nt);
   for (std::size_t i = 0; i < nt; ++i) {
@@ -493,7 +540,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
     }
     for (Index s : t.to) c.steps_[static_cast<std::size_t>(s)].in.push_back(static_cast<Index>(i));
   }
+}
 
+void ChartBuilder::FinalSteps(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns;
   // ---- Final steps -------------------------------------------------------------------------
   for (std::size_t i = 0; i < ns; ++i) c.has_final_ |= c.steps_[i].final && c.steps_[i].parent == kNone;
   if (c.has_final_) {
@@ -507,12 +560,19 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                            "it does not complete (mark it final=\"true\" if the sequence ends there)");
     }
   }
+}
 
+void ChartBuilder::Reachability(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns;
   // ---- Initial steps and reachability ------------------------------------------------------
   for (std::size_t i = 0; i < ns; ++i)
     if (d.steps[i].initial && c.steps_[i].parent == kNone) c.initial_.push_back(static_cast<Index>(i));
   if (c.initial_.empty()) report.Error(1, "", "the chart has no initial step");
-  std::vector<char> reached(ns, 0);
+  std::vector<char>& reached = bd.reached;
+  reached.assign(ns, 0);
   {
     std::deque<Index> work(c.initial_.begin(), c.initial_.end());
     for (Index s : c.initial_) reached[static_cast<std::size_t>(s)] = 1;
@@ -541,7 +601,19 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
                          ? "step is unreachable from the initial steps"
                          : "step is unreachable from the enter step of macro step '" +
                                d.steps[i].parent + "'");
+}
 
+void ChartBuilder::CompileNames(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns, nt = bd.nt;
+  const Options& options = bd.options;
+  const bool iec = bd.iec;
+  const auto& variable_index = bd.variable_index;
+  const auto& action_index = bd.action_index;
+  auto is_action = [&bd](std::string_view n) { return bd.is_action(n); };
+  auto is_body_action = [&bd](std::string_view n) { return bd.is_body_action(n); };
   // ---- Names: tags, variables, step attributes ----------------------------------------------
   std::unordered_map<std::string, std::uint32_t> tag_index;
   auto is_step = [&](std::string_view n) { return c.FindStep(n) != kNone; };
@@ -989,7 +1061,13 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       t.condition_constant_true = t.condition.is_constant() && t.condition.Test(nullptr);
     }
   }
+}
 
+void ChartBuilder::NonExclusiveAlternatives(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns;
   // ---- Alternatives that cannot be exclusive -------------------------------------------------
   if (d.options.alternatives == AlternativePolicy::kFireAll) {
     for (std::size_t i = 0; i < ns; ++i) {
@@ -1008,7 +1086,15 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
         }
     }
   }
+}
 
+void ChartBuilder::UnsafeStructures(Building& bd) {
+  [[maybe_unused]] Chart& c = bd.c;
+  [[maybe_unused]] ChartDef& d = bd.d;
+  [[maybe_unused]] Reporter& report = bd.report;
+  const std::size_t ns = bd.ns, nt = bd.nt;
+  const Options& options = bd.options;
+  const std::vector<char>& reached = bd.reached;
   // ---- Unsafe and unreachable structures (bounded state-space exploration per level) -------
   if (report.errors() == 0) {
     // Levels: kNone (top) and each macro step.
@@ -1088,7 +1174,31 @@ std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
       }
     }
   }
+}
 
+std::shared_ptr<const Chart> ChartBuilder::Build(const Options& options,
+                                                  std::vector<Problem>* problems) {
+  if (used_) throw std::logic_error("ChartBuilder::Build may be called only once");
+  used_ = true;
+  Reporter report(options.file, problems);
+  std::shared_ptr<Chart> chart(new Chart());
+  Chart& c = *chart;
+  c.def_ = std::move(def_);
+  ChartDef& d = c.def_;
+
+  Building b{c, d, report, options, d.steps.size(), d.transitions.size()};
+  CheckOptions(b);
+  ClaimIds(b);
+  IndexVariables(b);
+  IndexNamedActions(b);
+  StepHierarchy(b);
+  MacroContents(b);
+  TransitionStructure(b);
+  FinalSteps(b);
+  Reachability(b);
+  CompileNames(b);
+  NonExclusiveAlternatives(b);
+  UnsafeStructures(b);
   if (report.errors() > 0) return nullptr;
   return chart;
 }

@@ -380,6 +380,21 @@ class ChartBuilder {
   std::shared_ptr<const Chart> Build(const Options& options, std::vector<Problem>* problems);
 
  private:
+  // Build's phases (charts/chart.cc), in order; each reports what it finds.
+  struct Building;
+  static void CheckOptions(Building& b);
+  static void ClaimIds(Building& b);
+  static void IndexVariables(Building& b);
+  static void IndexNamedActions(Building& b);
+  static void StepHierarchy(Building& b);
+  static void MacroContents(Building& b);
+  static void TransitionStructure(Building& b);
+  static void FinalSteps(Building& b);
+  static void Reachability(Building& b);
+  static void CompileNames(Building& b);
+  static void NonExclusiveAlternatives(Building& b);
+  static void UnsafeStructures(Building& b);
+
   ChartDef def_;
   bool used_{false};
 };
