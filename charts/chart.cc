@@ -603,69 +603,133 @@ void ChartBuilder::Reachability(Building& bd) {
                                d.steps[i].parent + "'");
 }
 
-void ChartBuilder::CompileNames(Building& bd) {
-  [[maybe_unused]] Chart& c = bd.c;
-  [[maybe_unused]] ChartDef& d = bd.d;
-  [[maybe_unused]] Reporter& report = bd.report;
-  const std::size_t ns = bd.ns, nt = bd.nt;
-  const Options& options = bd.options;
-  const bool iec = bd.iec;
-  const auto& variable_index = bd.variable_index;
-  const auto& action_index = bd.action_index;
-  auto is_action = [&bd](std::string_view n) { return bd.is_action(n); };
-  auto is_body_action = [&bd](std::string_view n) { return bd.is_body_action(n); };
-  // ---- Names: tags, variables, step attributes ----------------------------------------------
-  std::unordered_map<std::string, std::uint32_t> tag_index;
-  auto is_step = [&](std::string_view n) { return c.FindStep(n) != kNone; };
-  auto add_tag = [&](const std::string& n) -> std::uint32_t {
-    auto it = tag_index.find(n);
-    if (it != tag_index.end()) return it->second;
-    auto k = static_cast<std::uint32_t>(c.tags_.size());
-    tag_index.emplace(n, k);
-    c.tags_.push_back({n, false});
-    return k;
-  };
-  // First pass: which names are tags (so that slots can be laid out before compiling).
-  auto consider = [&](const std::string& n) {
-    if (n.empty() || variable_index.count(n) || expr::IsReserved(n) || is_body_action(n)) return;
-    if (options.catalog) {
-      if (options.catalog->Find(n)) add_tag(n);
-    } else if (!is_step(n) && IsTagName(n)) {
-      add_tag(n);
+/// The compilation of names and texts (Build's phase CompileNames): which names are tags, the
+/// slot layout, then every action, chart element and condition compiled against the slots,
+/// each problem explained more precisely than the expression compiler could.
+class ChartBuilder::Names {
+ public:
+  explicit Names(Building& bd)
+      : bd_(bd), c(bd.c), d(bd.d), report(bd.report), options(bd.options), iec(bd.iec),
+        variable_index(bd.variable_index), action_index(bd.action_index) {
+    resolver_.name = [this](std::string_view n) { return ResolveName(n); };
+    resolver_.attribute = [this](std::string_view obj, std::string_view attr) {
+      return ResolveAttribute(obj, attr);
+    };
+  }
+  Names(const Names&) = delete;
+  Names& operator=(const Names&) = delete;
+
+  /// First pass: which names are tags, so that the slots can be laid out before compiling.
+  void CollectTags();
+  /// Tags, variables, step x/t/n, action q (the named actions' first; L.size grows with the
+  /// inline bodies).
+  void LayOutSlots();
+  /// IEC named actions, compiled first so that they take the first action indices (q slots).
+  void CompileNamedActions();
+  /// Each step's actions and, for a chart element, its tag, value, duration or table.
+  void CompileSteps();
+  /// IEC: the final slot count; named actions associated with no step, or to no effect.
+  void CheckNamedActionUse();
+  /// Each transition's condition.
+  void CompileConditions();
+
+ private:
+  bool is_action(std::string_view n) const { return bd_.is_action(n); }
+  bool is_body_action(std::string_view n) const { return bd_.is_body_action(n); }
+  bool is_step(std::string_view n) const { return c.FindStep(n) != kNone; }
+  std::uint32_t AddTag(const std::string& n);
+  void Consider(const std::string& n);
+  void ConsiderText(const std::string& text);
+  std::optional<expr::Symbol> ResolveName(std::string_view n) const;
+  std::optional<expr::Symbol> ResolveAttribute(std::string_view obj, std::string_view attr) const;
+  /// A chart may not write a tag its source computes (a measurement, a loop's input).
+  void MarkWritten(std::uint32_t slot, int line, const std::string& id);
+  /// Names the compiler will reject, with a precise reason.
+  void ExplainNames(int line, const std::string& id, const std::string& what,
+                    const std::string& text);
+  /// Compiles one text: names are explained first, then the compiler's diagnostics are
+  /// reported, less those about names already explained.
+  template <class Compiler>
+  auto Compile(int line, const std::string& id, const std::string& what, const std::string& text,
+               Compiler&& compiler);
+  void CompileValue(int line, const std::string& id, const std::string& what,
+                    const std::string& text, expr::Program* out);
+  /// One IEC action block of step si (block k of its ActionDefs): an association with a named
+  /// action or with an inline body (an anonymous action of its own).
+  void CompileIecBlock(Index si, std::size_t k, int line);
+  /// Action k of step i in a chart with gradeflow's action semantics (S, X, P, N, A).
+  void CompileAction(std::size_t i, std::size_t k);
+  /// A step change, ramp or function table: its tag, value or target, duration, points.
+  void CompileElement(std::size_t i);
+
+  Building& bd_;
+  Chart& c;
+  ChartDef& d;
+  Reporter& report;
+  const Options& options;
+  const bool iec;
+  const std::unordered_map<std::string, std::size_t>& variable_index;
+  const std::unordered_map<std::string, std::size_t>& action_index;
+  std::unordered_map<std::string, std::uint32_t> tag_index_;
+  std::vector<bool> write_reported_;
+  expr::Resolver resolver_;
+};
+
+std::uint32_t ChartBuilder::Names::AddTag(const std::string& n) {
+  auto it = tag_index_.find(n);
+  if (it != tag_index_.end()) return it->second;
+  auto k = static_cast<std::uint32_t>(c.tags_.size());
+  tag_index_.emplace(n, k);
+  c.tags_.push_back({n, false});
+  return k;
+}
+
+void ChartBuilder::Names::Consider(const std::string& n) {
+  if (n.empty() || variable_index.count(n) || expr::IsReserved(n) || is_body_action(n)) return;
+  if (options.catalog) {
+    if (options.catalog->Find(n)) AddTag(n);
+  } else if (!is_step(n) && IsTagName(n)) {
+    AddTag(n);
+  }
+}
+
+void ChartBuilder::Names::ConsiderText(const std::string& text) {
+  for (const auto& u : expr::ScanNames(text)) {
+    if (u.attribute.empty()) {
+      Consider(u.name);
+    } else if (!is_step(u.name) && !(u.attribute == "q" && is_action(u.name))) {
+      // `LC1.sp` names a tag unless LC1 is a step (or `Fill.q` an action's flag); without a tag table, `X.x`, `X.t` and
+      // `X.n` of an unknown X stay errors (a misspelt step), other dotted names are tags.
+      if (options.catalog || !IsStepAttribute(u.attribute)) Consider(u.name + "." + u.attribute);
     }
-  };
-  auto consider_text = [&](const std::string& text) {
-    for (const auto& u : expr::ScanNames(text)) {
-      if (u.attribute.empty()) {
-        consider(u.name);
-      } else if (!is_step(u.name) && !(u.attribute == "q" && is_action(u.name))) {
-        // `LC1.sp` names a tag unless LC1 is a step (or `Fill.q` an action's flag); without a tag table, `X.x`, `X.t` and
-        // `X.n` of an unknown X stay errors (a misspelt step), other dotted names are tags.
-        if (options.catalog || !IsStepAttribute(u.attribute)) consider(u.name + "." + u.attribute);
-      }
-    }
-  };
+  }
+}
+
+void ChartBuilder::Names::CollectTags() {
   for (const auto& na : d.named_actions) {
     if (!iec) break;
     if (Trim(na.body).empty())
-      consider(na.name);
+      Consider(na.name);
     else
-      consider_text(na.body);
+      ConsiderText(na.body);
   }
   for (const auto& sd : d.steps) {
     for (const auto& a : sd.actions) {
       if (a.qualifier == Qualifier::kN && !iec)
-        consider(Trim(a.text));
+        Consider(Trim(a.text));
       else
-        consider_text(a.text);
-      if (iec) consider_text(a.duration);
+        ConsiderText(a.text);
+      if (iec) ConsiderText(a.duration);
     }
-    if (!sd.tag.empty()) consider(sd.tag);
-    consider_text(sd.value);
-    consider_text(sd.duration);
+    if (!sd.tag.empty()) Consider(sd.tag);
+    ConsiderText(sd.value);
+    ConsiderText(sd.duration);
   }
-  for (const auto& td : d.transitions) consider_text(td.condition);
+  for (const auto& td : d.transitions) ConsiderText(td.condition);
+}
 
+void ChartBuilder::Names::LayOutSlots() {
+  const std::size_t ns = bd_.ns;
   SlotLayout& L = c.layout_;
   L.tags_begin = 0;
   L.variables_begin = static_cast<std::uint32_t>(c.tags_.size());
@@ -675,392 +739,416 @@ void ChartBuilder::CompileNames(Building& bd) {
   L.q_begin = L.n_begin + static_cast<std::uint32_t>(ns);
   // Named actions take the first q slots; inline bodies follow (L.size is set once they are known).
   L.size = L.q_begin + static_cast<std::uint32_t>(iec ? d.named_actions.size() : 0);
+  write_reported_.assign(c.tags_.size(), false);
+}
 
-  // A chart may not write a tag its source computes (a measurement, a loop's input).
-  std::vector<bool> write_reported(c.tags_.size(), false);
-  auto mark_written = [&](std::uint32_t slot, int line, const std::string& id) {
-    c.tags_[slot].written = true;
-    if (!options.catalog || write_reported[slot]) return;
-    const TagCatalog::Entry* e = options.catalog->Find(c.tags_[slot].name);
-    if (!e || !e->read_only) return;
-    write_reported[slot] = true;
-    report.Error(line, id, "writes '" + e->name + "', which " +
-                               (e->writer.empty() ? std::string("is read-only") : e->writer) +
-                               "; a chart cannot write it");
-  };
-  expr::Resolver resolver;
-  resolver.name = [&](std::string_view n) -> std::optional<expr::Symbol> {
-    std::string key(n);
-    if (auto it = variable_index.find(key); it != variable_index.end())
-      return expr::Symbol{L.variables_begin + static_cast<std::uint32_t>(it->second), true};
-    if (auto it = tag_index.find(key); it != tag_index.end())
-      return expr::Symbol{L.tags_begin + it->second, true};
-    return std::nullopt;
-  };
-  resolver.attribute = [&](std::string_view obj,
-                           std::string_view attr) -> std::optional<expr::Symbol> {
-    Index s = c.FindStep(obj);
-    if (s == kNone && attr == "q" && is_action(obj))
-      return expr::Symbol{L.q_begin + static_cast<std::uint32_t>(action_index.at(std::string(obj))),
-                          false};
-    if (s == kNone) {
-      auto it = tag_index.find(std::string(obj) + "." + std::string(attr));
-      if (it != tag_index.end()) return expr::Symbol{L.tags_begin + it->second, true};
-      return std::nullopt;
-    }
-    auto u = static_cast<std::uint32_t>(s);
-    if (attr == "x") return expr::Symbol{L.x_begin + u, false};
-    if (attr == "t") return expr::Symbol{L.t_begin + u, false};
-    if (attr == "n") return expr::Symbol{L.n_begin + u, false};
-    return std::nullopt;
-  };
+void ChartBuilder::Names::MarkWritten(std::uint32_t slot, int line, const std::string& id) {
+  c.tags_[slot].written = true;
+  if (!options.catalog || write_reported_[slot]) return;
+  const TagCatalog::Entry* e = options.catalog->Find(c.tags_[slot].name);
+  if (!e || !e->read_only) return;
+  write_reported_[slot] = true;
+  report.Error(line, id, "writes '" + e->name + "', which " +
+                             (e->writer.empty() ? std::string("is read-only") : e->writer) +
+                             "; a chart cannot write it");
+}
 
-  // Explains an unknown name better than the compiler can.
-  auto report_diagnostics = [&](int line, const std::string& id, const std::string& what,
-                                const std::string& text,
-                                const std::vector<expr::Diagnostic>& diags) {
-    for (const auto& dg : diags) {
-      std::string msg = what + ", column " + std::to_string(dg.column) + ": " + dg.message;
-      report.Error(line, id, msg + "  in: " + text);
-    }
-  };
-  // Names the compiler will reject, with a precise reason.
-  auto explain_names = [&](int line, const std::string& id, const std::string& what,
-                           const std::string& text) {
-    for (const auto& u : expr::ScanNames(text)) {
-      if (!u.attribute.empty()) {
-        const std::string dotted = u.name + "." + u.attribute;
-        if (!is_step(u.name) && tag_index.count(dotted)) continue;
-        if (!is_step(u.name) && is_action(u.name)) {
-          if (u.attribute != "q")
-            report.Error(line, id, what + ": action attribute '" + dotted +
-                                       "' does not exist (use " + u.name + ".q, the action's flag)");
-          continue;
-        }
-        if (!is_step(u.name) && options.catalog)
-          report.Error(line, id, what + ": unknown tag '" + dotted + "' (not in the tag table" +
-                                     (IsStepAttribute(u.attribute) ? ", and '" + u.name +
-                                                                         "' is not a step)"
-                                                                   : std::string(")")));
-        else if (!is_step(u.name))
-          report.Error(line, id, what + ": '" + dotted + "': '" + u.name + "' is not a step");
-        else if (u.attribute != "x" && u.attribute != "t" && u.attribute != "n")
-          report.Error(line, id, what + ": step attribute '" + u.name + "." + u.attribute +
-                                     "' does not exist (use .x, .t or .n)");
+std::optional<expr::Symbol> ChartBuilder::Names::ResolveName(std::string_view n) const {
+  const SlotLayout& L = c.layout_;
+  std::string key(n);
+  if (auto it = variable_index.find(key); it != variable_index.end())
+    return expr::Symbol{L.variables_begin + static_cast<std::uint32_t>(it->second), true};
+  if (auto it = tag_index_.find(key); it != tag_index_.end())
+    return expr::Symbol{L.tags_begin + it->second, true};
+  return std::nullopt;
+}
+
+std::optional<expr::Symbol> ChartBuilder::Names::ResolveAttribute(std::string_view obj,
+                                                                  std::string_view attr) const {
+  const SlotLayout& L = c.layout_;
+  Index s = c.FindStep(obj);
+  if (s == kNone && attr == "q" && is_action(obj))
+    return expr::Symbol{L.q_begin + static_cast<std::uint32_t>(action_index.at(std::string(obj))),
+                        false};
+  if (s == kNone) {
+    auto it = tag_index_.find(std::string(obj) + "." + std::string(attr));
+    if (it != tag_index_.end()) return expr::Symbol{L.tags_begin + it->second, true};
+    return std::nullopt;
+  }
+  auto u = static_cast<std::uint32_t>(s);
+  if (attr == "x") return expr::Symbol{L.x_begin + u, false};
+  if (attr == "t") return expr::Symbol{L.t_begin + u, false};
+  if (attr == "n") return expr::Symbol{L.n_begin + u, false};
+  return std::nullopt;
+}
+
+void ChartBuilder::Names::ExplainNames(int line, const std::string& id, const std::string& what,
+                                       const std::string& text) {
+  for (const auto& u : expr::ScanNames(text)) {
+    if (!u.attribute.empty()) {
+      const std::string dotted = u.name + "." + u.attribute;
+      if (!is_step(u.name) && tag_index_.count(dotted)) continue;
+      if (!is_step(u.name) && is_action(u.name)) {
+        if (u.attribute != "q")
+          report.Error(line, id, what + ": action attribute '" + dotted +
+                                     "' does not exist (use " + u.name + ".q, the action's flag)");
         continue;
       }
-      if (variable_index.count(u.name) || tag_index.count(u.name)) continue;
-      if (is_action(u.name) && !is_step(u.name))
-        report.Error(line, id, what + ": '" + u.name + "' is an action; write " + u.name +
-                                   ".q for its flag");
-      else if (is_step(u.name))
-        report.Error(line, id, what + ": '" + u.name + "' is a step; write " + u.name +
-                                   ".x for its activity or " + u.name + ".t for its time");
-      else if (options.catalog)
-        report.Error(line, id, what + ": unknown tag '" + u.name + "' (not in the tag table)");
+      if (!is_step(u.name) && options.catalog)
+        report.Error(line, id, what + ": unknown tag '" + dotted + "' (not in the tag table" +
+                                   (IsStepAttribute(u.attribute) ? ", and '" + u.name +
+                                                                       "' is not a step)"
+                                                                 : std::string(")")));
+      else if (!is_step(u.name))
+        report.Error(line, id, what + ": '" + dotted + "': '" + u.name + "' is not a step");
+      else if (u.attribute != "x" && u.attribute != "t" && u.attribute != "n")
+        report.Error(line, id, what + ": step attribute '" + u.name + "." + u.attribute +
+                                   "' does not exist (use .x, .t or .n)");
+      continue;
     }
-  };
-  // Compiles one text: names are explained first (more precisely than the compiler can), then
-  // the compiler's diagnostics are reported, less those about names already explained.
-  auto compile = [&](int line, const std::string& id, const std::string& what,
-                     const std::string& text, auto&& compiler) {
-    std::vector<expr::Diagnostic> diags;
+    if (variable_index.count(u.name) || tag_index_.count(u.name)) continue;
+    if (is_action(u.name) && !is_step(u.name))
+      report.Error(line, id, what + ": '" + u.name + "' is an action; write " + u.name +
+                                 ".q for its flag");
+    else if (is_step(u.name))
+      report.Error(line, id, what + ": '" + u.name + "' is a step; write " + u.name +
+                                 ".x for its activity or " + u.name + ".t for its time");
+    else if (options.catalog)
+      report.Error(line, id, what + ": unknown tag '" + u.name + "' (not in the tag table)");
+  }
+}
+
+template <class Compiler>
+auto ChartBuilder::Names::Compile(int line, const std::string& id, const std::string& what,
+                                  const std::string& text, Compiler&& compiler) {
+  std::vector<expr::Diagnostic> diags;
+  const int before = report.errors();
+  ExplainNames(line, id, what, text);
+  auto result = compiler(text, resolver_, &diags);
+  if (!result) {
+    const bool explained = report.errors() != before;
+    for (auto& dg : diags)
+      if (!explained || (dg.message.rfind("unknown name", 0) != 0 &&
+                         dg.message.rfind("unknown attribute", 0) != 0))
+        report.Error(line, id, what + ", column " + std::to_string(dg.column) + ": " + dg.message +
+                                   "  in: " + text);
+  }
+  return result;
+}
+
+void ChartBuilder::Names::CompileValue(int line, const std::string& id, const std::string& what,
+                                       const std::string& text, expr::Program* out) {
+  if (auto p = Compile(line, id, what, text, expr::CompileValue)) *out = std::move(*p);
+}
+
+void ChartBuilder::Names::CompileIecBlock(Index si, std::size_t k, int line) {
+  const SlotLayout& L = c.layout_;
+  const StepDef& sd = d.steps[static_cast<std::size_t>(si)];
+  const ActionDef& a = sd.actions[k];
+  const char* qn = QualifierName(a.qualifier);
+  const std::string where = std::string("step '") + sd.id + "': action " + qn;
+  if (a.qualifier == Qualifier::kX || a.qualifier == Qualifier::kA) {
+    report.Error(line, sd.id,
+                 where + (a.qualifier == Qualifier::kX
+                              ? " (JGrafchart's exit action) does not exist in an "
+                                "actions=\"iec\" chart; use P0, the pulse on deactivation"
+                              : " (JGrafchart's abort action) does not exist in an "
+                                "actions=\"iec\" chart") +
+                     "; the qualifiers are N, R, S, L, D, P, P1, P0, SD, DS and SL");
+    return;
+  }
+  IecAssociation as;
+  as.step = si;
+  as.qualifier = a.qualifier;
+  const bool timed = IsTimeQualifier(a.qualifier);
+  bool ok = true;
+  if (timed && Trim(a.duration).empty()) {
+    report.Error(line, sd.id, where + " needs a duration (seconds): duration=\"...\"");
+    ok = false;
+  } else if (!timed && !a.duration.empty()) {
+    report.Error(line, sd.id,
+                 where + " takes no duration (only L, D, SD, DS and SL do)");
+    ok = false;
+  } else if (timed) {
     const int before = report.errors();
-    explain_names(line, id, what, text);
-    auto result = compiler(text, resolver, &diags);
-    if (!result) {
-      const bool explained = report.errors() != before;
-      std::vector<expr::Diagnostic> rest;
-      for (auto& dg : diags)
-        if (!explained || (dg.message.rfind("unknown name", 0) != 0 &&
-                           dg.message.rfind("unknown attribute", 0) != 0))
-          rest.push_back(dg);
-      report_diagnostics(line, id, what, text, rest);
-    }
-    return result;
-  };
-  auto compile_value = [&](int line, const std::string& id, const std::string& what,
-                           const std::string& text, expr::Program* out) {
-    if (auto p = compile(line, id, what, text, expr::CompileValue)) *out = std::move(*p);
-  };
-  // One IEC action block of step si (block k of its ActionDefs): an association with a named
-  // action or with an inline body (an anonymous action of its own).
-  auto compile_iec_block = [&](Index si, std::size_t k, int line) {
-    const StepDef& sd = d.steps[static_cast<std::size_t>(si)];
-    const ActionDef& a = sd.actions[k];
-    const char* qn = QualifierName(a.qualifier);
-    const std::string where = std::string("step '") + sd.id + "': action " + qn;
-    if (a.qualifier == Qualifier::kX || a.qualifier == Qualifier::kA) {
+    CompileValue(line, sd.id, where + " duration", a.duration, &as.duration);
+    ok = report.errors() == before;
+  }
+  if (!a.action.empty()) {
+    auto it = action_index.find(a.action);
+    if (!Trim(a.text).empty()) {
       report.Error(line, sd.id,
-                   where + (a.qualifier == Qualifier::kX
-                                ? " (JGrafchart's exit action) does not exist in an "
-                                  "actions=\"iec\" chart; use P0, the pulse on deactivation"
-                                : " (JGrafchart's abort action) does not exist in an "
-                                  "actions=\"iec\" chart") +
-                       "; the qualifiers are N, R, S, L, D, P, P1, P0, SD, DS and SL");
+                   where + " names action '" + a.action +
+                       "' and has a body too: write action=\"...\" or a body, not both");
       return;
     }
-    IecAssociation as;
-    as.step = si;
-    as.qualifier = a.qualifier;
-    const bool timed = IsTimeQualifier(a.qualifier);
-    bool ok = true;
-    if (timed && Trim(a.duration).empty()) {
-      report.Error(line, sd.id, where + " needs a duration (seconds): duration=\"...\"");
-      ok = false;
-    } else if (!timed && !a.duration.empty()) {
+    if (it == action_index.end()) {
       report.Error(line, sd.id,
-                   where + " takes no duration (only L, D, SD, DS and SL do)");
-      ok = false;
-    } else if (timed) {
-      const int before = report.errors();
-      compile_value(line, sd.id, where + " duration", a.duration, &as.duration);
-      ok = report.errors() == before;
+                   where + " names unknown action '" + a.action +
+                       "' (declare it in <actions>: <action name=\"" + a.action + "\">)");
+      return;
     }
-    if (!a.action.empty()) {
-      auto it = action_index.find(a.action);
-      if (!Trim(a.text).empty()) {
-        report.Error(line, sd.id,
-                     where + " names action '" + a.action +
-                         "' and has a body too: write action=\"...\" or a body, not both");
-        return;
-      }
-      if (it == action_index.end()) {
-        report.Error(line, sd.id,
-                     where + " names unknown action '" + a.action +
-                         "' (declare it in <actions>: <action name=\"" + a.action + "\">)");
-        return;
-      }
-      as.action = static_cast<std::int32_t>(it->second);
-    } else {
-      if (a.qualifier == Qualifier::kR) {
-        report.Error(line, sd.id,
-                     where + " resets a named action: name it with action=\"...\" (an inline "
-                             "body has no name to reset)");
-        return;
-      }
-      const std::string t = Trim(a.text);
-      if (a.qualifier == Qualifier::kN && IsTagName(t) && !t.empty()) {
-        report.Error(line, sd.id,
-                     where + ": in an actions=\"iec\" chart an inline N action is a body of "
-                             "statements, not a name; to drive the boolean '" + t +
-                             "', declare <action name=\"" + t +
-                             "\"/> in <actions> and write <action qualifier=\"N\" action=\"" + t +
-                             "\"/>");
-        return;
-      }
-      auto stmts = compile(line, sd.id, where, a.text, expr::CompileStatements);
-      if (!stmts) return;
-      for (const auto& st : *stmts)
-        if (st.target < L.variables_begin) mark_written(st.target, line, sd.id);
-      IecAction ia;
-      ia.step = si;
-      ia.block = static_cast<std::int32_t>(k);
-      ia.body = std::move(*stmts);
-      as.action = static_cast<std::int32_t>(c.iec_actions_.size());
-      c.iec_actions_.push_back(std::move(ia));
+    as.action = static_cast<std::int32_t>(it->second);
+  } else {
+    if (a.qualifier == Qualifier::kR) {
+      report.Error(line, sd.id,
+                   where + " resets a named action: name it with action=\"...\" (an inline "
+                           "body has no name to reset)");
+      return;
     }
-    if (!ok) return;
-    const auto ai = static_cast<std::int32_t>(c.associations_.size());
-    c.iec_actions_[static_cast<std::size_t>(as.action)].associations.push_back(ai);
-    c.steps_[static_cast<std::size_t>(si)].associations.push_back(ai);
-    c.associations_.push_back(std::move(as));
-  };
+    const std::string t = Trim(a.text);
+    if (a.qualifier == Qualifier::kN && IsTagName(t) && !t.empty()) {
+      report.Error(line, sd.id,
+                   where + ": in an actions=\"iec\" chart an inline N action is a body of "
+                           "statements, not a name; to drive the boolean '" + t +
+                           "', declare <action name=\"" + t +
+                           "\"/> in <actions> and write <action qualifier=\"N\" action=\"" + t +
+                           "\"/>");
+      return;
+    }
+    auto stmts = Compile(line, sd.id, where, a.text, expr::CompileStatements);
+    if (!stmts) return;
+    for (const auto& st : *stmts)
+      if (st.target < L.variables_begin) MarkWritten(st.target, line, sd.id);
+    IecAction ia;
+    ia.step = si;
+    ia.block = static_cast<std::int32_t>(k);
+    ia.body = std::move(*stmts);
+    as.action = static_cast<std::int32_t>(c.iec_actions_.size());
+    c.iec_actions_.push_back(std::move(ia));
+  }
+  if (!ok) return;
+  const auto ai = static_cast<std::int32_t>(c.associations_.size());
+  c.iec_actions_[static_cast<std::size_t>(as.action)].associations.push_back(ai);
+  c.steps_[static_cast<std::size_t>(si)].associations.push_back(ai);
+  c.associations_.push_back(std::move(as));
+}
 
-  // IEC named actions: compiled first, so that they take the first action indices (q slots).
-  if (iec) {
-    for (std::size_t j = 0; j < d.named_actions.size(); ++j) {
-      const auto& na = d.named_actions[j];
-      const int line = na.where.line ? na.where.line : 1;
-      IecAction ia;
-      ia.named = static_cast<std::int32_t>(j);
-      if (Trim(na.body).empty()) {
-        ia.boolean = true;
-        auto sym = IsTagName(na.name) ? resolver.name(na.name) : std::nullopt;
-        if (!sym) {
+void ChartBuilder::Names::CompileNamedActions() {
+  if (!iec) return;
+  const SlotLayout& L = c.layout_;
+  for (std::size_t j = 0; j < d.named_actions.size(); ++j) {
+    const auto& na = d.named_actions[j];
+    const int line = na.where.line ? na.where.line : 1;
+    IecAction ia;
+    ia.named = static_cast<std::int32_t>(j);
+    if (Trim(na.body).empty()) {
+      ia.boolean = true;
+      auto sym = IsTagName(na.name) ? resolver_.name(na.name) : std::nullopt;
+      if (!sym) {
+        report.Error(line, na.name,
+                     "boolean action '" + na.name + "' (an action without a body) must be a "
+                     "boolean chart variable or a tag" +
+                         (options.catalog ? std::string(" of the tag table") : std::string()) +
+                         "; there is none of that name");
+      } else if (sym->slot >= L.variables_begin) {
+        const auto& v = d.variables[sym->slot - L.variables_begin];
+        if (v.type != ValueType::kBool)
           report.Error(line, na.name,
-                       "boolean action '" + na.name + "' (an action without a body) must be a "
-                       "boolean chart variable or a tag" +
-                           (options.catalog ? std::string(" of the tag table") : std::string()) +
-                           "; there is none of that name");
-        } else if (sym->slot >= L.variables_begin) {
-          const auto& v = d.variables[sym->slot - L.variables_begin];
-          if (v.type != ValueType::kBool)
-            report.Error(line, na.name,
-                         "boolean action '" + na.name + "': chart variable '" + v.name +
-                             "' is " + ValueTypeName(v.type) +
-                             "; a boolean action needs a bool variable (or give the action a body)");
-          ia.target = sym->slot;
-        } else {
-          const TagCatalog::Entry* e = options.catalog ? options.catalog->Find(na.name) : nullptr;
-          if (e && e->type != ValueType::kBool)
-            report.Error(line, na.name,
-                         "boolean action '" + na.name + "': tag '" + na.name + "' is " +
-                             ValueTypeName(e->type) + "; a boolean action needs a bool tag");
-          ia.target = sym->slot;
-          mark_written(sym->slot, line, na.name);
-        }
-      } else if (auto stmts = compile(line, na.name, "action " + na.name, na.body,
-                                      expr::CompileStatements)) {
-        for (const auto& st : *stmts)
-          if (st.target < L.variables_begin) mark_written(st.target, line, na.name);
-        ia.body = std::move(*stmts);
-      }
-      c.iec_actions_.push_back(std::move(ia));
-    }
-  }
-
-  for (std::size_t i = 0; i < ns; ++i) {
-    const StepDef& sd = d.steps[i];
-    Step& s = c.steps_[i];
-    for (std::size_t k = 0; k < sd.actions.size(); ++k) {
-      const ActionDef& a = sd.actions[k];
-      std::string what = std::string("action ") + QualifierName(a.qualifier);
-      int line = a.where.line ? a.where.line : sd.where.line;
-      if (iec) {
-        compile_iec_block(static_cast<Index>(i), k, line);
-        continue;
-      }
-      if (IsIecOnlyQualifier(a.qualifier)) {
-        report.Error(line, sd.id,
-                     std::string("qualifier '") + QualifierName(a.qualifier) +
-                         "' is an IEC 61131-3 qualifier, not part of chart format 1.0 (step '" +
-                         sd.id +
-                         "'): actions=\"iec\" on <chart> (format 1.1) enables P1, P0, R, L, D, "
-                         "SD, DS and SL; without it the qualifiers are S, X, P, N and A");
-        continue;
-      }
-      if (!a.action.empty() || !a.duration.empty()) {
-        report.Error(line, sd.id,
-                     std::string("step '") + sd.id + "': action " + QualifierName(a.qualifier) +
-                         " has " + (!a.action.empty() ? "an action" : "a duration") +
-                         " attribute, which needs actions=\"iec\" on <chart> (IEC 61131-3 "
-                         "action blocks)");
-        continue;
-      }
-      CompiledAction ca;
-      ca.qualifier = a.qualifier;
-      if (a.qualifier == Qualifier::kN) {
-        const std::string n = Trim(a.text);
-        auto sym = IsTagName(n) ? resolver.name(n) : std::nullopt;
-        if (!sym) {
-          if (!IsTagName(n))
-            report.Error(line, sd.id, "action N must name one boolean tag or variable, not '" +
-                                          a.text + "'");
-          else
-            report.Error(line, sd.id, "action N: unknown tag or variable '" + n + "'");
-          continue;
-        }
-        s.n_targets.push_back(sym->slot);
-        if (sym->slot < L.variables_begin) mark_written(sym->slot, line, sd.id);
-        continue;
-      }
-      auto stmts = compile(line, sd.id, what, a.text, expr::CompileStatements);
-      if (!stmts) continue;
-      for (const auto& st : *stmts)
-        if (st.target < L.variables_begin) mark_written(st.target, line, sd.id);
-      ca.statements = std::move(*stmts);
-      switch (a.qualifier) {
-        case Qualifier::kS: s.on_enter.push_back(std::move(ca)); break;
-        case Qualifier::kX: s.on_exit.push_back(std::move(ca)); break;
-        case Qualifier::kP: s.periodic.push_back(std::move(ca)); break;
-        case Qualifier::kA: s.on_abort.push_back(std::move(ca)); break;
-        case Qualifier::kN: break;
-        case Qualifier::kP1: case Qualifier::kP0: case Qualifier::kR: case Qualifier::kL:
-        case Qualifier::kD: case Qualifier::kSD: case Qualifier::kDS: case Qualifier::kSL:
-          break;  // IEC qualifiers: the reader refuses them in gradeflow-semantics charts
-      }
-    }
-    const bool element = sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp ||
-                         sd.kind == StepKind::kFunctionTable;
-    if (element) {
-      const char* kind = StepKindName(sd.kind);
-      if (sd.tag.empty()) {
-        report.Error(sd.where.line, sd.id, std::string(kind) + " has no tag");
+                       "boolean action '" + na.name + "': chart variable '" + v.name +
+                           "' is " + ValueTypeName(v.type) +
+                           "; a boolean action needs a bool variable (or give the action a body)");
+        ia.target = sym->slot;
       } else {
-        auto sym = IsTagName(sd.tag) ? resolver.name(sd.tag) : std::nullopt;
-        if (!sym || sym->slot >= L.variables_begin) {
-          report.Error(sd.where.line, sd.id,
-                       std::string(kind) + ": " +
-                           (variable_index.count(sd.tag)
-                                ? "'" + sd.tag + "' is a chart variable; a " + kind +
-                                      " drives a tag"
-                                : "unknown tag '" + sd.tag + "'" +
-                                      (options.catalog ? " (not in the tag table)" : "")));
-        } else {
-          s.tag = sym->slot;
-          mark_written(sym->slot, sd.where.line, sd.id);
-        }
+        const TagCatalog::Entry* e = options.catalog ? options.catalog->Find(na.name) : nullptr;
+        if (e && e->type != ValueType::kBool)
+          report.Error(line, na.name,
+                       "boolean action '" + na.name + "': tag '" + na.name + "' is " +
+                           ValueTypeName(e->type) + "; a boolean action needs a bool tag");
+        ia.target = sym->slot;
+        MarkWritten(sym->slot, line, na.name);
       }
+    } else if (auto stmts = Compile(line, na.name, "action " + na.name, na.body,
+                                    expr::CompileStatements)) {
+      for (const auto& st : *stmts)
+        if (st.target < L.variables_begin) MarkWritten(st.target, line, na.name);
+      ia.body = std::move(*stmts);
     }
-    if (sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp) {
-      const char* what = sd.kind == StepKind::kRamp ? "target" : "value";
-      if (sd.value.empty())
-        report.Error(sd.where.line, sd.id, std::string(StepKindName(sd.kind)) + " has no " + what);
+    c.iec_actions_.push_back(std::move(ia));
+  }
+}
+
+void ChartBuilder::Names::CompileSteps() {
+  for (std::size_t i = 0; i < bd_.ns; ++i) {
+    const StepDef& sd = d.steps[i];
+    for (std::size_t k = 0; k < sd.actions.size(); ++k) {
+      const int line = sd.actions[k].where.line ? sd.actions[k].where.line : sd.where.line;
+      if (iec)
+        CompileIecBlock(static_cast<Index>(i), k, line);
       else
-        compile_value(sd.where.line, sd.id, what, sd.value, &s.value);
+        CompileAction(i, k);
     }
-    if (sd.kind == StepKind::kRamp) {
-      if (sd.duration.empty())
-        report.Error(sd.where.line, sd.id, "ramp has no duration");
+    CompileElement(i);
+  }
+}
+
+void ChartBuilder::Names::CompileAction(std::size_t i, std::size_t k) {
+  const SlotLayout& L = c.layout_;
+  const StepDef& sd = d.steps[i];
+  Step& s = c.steps_[i];
+  const ActionDef& a = sd.actions[k];
+  std::string what = std::string("action ") + QualifierName(a.qualifier);
+  int line = a.where.line ? a.where.line : sd.where.line;
+  if (IsIecOnlyQualifier(a.qualifier)) {
+    report.Error(line, sd.id,
+                 std::string("qualifier '") + QualifierName(a.qualifier) +
+                     "' is an IEC 61131-3 qualifier, not part of chart format 1.0 (step '" +
+                     sd.id +
+                     "'): actions=\"iec\" on <chart> (format 1.1) enables P1, P0, R, L, D, "
+                     "SD, DS and SL; without it the qualifiers are S, X, P, N and A");
+    return;
+  }
+  if (!a.action.empty() || !a.duration.empty()) {
+    report.Error(line, sd.id,
+                 std::string("step '") + sd.id + "': action " + QualifierName(a.qualifier) +
+                     " has " + (!a.action.empty() ? "an action" : "a duration") +
+                     " attribute, which needs actions=\"iec\" on <chart> (IEC 61131-3 "
+                     "action blocks)");
+    return;
+  }
+  CompiledAction ca;
+  ca.qualifier = a.qualifier;
+  if (a.qualifier == Qualifier::kN) {
+    const std::string n = Trim(a.text);
+    auto sym = IsTagName(n) ? resolver_.name(n) : std::nullopt;
+    if (!sym) {
+      if (!IsTagName(n))
+        report.Error(line, sd.id, "action N must name one boolean tag or variable, not '" +
+                                      a.text + "'");
       else
-        compile_value(sd.where.line, sd.id, "duration", sd.duration, &s.duration);
-      if (s.duration.is_constant() && s.duration.Evaluate(nullptr) < 0)
+        report.Error(line, sd.id, "action N: unknown tag or variable '" + n + "'");
+      return;
+    }
+    s.n_targets.push_back(sym->slot);
+    if (sym->slot < L.variables_begin) MarkWritten(sym->slot, line, sd.id);
+    return;
+  }
+  auto stmts = Compile(line, sd.id, what, a.text, expr::CompileStatements);
+  if (!stmts) return;
+  for (const auto& st : *stmts)
+    if (st.target < L.variables_begin) MarkWritten(st.target, line, sd.id);
+  ca.statements = std::move(*stmts);
+  switch (a.qualifier) {
+    case Qualifier::kS: s.on_enter.push_back(std::move(ca)); break;
+    case Qualifier::kX: s.on_exit.push_back(std::move(ca)); break;
+    case Qualifier::kP: s.periodic.push_back(std::move(ca)); break;
+    case Qualifier::kA: s.on_abort.push_back(std::move(ca)); break;
+    case Qualifier::kN: break;
+    case Qualifier::kP1: case Qualifier::kP0: case Qualifier::kR: case Qualifier::kL:
+    case Qualifier::kD: case Qualifier::kSD: case Qualifier::kDS: case Qualifier::kSL:
+      break;  // IEC qualifiers: the reader refuses them in gradeflow-semantics charts
+  }
+}
+
+void ChartBuilder::Names::CompileElement(std::size_t i) {
+  const SlotLayout& L = c.layout_;
+  const StepDef& sd = d.steps[i];
+  Step& s = c.steps_[i];
+  const bool element = sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp ||
+                       sd.kind == StepKind::kFunctionTable;
+  if (element) {
+    const char* kind = StepKindName(sd.kind);
+    if (sd.tag.empty()) {
+      report.Error(sd.where.line, sd.id, std::string(kind) + " has no tag");
+    } else {
+      auto sym = IsTagName(sd.tag) ? resolver_.name(sd.tag) : std::nullopt;
+      if (!sym || sym->slot >= L.variables_begin) {
         report.Error(sd.where.line, sd.id,
-                     "ramp duration '" + sd.duration + "' is negative: a ramp lasts 0 s or more");
-    }
-    if (sd.kind == StepKind::kFunctionTable) {
-      if (sd.table.empty()) report.Error(sd.where.line, sd.id, "function table has no points");
-      for (std::size_t k = 0; k < sd.table.size(); ++k) {
-        const auto& p = sd.table[k];
-        if (!std::isfinite(p.t) || !std::isfinite(p.value) || p.t < 0)
-          report.Error(sd.where.line, sd.id,
-                       "function table point " + std::to_string(k + 1) +
-                           ": t must be a finite number >= 0 and value finite");
-        else if (k > 0 && p.t < sd.table[k - 1].t)
-          report.Error(sd.where.line, sd.id,
-                       "function table point " + std::to_string(k + 1) +
-                           ": times must increase");
-        else if (k > 0 && p.t == sd.table[k - 1].t)
-          report.Error(sd.where.line, sd.id,
-                       "function table points " + std::to_string(k) + " and " +
-                           std::to_string(k + 1) + " have the same time t=" + ShortNumber(p.t) +
-                           ": times must increase (write a jump as a short steep segment)");
-      }
-    } else if (!sd.table.empty()) {
-      report.Error(sd.where.line, sd.id, "only a functiontable has points");
-    }
-  }
-  if (iec) {
-    L.size = L.q_begin + static_cast<std::uint32_t>(c.iec_actions_.size());
-    for (std::size_t j = 0; j < d.named_actions.size() && j < c.iec_actions_.size(); ++j) {
-      const IecAction& ia = c.iec_actions_[j];
-      const auto& na = d.named_actions[j];
-      if (ia.associations.empty() && action_index.count(na.name) &&
-          action_index.at(na.name) == j)
-        report.Warning(na.where.line ? na.where.line : 1, na.name,
-                       "action '" + na.name + "' is associated with no step");
-      if (!ia.boolean) continue;
-      for (std::int32_t ai : ia.associations) {
-        const IecAssociation& as = c.associations_[static_cast<std::size_t>(ai)];
-        if (as.qualifier != Qualifier::kP1 && as.qualifier != Qualifier::kP0) continue;
-        const StepDef& sd = d.steps[static_cast<std::size_t>(as.step)];
-        report.Warning(sd.where.line, sd.id,
-                       std::string("step '") + sd.id + "': action " + QualifierName(as.qualifier) +
-                           " of boolean action '" + na.name +
-                           "' has no effect: a boolean action follows Q, and P1 and P0 run an "
-                           "action's body without setting Q (use P for a one-scan pulse)");
+                     std::string(kind) + ": " +
+                         (variable_index.count(sd.tag)
+                              ? "'" + sd.tag + "' is a chart variable; a " + kind +
+                                    " drives a tag"
+                              : "unknown tag '" + sd.tag + "'" +
+                                    (options.catalog ? " (not in the tag table)" : "")));
+      } else {
+        s.tag = sym->slot;
+        MarkWritten(sym->slot, sd.where.line, sd.id);
       }
     }
   }
-  for (std::size_t i = 0; i < nt; ++i) {
+  if (sd.kind == StepKind::kStepChange || sd.kind == StepKind::kRamp) {
+    const char* what = sd.kind == StepKind::kRamp ? "target" : "value";
+    if (sd.value.empty())
+      report.Error(sd.where.line, sd.id, std::string(StepKindName(sd.kind)) + " has no " + what);
+    else
+      CompileValue(sd.where.line, sd.id, what, sd.value, &s.value);
+  }
+  if (sd.kind == StepKind::kRamp) {
+    if (sd.duration.empty())
+      report.Error(sd.where.line, sd.id, "ramp has no duration");
+    else
+      CompileValue(sd.where.line, sd.id, "duration", sd.duration, &s.duration);
+    if (s.duration.is_constant() && s.duration.Evaluate(nullptr) < 0)
+      report.Error(sd.where.line, sd.id,
+                   "ramp duration '" + sd.duration + "' is negative: a ramp lasts 0 s or more");
+  }
+  if (sd.kind == StepKind::kFunctionTable) {
+    if (sd.table.empty()) report.Error(sd.where.line, sd.id, "function table has no points");
+    for (std::size_t k = 0; k < sd.table.size(); ++k) {
+      const auto& p = sd.table[k];
+      if (!std::isfinite(p.t) || !std::isfinite(p.value) || p.t < 0)
+        report.Error(sd.where.line, sd.id,
+                     "function table point " + std::to_string(k + 1) +
+                         ": t must be a finite number >= 0 and value finite");
+      else if (k > 0 && p.t < sd.table[k - 1].t)
+        report.Error(sd.where.line, sd.id,
+                     "function table point " + std::to_string(k + 1) +
+                         ": times must increase");
+      else if (k > 0 && p.t == sd.table[k - 1].t)
+        report.Error(sd.where.line, sd.id,
+                     "function table points " + std::to_string(k) + " and " +
+                         std::to_string(k + 1) + " have the same time t=" + ShortNumber(p.t) +
+                         ": times must increase (write a jump as a short steep segment)");
+    }
+  } else if (!sd.table.empty()) {
+    report.Error(sd.where.line, sd.id, "only a functiontable has points");
+  }
+}
+
+void ChartBuilder::Names::CheckNamedActionUse() {
+  if (!iec) return;
+  SlotLayout& L = c.layout_;
+  L.size = L.q_begin + static_cast<std::uint32_t>(c.iec_actions_.size());
+  for (std::size_t j = 0; j < d.named_actions.size() && j < c.iec_actions_.size(); ++j) {
+    const IecAction& ia = c.iec_actions_[j];
+    const auto& na = d.named_actions[j];
+    if (ia.associations.empty() && action_index.count(na.name) &&
+        action_index.at(na.name) == j)
+      report.Warning(na.where.line ? na.where.line : 1, na.name,
+                     "action '" + na.name + "' is associated with no step");
+    if (!ia.boolean) continue;
+    for (std::int32_t ai : ia.associations) {
+      const IecAssociation& as = c.associations_[static_cast<std::size_t>(ai)];
+      if (as.qualifier != Qualifier::kP1 && as.qualifier != Qualifier::kP0) continue;
+      const StepDef& sd = d.steps[static_cast<std::size_t>(as.step)];
+      report.Warning(sd.where.line, sd.id,
+                     std::string("step '") + sd.id + "': action " + QualifierName(as.qualifier) +
+                         " of boolean action '" + na.name +
+                         "' has no effect: a boolean action follows Q, and P1 and P0 run an "
+                         "action's body without setting Q (use P for a one-scan pulse)");
+    }
+  }
+}
+
+void ChartBuilder::Names::CompileConditions() {
+  for (std::size_t i = 0; i < bd_.nt; ++i) {
     const TransitionDef& td = d.transitions[i];
     Transition& t = c.transitions_[i];
-    if (auto p = compile(td.where.line, td.id, "condition", td.condition, expr::CompileCondition)) {
+    if (auto p = Compile(td.where.line, td.id, "condition", td.condition, expr::CompileCondition)) {
       t.condition = std::move(*p);
       t.condition_constant_true = t.condition.is_constant() && t.condition.Test(nullptr);
     }
   }
+}
+
+void ChartBuilder::CompileNames(Building& bd) {
+  Names names(bd);
+  names.CollectTags();
+  names.LayOutSlots();
+  names.CompileNamedActions();
+  names.CompileSteps();
+  names.CheckNamedActionUse();
+  names.CompileConditions();
 }
 
 void ChartBuilder::NonExclusiveAlternatives(Building& bd) {

@@ -392,6 +392,7 @@ class ChartBuilder {
   static void FinalSteps(Building& b);
   static void Reachability(Building& b);
   static void CompileNames(Building& b);
+  class Names;  ///< CompileNames' parts (charts/chart.cc)
   static void NonExclusiveAlternatives(Building& b);
   static void UnsafeStructures(Building& b);
 
