@@ -145,9 +145,8 @@ int ServeCommand(const ServeArgs& a) {
     h->Stop();
     return kExitInvalidInput;
   }
-  const auto& pj = h->plant_json();
-  std::cout << "gradeflow serve: " << pj["plant"].get<std::string>() << " ("
-            << pj["config"].get<std::string>() << ") at grade " << pj["start_grade"].get<std::string>()
+  const host::PlantView& pv = h->plant_view();
+  std::cout << "gradeflow serve: " << pv.plant << " (" << pv.config << ") at grade " << pv.start_grade
             << ", " << h->library().charts().size() << " chart(s), speed " << a.speed
             << (a.tls_cert.empty() ? "; http://" : "; https://") << a.bind << ":" << server.port() << "/"
             << (records ? "; access control on (log in)"

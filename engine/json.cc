@@ -369,54 +369,54 @@ InstanceState StateFromJson(const json& j) {
   return s;
 }
 
-ordered_json Snapshot(const Instance& in) {
-  const auto& c = in.chart();
-  const auto& s = in.state();
+ordered_json ViewToJson(const InstanceView& v) {
   ordered_json j;
-  j["chart"] = c.name();
-  j["run_state"] = RunStateName(s.run_state);
-  j["mode"] = charts::ModeName(s.mode);
-  j["scan"] = s.scan;
-  j["time"] = s.clock;
-  j["chart_time"] = s.chart_time;
+  j["chart"] = v.chart;
+  j["run_state"] = RunStateName(v.run_state);
+  j["mode"] = charts::ModeName(v.mode);
+  j["scan"] = v.scan;
+  j["time"] = v.time;
+  j["chart_time"] = v.chart_time;
   ordered_json active = ordered_json::array();
-  for (Index a : s.active_list) {
+  for (const auto& a : v.active_steps) {
     ordered_json st;
-    st["id"] = c.step_id(a);
-    st["since"] = s.chart_time - s.activated_at[static_cast<std::size_t>(a)];
-    st["mode"] = charts::ModeName(in.EffectiveModeOfStep(a));
+    st["id"] = a.id;
+    st["since"] = a.since;
+    st["mode"] = charts::ModeName(a.mode);
     active.push_back(st);
   }
   j["active_steps"] = active;
   ordered_json macro_modes = ordered_json::object();
-  for (std::size_t i = 0; i < s.macro_mode.size(); ++i)
-    if (s.macro_mode[i]) macro_modes[c.step_id(static_cast<Index>(i))] =
-        charts::ModeName(static_cast<Mode>(s.macro_mode[i] - 1));
+  for (const auto& [macro, mode] : v.macro_modes) macro_modes[macro] = charts::ModeName(mode);
   j["macro_modes"] = macro_modes;
   ordered_json rq = ordered_json::array();
-  for (const auto& r : s.requests)
-    rq.push_back({{"request", r.seq},
-                  {"transition", c.transition_id(r.transition)},
+  for (const auto& r : v.requests)
+    rq.push_back({{"request", r.request},
+                  {"transition", r.transition},
                   {"since", r.since},
                   {"acknowledged", r.acknowledged},
-                  {"description", in.Describe(r.transition)}});
+                  {"description", r.description}});
   j["requests"] = rq;
   ordered_json al = ordered_json::array();
-  for (const auto& a : s.alarms)
-    al.push_back({{"alarm", a.seq}, {"step", c.step_id(a.step)}, {"raised", a.raised},
+  for (const auto& a : v.alarms)
+    al.push_back({{"alarm", a.alarm}, {"step", a.step}, {"raised", a.raised},
                   {"blocking", a.blocking}});
   j["alarms"] = al;
-  ordered_json sug = ordered_json::array();
-  for (const auto& p : in.Suggestions())
-    sug.push_back({{"step", c.step_id(p.step)}, {"tag", p.tag}, {"value", p.value},
-                   {"present", p.present}, {"distance", p.distance()}});
-  j["suggestions"] = sug;
+  j["suggestions"] = SuggestionsToJson(v.suggestions);
   ordered_json vars = ordered_json::object();
-  const auto& L = c.layout();
-  for (std::size_t i = 0; i < c.def().variables.size(); ++i)
-    vars[c.def().variables[i].name] = D(s.slots[L.variables_begin + i]);
+  for (const auto& [name, value] : v.variables) vars[name] = D(value);
   j["variables"] = vars;
   return j;
 }
+
+ordered_json SuggestionsToJson(const std::vector<SuggestionView>& v) {
+  ordered_json a = ordered_json::array();
+  for (const auto& p : v)
+    a.push_back({{"step", p.step}, {"tag", p.tag}, {"value", p.value}, {"present", p.present},
+                 {"distance", p.distance}});
+  return a;
+}
+
+ordered_json Snapshot(const Instance& in) { return ViewToJson(View(in)); }
 
 }  // namespace gradeflow::engine

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/instance.h"
+#include "engine/view.h"
 
 namespace gradeflow::engine {
 
@@ -21,8 +22,12 @@ nlohmann::json StateToJson(const InstanceState& s);
 /// @throws std::invalid_argument naming the field that is missing or malformed.
 InstanceState StateFromJson(const nlohmann::json& j);
 
-/// A snapshot for displays and --json summaries: run state, mode, active steps, requests,
-/// alarms, suggestions, chart variables.
+/// A display view (engine/view.h) for displays and --json summaries: run state, mode, active
+/// steps, requests, alarms, suggestions, chart variables.
+nlohmann::ordered_json ViewToJson(const InstanceView& view);
+/// Suggestions or previews: [{"step", "tag", "value", "present", "distance"}].
+nlohmann::ordered_json SuggestionsToJson(const std::vector<SuggestionView>& suggestions);
+/// ViewToJson(View(instance)).
 nlohmann::ordered_json Snapshot(const Instance& instance);
 
 }  // namespace gradeflow::engine

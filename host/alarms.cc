@@ -10,6 +10,22 @@ std::string_view Alarm::State() const {
   return "rtn-unack";
 }
 
+namespace {
+
+/// The event of a change of alarm `a` to `state` at `now`.
+AlarmEvent EventOf(const Alarm& a, double now, std::string state) {
+  AlarmEvent e;
+  e.t = now;
+  e.alarm = a.id;
+  e.kind = a.kind;
+  e.source = a.source;
+  e.run = a.run;
+  e.state = std::move(state);
+  return e;
+}
+
+}  // namespace
+
 void AlarmList::BeginEvaluation() {
   for (auto& a : alarms_) a.seen = false;
 }
@@ -39,13 +55,7 @@ void AlarmList::Raise(const AlarmCondition& c, double now, std::vector<AlarmEven
   a.engine_alarm = c.engine_alarm;
   a.raised = now;
   a.seen = true;
-  AlarmEvent e;
-  e.t = now;
-  e.alarm = a.id;
-  e.kind = a.kind;
-  e.source = a.source;
-  e.run = a.run;
-  e.state = "unack";
+  AlarmEvent e = EventOf(a, now, "unack");
   e.message = a.message;
   events->push_back(std::move(e));
   alarms_.push_back(std::move(a));
@@ -63,14 +73,7 @@ void AlarmList::EndEvaluation(double now, std::vector<AlarmEvent>* events) {
       a.active = false;
       a.cleared = now;
       changed_ = true;
-      AlarmEvent e;
-      e.t = now;
-      e.alarm = a.id;
-      e.kind = a.kind;
-      e.source = a.source;
-      e.run = a.run;
-      e.state = a.acked ? "normal" : "rtn-unack";
-      events->push_back(std::move(e));
+      events->push_back(EventOf(a, now, a.acked ? "normal" : "rtn-unack"));
     }
     if (!a.active && a.acked && !a.shelved) {
       it = alarms_.erase(it);
@@ -113,12 +116,7 @@ AlarmActionResult AlarmList::Act(std::int64_t id, std::string_view action, doubl
   }
   // An acknowledged alarm whose condition has cleared is back to normal and leaves the list.
   r.normal = !a.active && a.acked && !a.shelved;
-  r.event.t = now;
-  r.event.alarm = a.id;
-  r.event.kind = a.kind;
-  r.event.source = a.source;
-  r.event.run = a.run;
-  r.event.state = r.normal ? std::string("normal") : std::string(a.State());
+  r.event = EventOf(a, now, r.normal ? std::string("normal") : std::string(a.State()));
   r.event.action = std::string(action);
   r.event.user = user;
   r.event.reason = reason;

@@ -37,15 +37,7 @@ void SleepUntilNs(std::int64_t ns) {
   }
 }
 
-Json Bound(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
-/// A refusal's body: what and, for a field of the request, which (web/ adds the status).
-Json Error(const std::string& message, const std::string& field = "") {
-  Json j;
-  j["error"] = message;
-  if (!field.empty()) j["field"] = field;
-  return j;
-}
 
 bool Terminal(RunState s) {
   return s == RunState::kComplete || s == RunState::kStopped || s == RunState::kAborted;
@@ -65,38 +57,21 @@ std::string RoleOf(const std::string& name, const plants::Simulator& sim) {
   return "plant";
 }
 
-/// The refusal of a start whose chart begins at another grade than the one the plant is at
-/// (CurrentGrade()), or nullopt when the chart names no from-grade or the plant is at it.
-std::optional<Json> GradeRefusal(const std::string& chart, const std::string& from,
-                                 const std::string& current) {
+/// The refusal (kConflict) of a start whose chart begins at another grade than the one the
+/// plant is at (CurrentGrade()), or nullopt when the chart names no from-grade or the plant is
+/// at it.
+std::optional<Reply> GradeRefusal(const std::string& chart, const std::string& from,
+                                  const std::string& current) {
   if (from.empty() || from == current) return std::nullopt;
-  Json e = Error("chart '" + chart + "' starts from grade " + from + ", but the plant is " +
-                          (current.empty() ? std::string("between grades (no grade's stationary "
-                                                         "levels within 0.1 cm)")
-                                           : "at grade " + current) +
-                          "; nothing was started",
-                 "chart");
-  e["from_grade"] = from;
-  e["current_grade"] = current.empty() ? Json(nullptr) : Json(current);
-  return e;
-}
-
-/// An alarm as the REST API and the snapshot show it (docs/api.md).
-Json AlarmJson(const Alarm& a) {
-  Json j;
-  j["id"] = a.id;
-  j["kind"] = a.kind;
-  j["source"] = a.source;
-  j["priority"] = a.priority;
-  j["message"] = a.message;
-  j["state"] = a.State();
-  j["active"] = a.active;
-  j["acknowledged"] = a.acked;
-  j["raised"] = a.raised;
-  j["cleared"] = a.cleared ? Json(*a.cleared) : Json(nullptr);
-  j["shelved_until"] = a.shelved ? Json(a.shelved_until) : Json(nullptr);
-  j["run"] = a.run.empty() ? Json(nullptr) : Json(a.run);
-  return j;
+  Reply r = Refused(Outcome::kConflict,
+                    "chart '" + chart + "' starts from grade " + from + ", but the plant is " +
+                        (current.empty() ? std::string("between grades (no grade's stationary "
+                                                       "levels within 0.1 cm)")
+                                         : "at grade " + current) +
+                        "; nothing was started",
+                    "chart");
+  r.refusal.grade = GradeMismatch{from, current};
+  return r;
 }
 
 /// An alarm's change as an "alarm-state" event (docs/api.md): raised with its message, an
@@ -157,12 +132,9 @@ struct Host::Run {
   std::unique_ptr<engine::Instance> instance;
   double started{0};
   std::optional<double> ended;
-  /// Function tables placed at the clock time their step became active: {tag, step, points}.
-  Json predicted = Json::array();
-  /// `predicted` as last handed to the journal (shared, so a capture costs no copy).
-  std::shared_ptr<const Json> predicted_shared;
-  std::shared_ptr<const Json> json;  ///< last published form
-  std::int64_t json_scan{-1};
+  /// Function tables placed at the clock time their step became active (copy-on-write).
+  PredictedTables predicted = std::make_shared<const std::vector<PredictedTable>>();
+  std::shared_ptr<const RunView> view;  ///< last published form
   bool dirty{true};
   /// The parts of each transition's condition as the drawing splits them (its top-level
   /// `and`s), compiled against the chart's slots: built at the first publication, evaluated at
@@ -176,31 +148,12 @@ struct Host::Run {
   mutable bool parts_built{false};
 };
 
-/// What the journal holds, as plain values captured on the loop thread (host/journal.h).
-struct Host::JournalCapture {
-  bool clear{false};  ///< no run is unfinished: clear the journal
-  double saved{0};
-  std::int64_t scan{0};
-  double time{0};
-  std::string plant_error;
-  plants::SimulatorState sim;
-  struct RunValues {
-    std::string id, chart_id, chart_hash, mode, user, from, to, owner;
-    double started{0}, started_wall{0};
-    std::shared_ptr<const Json> predicted;
-    engine::InstanceState state;
-  };
-  std::vector<RunValues> runs;
-  std::vector<Alarm> alarms;
-  std::int64_t next_alarm{1};
-  std::uint64_t event_seq{0};
-  std::int64_t next_run{1};
-  std::vector<std::pair<std::function<void(Reply)>, Reply>> replies;
-};
-
 Host::Host(const HostOptions& options)
     : options_(options), lateness_(std::make_unique<Lateness>()), work_time_(std::make_unique<Lateness>()),
-      events_(options.event_capacity, options.store) {}
+      events_(options.event_capacity, options.store) {
+  if (options_.recorder)
+    journal_writer_ = std::make_unique<JournalWriter>([this](const JournalWriter::Capture& c) { WriteJournal(c); });
+}
 
 Host::~Host() { Stop(); }
 
@@ -225,56 +178,48 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
   }
   h->trend_ = std::make_unique<TrendBuffer>(h->table_.size(), options.trend_capacity);
   const plants::Plant& p = *h->setup_.nominal;
-  auto quantities = [](const std::vector<plants::Quantity>& qs) {
-    Json a = Json::array();
-    for (const auto& q : qs)
-      a.push_back({{"name", q.name}, {"unit", q.unit}, {"description", q.description},
-                   {"min", Bound(q.min)}, {"max", Bound(q.max)}});
-    return a;
-  };
-  Json& pj = h->plant_json_;
-  pj["plant"] = p.name();
-  pj["config"] = p.config();
-  pj["dcs"] = h->setup_.dcs.name;
-  pj["start_grade"] = h->setup_.grade.name;
-  pj["period"] = options.period;
-  pj["speed"] = options.speed;
-  pj["states"] = quantities(p.states());
-  pj["inputs"] = quantities(p.inputs());
-  pj["outputs"] = quantities(p.outputs());
+  PlantView& pv = h->plant_view_;
+  pv.plant = p.name();
+  pv.config = p.config();
+  pv.dcs = h->setup_.dcs.name;
+  pv.start_grade = h->setup_.grade.name;
+  pv.period = options.period;
+  pv.speed = options.speed;
+  pv.states = p.states();
+  pv.inputs = p.inputs();
+  pv.outputs = p.outputs();
+  h->journal_plant_ = {pv.plant, pv.config, pv.dcs, pv.start_grade};
   try {
     h->grades_ = p.SolveGrades();
   } catch (const std::exception& e) {
     errors->push_back(std::string("grades: ") + e.what());
   }
-  Json gs = Json::array();
+  auto named = [](const std::vector<plants::Quantity>& qs, const Eigen::VectorXd& v) {
+    NamedValues o;
+    for (std::size_t i = 0; i < qs.size(); ++i) o.emplace_back(qs[i].name, v(static_cast<Eigen::Index>(i)));
+    return o;
+  };
   for (const auto& g : h->grades_) {
-    Json gj;
-    gj["name"] = g.name;
-    gj["description"] = g.description;
-    auto named = [](const std::vector<plants::Quantity>& qs, const Eigen::VectorXd& v) {
-      Json o = Json::object();
-      for (std::size_t i = 0; i < qs.size(); ++i) o[qs[i].name] = v(static_cast<Eigen::Index>(i));
-      return o;
-    };
-    gj["x"] = named(p.states(), g.x);
-    gj["u"] = named(p.inputs(), g.u);
-    gj["y"] = named(p.outputs(), g.y);
+    GradeView gv;
+    gv.name = g.name;
+    gv.description = g.description;
+    gv.x = named(p.states(), g.x);
+    gv.u = named(p.inputs(), g.u);
+    gv.y = named(p.outputs(), g.y);
     tags::TagTable t;
     plants::SimulatorOptions so;
     so.integrator = h->setup_.dcs.integrator;
     try {
       plants::Simulator sim(p, h->setup_.dcs, so, &t);
       sim.Start(0, g);
-      Json tv = Json::object();
-      for (std::size_t i = 0; i < t.size(); ++i) tv[t.info(i).name] = t.value(i);
-      gj["tags"] = tv;
+      NamedValues tv;
+      for (std::size_t i = 0; i < t.size(); ++i) tv.emplace_back(t.info(i).name, t.value(i));
+      gv.tags = std::move(tv);
     } catch (const std::exception&) {
-      gj["tags"] = nullptr;
+      // no tag values for a grade the simulator cannot start at
     }
-    gs.push_back(gj);
+    h->grade_views_.push_back(std::move(gv));
   }
-  h->grades_json_ = gs;
   return h;
 }
 
@@ -299,10 +244,7 @@ void Host::Start() {
   stepped_ = true;
   EvaluateAlarms();
   Publish();
-  if (options_.recorder) {
-    journal_stop_ = false;
-    journal_thread_ = std::thread([this] { JournalWriter(); });
-  }
+  if (journal_writer_) journal_writer_->Start();
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -328,14 +270,8 @@ void Host::Stop() {
   if (options_.recorder) {
     journal_due_ = true;
     UpdateJournal();
-    for (auto& [done, reply] : replies_) done(std::move(reply));
-    replies_.clear();
-    {
-      std::lock_guard<std::mutex> lock(journal_mutex_);
-      journal_stop_ = true;
-    }
-    journal_wake_.notify_one();
-    if (journal_thread_.joinable()) journal_thread_.join();
+    journal_writer_->AnswerAfterPending(&replies_);
+    journal_writer_->Stop();
   }
   Publish();  // the last snapshot shows the state the loop stopped in
   std::vector<Request> left;
@@ -344,7 +280,11 @@ void Host::Stop() {
     left.swap(queue_);
   }
   for (auto& r : left)
-    if (r.done) r.done({Outcome::kUnavailable, Error("the control loop has stopped")});
+    if (r.done) {
+      Reply reply = Refused(Outcome::kUnavailable, "the control loop has stopped");
+      reply.op = r.op;
+      r.done(std::move(reply));
+    }
 }
 
 bool Host::Submit(Request request) {
@@ -356,14 +296,15 @@ bool Host::Submit(Request request) {
       if (!approval) {
         Reply reply;
         if (!error.empty()) {
-          reply = {Outcome::kUnavailable, Error("cannot check the approval of chart '" + lc->id + "': " + error)};
+          reply = Refused(Outcome::kUnavailable, "cannot check the approval of chart '" + lc->id + "': " + error);
         } else {
-          reply = {Outcome::kForbidden, Error("chart '" + lc->id + "' (sha256 " + lc->hash.substr(0, 12) +
-                                       "\u2026) is not approved; an engineer approves it with "
-                                       "`gradeflow approve`",
-                              "chart")};
-          reply.body["chart_hash"] = lc->hash;
+          reply = Refused(Outcome::kForbidden, "chart '" + lc->id + "' (sha256 " + lc->hash.substr(0, 12) +
+                                                   "\u2026) is not approved; an engineer approves it with "
+                                                   "`gradeflow approve`",
+                          "chart");
+          reply.refusal.chart_hash = lc->hash;
         }
+        reply.op = RequestOp::kStartRun;
         if (request.done) request.done(std::move(reply));
         return true;
       }
@@ -445,19 +386,9 @@ void Host::ScanOnce(std::int64_t k) {
   // 6. Durable records: the journal, then the answers to the requests it covers.
   if (options_.recorder) {
     UpdateJournal();
-    if (!replies_.empty()) {
-      // No journal this scan (nothing changed): answer now, or after a journal still queued or
-      // still being pushed (an answer never precedes the journal of an earlier scan).
-      std::unique_lock<std::mutex> lock(journal_mutex_);
-      auto* wait = journal_pending_ ? &journal_pending_->replies : journal_writing_ ? &journal_late_ : nullptr;
-      if (wait) {
-        for (auto& r : replies_) wait->push_back(std::move(r));
-        replies_.clear();
-      }
-      lock.unlock();
-      for (auto& [done, reply] : replies_) done(std::move(reply));
-      replies_.clear();
-    }
+    // No journal this scan (nothing changed): answer now, or after a journal still queued or
+    // still being pushed (an answer never precedes the journal of an earlier scan).
+    journal_writer_->AnswerAfterPending(&replies_);
   }
   const std::int64_t now_ns = SteadyNs();
   if (static_cast<double>(now_ns - last_publish_ns_) >= options_.publish_every * 1e9) Publish();
@@ -494,9 +425,10 @@ void Host::Handle(Request& r) {
     case Request::Op::kResetStats:
       lateness_->Reset();
       work_time_->Reset();
-      reply = {Outcome::kDone, Json{{"status", "reset"}}};
+      reply = {};
       break;
   }
+  reply.op = r.op;
   if (reply.ok() && r.op != Request::Op::kResetStats) journal_due_ = true;
   if (reply.outcome == Outcome::kDone && r.next) {
     if (!r.next->done) r.next->done = std::move(r.done);
@@ -516,22 +448,22 @@ void Host::Handle(Request& r) {
 
 Reply Host::StartRun(const Request& r) {
   const LibraryChart* lc = library_.Find(r.chart);
-  if (!lc) return {Outcome::kNotFound, Error("field 'chart': no chart '" + r.chart + "' in the library", "chart")};
+  if (!lc) return Refused(Outcome::kNotFound, "field 'chart': no chart '" + r.chart + "' in the library", "chart");
   for (const auto& run : runs_) {
     const RunState s = run->instance->state().run_state;
     if (!Terminal(s)) {
-      Json e = Error("run " + run->id + " (" + run->chart_id + ") is " +
-                              engine::RunStateName(s) +
-                              ": one grade change runs per plant unit at a time");
-      e["run"] = run->id;
-      e["run_state"] = engine::RunStateName(s);
-      return {Outcome::kConflict, e};
+      Reply e = Refused(Outcome::kConflict, "run " + run->id + " (" + run->chart_id + ") is " +
+                                                engine::RunStateName(s) +
+                                                ": one grade change runs per plant unit at a time");
+      e.refusal.run = run->id;
+      e.refusal.run_state = s;
+      return e;
     }
   }
   std::string from_grade;
   if (lc->info.contains("from") && lc->info["from"].is_string()) from_grade = lc->info["from"].get<std::string>();
   if (r.start)
-    if (auto refusal = GradeRefusal(lc->id, from_grade, CurrentGrade())) return {Outcome::kConflict, *refusal};
+    if (auto refusal = GradeRefusal(lc->id, from_grade, CurrentGrade())) return *refusal;
   auto run = std::make_unique<Run>();
   run->id = "r" + std::to_string(next_run_);
   run->chart_id = lc->id;
@@ -546,7 +478,7 @@ Reply Host::StartRun(const Request& r) {
   try {
     run->instance = std::make_unique<engine::Instance>(lc->chart, &table_, io);
   } catch (const std::invalid_argument& e) {
-    return {Outcome::kConflict, Error(std::string("chart '") + lc->id + "' does not fit the plant: " + e.what(), "chart")};
+    return Refused(Outcome::kConflict, std::string("chart '") + lc->id + "' does not fit the plant: " + e.what(), "chart");
   }
   run->started = now_;
   live::ChartStart how;
@@ -556,9 +488,9 @@ Reply Host::StartRun(const Request& r) {
   how.reason = r.reason;
   const auto res = live::StartChart(run->instance.get(), how, now_);
   if (r.start && !res.accepted()) {
-    Json e = Error("start refused: " + res.message);
-    e["valid_commands"] = res.valid;
-    return {Outcome::kConflict, e};
+    Reply e = Refused(Outcome::kConflict, "start refused: " + res.message);
+    e.refusal.valid_commands = res.valid;
+    return e;
   }
   Run& ref = *run;
   runs_.push_back(std::move(run));
@@ -581,38 +513,41 @@ Reply Host::StartRun(const Request& r) {
                 {"mode", charts::ModeName(r.mode)}, {"user", r.user}},
            ref.id);
   DrainEvents(ref);
-  ref.json = std::make_shared<const Json>(RunJson(ref));
-  ref.json_scan = ref.instance->state().scan;
+  RefreshView(ref);
   Publish();
-  return {Outcome::kCreated, *ref.json};
+  Reply created;
+  created.outcome = Outcome::kCreated;
+  created.run = ref.view;
+  return created;
 }
 
 Reply Host::Command(const Request& r) {
   Run* run = FindRun(r.run);
-  if (!run) return {Outcome::kNotFound, Error("no run '" + r.run + "'")};
+  if (!run) return Refused(Outcome::kNotFound, "no run '" + r.run + "'");
   engine::Instance& in = *run->instance;
   const auto& c = in.chart();
   const auto& cmd = r.command;
   if (cmd.kind == CommandKind::kFire && c.FindTransition(cmd.transition) == charts::kNone)
-    return {Outcome::kInvalid, Error("field 'transition': no transition '" + cmd.transition + "' in chart '" +
-                                run->chart_id + "'", "transition")};
+    return Refused(Outcome::kInvalid, "field 'transition': no transition '" + cmd.transition +
+                                          "' in chart '" + run->chart_id + "'",
+                   "transition");
   if (cmd.kind == CommandKind::kStep && c.FindStep(cmd.step) == charts::kNone)
-    return {Outcome::kInvalid, Error("field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step")};
+    return Refused(Outcome::kInvalid, "field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step");
   if (cmd.kind == CommandKind::kMode && !cmd.macro.empty()) {
     const charts::Index m = c.FindStep(cmd.macro);
     if (m == charts::kNone || c.step(m).kind != charts::StepKind::kMacro)
-      return {Outcome::kInvalid, Error("field 'macro': no macro step '" + cmd.macro + "' in chart '" +
-                                  run->chart_id + "'", "macro")};
+      return Refused(Outcome::kInvalid, "field 'macro': no macro step '" + cmd.macro + "' in chart '" +
+                                            run->chart_id + "'",
+                     "macro");
   }
   if (cmd.kind == CommandKind::kSet) {
-    if (!FindTag(cmd.tag)) return {Outcome::kInvalid, Error("field 'tag': no tag '" + cmd.tag + "'", "tag")};
+    if (!FindTag(cmd.tag)) return Refused(Outcome::kInvalid, "field 'tag': no tag '" + cmd.tag + "'", "tag");
   }
   if (cmd.kind == CommandKind::kStart && in.state().run_state == RunState::kIdle)
     if (auto refusal = GradeRefusal(run->chart_id, run->from_grade, CurrentGrade())) {
-      Json e = std::move(*refusal);
-      e["run_state"] = engine::RunStateName(in.state().run_state);
-      e["valid_commands"] = in.ValidCommands();
-      return {Outcome::kConflict, e};
+      refusal->refusal.run_state = in.state().run_state;
+      refusal->refusal.valid_commands = in.ValidCommands();
+      return *refusal;
     }
   const RunState before = in.state().run_state;
   const auto res = in.Apply(cmd, now_);
@@ -623,29 +558,22 @@ Reply Host::Command(const Request& r) {
     NoteEnded(*run);
   }
   if (Terminal(before) && !Terminal(after)) run->ended.reset();
-  run->dirty = true;
   // Refresh the run's published form at once, so the reply and the next snapshot agree.
-  run->json = std::make_shared<const Json>(RunJson(*run));
-  run->json_scan = in.state().scan;
+  RefreshView(*run);
   if (res.accepted()) {
     Publish();
-    Json j;
-    j["status"] = "accepted";
-    j["run"] = *run->json;
-    return {Outcome::kDone, j};
+    Reply accepted;
+    accepted.run = run->view;
+    return accepted;
   }
-  Json e = Error(res.message);
-  e["run_state"] = engine::RunStateName(after);
-  e["valid_commands"] = in.ValidCommands();
+  Reply e = Refused(Outcome::kConflict, res.message);
+  e.refusal.run_state = after;
+  e.refusal.valid_commands = in.ValidCommands();
   if (res.status == engine::CommandResult::Status::kNeedsConfirmation) {
-    e["needs_confirmation"] = true;
-    Json pv = Json::array();
-    for (const auto& p : res.preview)
-      pv.push_back({{"step", c.step_id(p.step)}, {"tag", p.tag}, {"value", p.value},
-                    {"present", p.present}, {"distance", p.distance()}});
-    e["preview"] = pv;
+    e.refusal.needs_confirmation = true;
+    e.refusal.preview = engine::NamedPreviews(in, res.preview);
   }
-  return {Outcome::kConflict, e};
+  return e;
 }
 
 Reply Host::WriteTags(const Request& r) {
@@ -653,23 +581,25 @@ Reply Host::WriteTags(const Request& r) {
   // Check everything first: a refused request writes nothing.
   for (const auto& [name, v] : r.writes) {
     auto i = table_.Find(name);
-    if (!i) return {Outcome::kNotFound, Error("no tag '" + name + "'", name)};
+    if (!i) return Refused(Outcome::kNotFound, "no tag '" + name + "'", name);
     const auto& info = table_.info(*i);
     if (!table_.read_only(*i).empty())
-      return {Outcome::kForbidden, Error("tag '" + name + "' " + table_.read_only(*i) + ": it cannot be written", name)};
+      return Refused(Outcome::kForbidden, "tag '" + name + "' " + table_.read_only(*i) + ": it cannot be written", name);
     if (!table_.locked_by(*i).empty() && table_.locked_by(*i) != writer)
-      return {Outcome::kForbidden, Error("tag '" + name + "': " + table_.lock_reason(*i), name)};
-    if (!std::isfinite(v)) return {Outcome::kInvalid, Error("tag '" + name + "': the value is not finite", name)};
+      return Refused(Outcome::kForbidden, "tag '" + name + "': " + table_.lock_reason(*i), name);
+    if (!std::isfinite(v)) return Refused(Outcome::kInvalid, "tag '" + name + "': the value is not finite", name);
     if ((info.min && v < *info.min) || (info.max && v > *info.max))
-      return {Outcome::kInvalid, Error("tag '" + name + "': " + FormatSignificant(v, 6) + " is outside [" +
-                                  (info.min ? FormatSignificant(*info.min, 6) : "-inf") + ", " +
-                                  (info.max ? FormatSignificant(*info.max, 6) : "inf") + "]", name)};
+      return Refused(Outcome::kInvalid, "tag '" + name + "': " + FormatSignificant(v, 6) + " is outside [" +
+                                            (info.min ? FormatSignificant(*info.min, 6) : "-inf") + ", " +
+                                            (info.max ? FormatSignificant(*info.max, 6) : "inf") + "]",
+                     name);
     const std::string& owner = table_.claimant(*i);
     if (!owner.empty() && owner != writer && !r.takeover) {
-      Json e = Error("tag '" + name + "' is owned by " + owner +
-                              "; write with \"takeover\": true to take it over", name);
-      e["owner"] = owner;
-      return {Outcome::kConflict, e};
+      Reply e = Refused(Outcome::kConflict, "tag '" + name + "' is owned by " + owner +
+                                                "; write with \"takeover\": true to take it over",
+                        name);
+      e.refusal.owner = owner;
+      return e;
     }
   }
   Run* run = CurrentRun();
@@ -687,22 +617,25 @@ Reply Host::WriteTags(const Request& r) {
       const auto res = run->instance->Apply(set, now_);
       DrainEvents(*run);
       run->dirty = true;
-      if (!res.accepted()) return {Outcome::kConflict, Error(res.message, name)};
+      if (!res.accepted()) return Refused(Outcome::kConflict, res.message, name);
     } else {
       const auto st = table_.CheckedWrite(name, v, now_, writer, r.takeover, &why);
-      if (st != tags::TagTable::WriteStatus::kOk) return {Outcome::kConflict, Error(why, name)};
+      if (st != tags::TagTable::WriteStatus::kOk) return Refused(Outcome::kConflict, why, name);
       AddEvent(Json{{"t", now_}, {"type", "set"}, {"tag", name}, {"value", v}, {"user", writer},
                     {"reason", r.reason}},
                "");
     }
   }
-  Json j;
-  j["status"] = "written";
-  Json vals = Json::object();
-  for (const auto& [name, v] : r.writes) vals[name] = table_.value(*table_.Find(name));
-  j["values"] = vals;
+  Reply written;
+  for (const auto& [name, v] : r.writes) {
+    const double now = table_.value(*table_.Find(name));
+    bool listed = false;  // a tag written twice is listed once, with its final value
+    for (auto& [n, x] : written.values)
+      if (n == name) listed = true, x = now;
+    if (!listed) written.values.emplace_back(name, now);
+  }
   Publish();
-  return {Outcome::kDone, j};
+  return written;
 }
 
 Reply Host::AlarmAction(const Request& r) {
@@ -710,14 +643,14 @@ Reply Host::AlarmAction(const Request& r) {
   AlarmActionResult res = alarms_.Act(r.alarm, r.action, r.duration, now_, r.user, r.reason);
   switch (res.outcome) {
     case Acted::kNoSuchAlarm:
-      return {Outcome::kNotFound, Error("no alarm " + std::to_string(r.alarm) + " in the alarm list")};
+      return Refused(Outcome::kNotFound, "no alarm " + std::to_string(r.alarm) + " in the alarm list");
     case Acted::kUnknownAction:
-      return {Outcome::kInvalid, Error("unknown alarm action '" + r.action + "'")};
+      return Refused(Outcome::kInvalid, "unknown alarm action '" + r.action + "'");
     case Acted::kRefused: {
-      Json e = Error("alarm " + std::to_string(res.alarm.id) + " is " + std::string(res.alarm.State()) +
-                              ": " + res.why);
-      e["alarm"] = AlarmJson(res.alarm);
-      return {Outcome::kConflict, e};
+      Reply e = Refused(Outcome::kConflict, "alarm " + std::to_string(res.alarm.id) + " is " +
+                                                std::string(res.alarm.State()) + ": " + res.why);
+      e.refusal.alarm = res.alarm;
+      return e;
     }
     case Acted::kDone:
       break;
@@ -736,10 +669,11 @@ Reply Host::AlarmAction(const Request& r) {
     }
   }
   AddEvent(AlarmEventJson(res.event), res.event.run);
-  Json result = AlarmJson(res.alarm);
-  if (res.normal) result["state"] = "normal";
+  Reply acted;
+  acted.alarm = res.alarm;
+  acted.alarm_normal = res.normal;
   Publish();
-  return {Outcome::kDone, result};
+  return acted;
 }
 
 void Host::DrainEvents(Run& run) {
@@ -748,9 +682,12 @@ void Host::DrainEvents(Run& run) {
     if (e.type == engine::EventType::kActivated) {
       const auto& def = in.chart().def().steps[static_cast<std::size_t>(e.element)];
       if (def.kind == charts::StepKind::kFunctionTable) {
-        Json pts = Json::array();
-        for (const auto& p : def.table) pts.push_back(Json::array({e.time + p.t, p.value}));
-        run.predicted.push_back({{"tag", def.tag}, {"step", def.id}, {"points", pts}});
+        PredictedTable table{def.tag, def.id, {}};
+        table.points.reserve(def.table.size());
+        for (const auto& p : def.table) table.points.emplace_back(e.time + p.t, p.value);
+        auto tables = std::make_shared<std::vector<PredictedTable>>(*run.predicted);
+        tables->push_back(std::move(table));
+        run.predicted = std::move(tables);
       }
     }
     AddEvent(engine::EventToJson(in, e), run.id);
@@ -783,10 +720,10 @@ void Host::Record(store::Record record) {
 void Host::UpdateJournal() {
   bool unfinished = false;
   for (const auto& r : runs_) unfinished |= !Terminal(r->instance->state().run_state);
-  std::unique_ptr<JournalCapture> c;
+  std::unique_ptr<JournalWriter::Capture> c;
   if (!unfinished) {
     if (journal_saved_) {
-      c = std::make_unique<JournalCapture>();
+      c = std::make_unique<JournalWriter::Capture>();
       c->clear = true;
       journal_saved_ = false;
     }
@@ -797,24 +734,25 @@ void Host::UpdateJournal() {
     if (now_ - last_journal_t_ >= 1.0 - options_.period / 2) journal_due_ = true;
     if (journal_due_) {
       // Plain values only (a few microseconds); the JSON is built on the writer thread.
-      c = std::make_unique<JournalCapture>();
-      c->saved = store::WallNow();
-      c->scan = scan_;
-      c->time = now_;
-      c->plant_error = plant_error_;
-      c->sim = setup_.sim->Save();
+      c = std::make_unique<JournalWriter::Capture>();
+      Journal& j = c->journal;
+      j.saved = store::WallNow();
+      j.plant = journal_plant_;
+      j.period = options_.period;
+      j.scan = scan_;
+      j.time = now_;
+      j.plant_error = plant_error_;
+      j.sim = setup_.sim->Save();
       for (auto& r : runs_) {
         if (Terminal(r->instance->state().run_state)) continue;
-        if (!r->predicted_shared || r->predicted_shared->size() != r->predicted.size())
-          r->predicted_shared = std::make_shared<const Json>(r->predicted);
-        c->runs.push_back({r->id, r->chart_id, r->chart_hash, r->mode, r->user, r->from_grade,
-                           r->to_grade, r->instance->options().name, r->started, r->started_wall,
-                           r->predicted_shared, r->instance->state()});
+        j.runs.push_back({r->id, r->chart_id, r->chart_hash, r->mode, r->user, r->from_grade,
+                          r->to_grade, r->instance->options().name, r->started, r->started_wall,
+                          r->predicted, r->instance->state()});
       }
-      c->alarms = alarms_.alarms();
-      c->next_alarm = alarms_.next_id();
-      c->event_seq = event_seq;
-      c->next_run = next_run_;
+      j.alarms = alarms_.alarms();
+      j.next_alarm = alarms_.next_id();
+      j.event_seq = event_seq;
+      j.next_run = next_run_;
       journal_saved_ = true;
       journal_due_ = false;
       last_journal_t_ = now_;
@@ -823,43 +761,19 @@ void Host::UpdateJournal() {
   }
   if (!c) return;
   // The answers of this scan go with the journal that covers them.
-  c->replies.swap(replies_);
-  {
-    std::lock_guard<std::mutex> lock(journal_mutex_);
-    if (journal_pending_) {  // not written yet: the newer state replaces it, its answers wait on
-      auto& older = journal_pending_->replies;  // answered first, in their order
-      c->replies.insert(c->replies.begin(), std::make_move_iterator(older.begin()),
-                        std::make_move_iterator(older.end()));
-    }
-    journal_pending_ = std::move(c);
-  }
-  journal_wake_.notify_one();
+  c->answers.swap(replies_);
+  journal_writer_->Hand(std::move(c));
 }
 
-void Host::JournalWriter() {
-  for (;;) {
-    std::unique_ptr<JournalCapture> c;
-    {
-      std::unique_lock<std::mutex> lock(journal_mutex_);
-      journal_wake_.wait(lock, [&] { return journal_pending_ || journal_stop_; });
-      if (!journal_pending_ && journal_stop_) return;
-      c = std::move(journal_pending_);
-      journal_writing_ = true;
-    }
-    if (c->clear)
-      Record(store::JournalClear{});
-    else
-      Record(store::JournalRecord{JournalJson(*c)});
-    for (auto& [done, reply] : c->replies) done(std::move(reply));
-    // Then the answers of the scans after it that needed no journal, in their order.
-    std::vector<std::pair<std::function<void(Reply)>, Reply>> late;
-    {
-      std::lock_guard<std::mutex> lock(journal_mutex_);
-      late.swap(journal_late_);
-      journal_writing_ = false;
-    }
-    for (auto& [done, reply] : late) done(std::move(reply));
+void Host::WriteJournal(const JournalWriter::Capture& c) {
+  if (c.clear) {
+    Record(store::JournalClear{});
+    return;
   }
+  std::vector<std::string> columns;
+  columns.reserve(tag_info_.size());
+  for (const auto& info : tag_info_) columns.push_back(info.name);
+  Record(store::JournalRecord{JournalToJson(c.journal, *setup_.sim, columns)});
 }
 
 std::vector<Json> Host::EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
@@ -997,58 +911,50 @@ std::optional<expr::Program> CompilePart(const charts::Chart& c, const std::stri
 
 }  // namespace
 
-Json Host::RunJson(const Run& run) const {
+RunView Host::MakeView(const Run& run) const {
   const engine::Instance& in = *run.instance;
-  Json s = engine::Snapshot(in);
-  Json j;
-  j["id"] = run.id;
-  j["chart"] = run.chart_id;
-  j["name"] = in.chart().name();
-  j["started"] = run.started;
-  j["ended"] = run.ended ? Json(*run.ended) : Json(nullptr);
-  for (auto& [k, v] : s.items())
-    if (k != "chart") j[k] = v;
-  j["valid_commands"] = in.ValidCommands();
-  j["predicted"] = run.predicted;
+  RunView v;
+  v.id = run.id;
+  v.chart = run.chart_id;
+  v.name = in.chart().name();
+  v.started = run.started;
+  v.ended = run.ended;
+  v.instance = engine::View(in);
+  v.valid_commands = in.ValidCommands();
+  v.predicted = run.predicted;
   // What each enabled transition waits on, part by part, as the engine sees it: its condition
   // evaluated on the instance's slots (the tag image and step times of its last scan).
   const charts::Chart& c = in.chart();
   if (!run.parts_built) {
     run.parts_built = true;
     run.parts.assign(c.num_transitions(), {});
-    Json drawing;
-    if (const LibraryChart* lc = library_.Find(run.chart_id); lc && lc->chart == in.chart_ptr())
-      drawing = Json::parse(lc->drawing, nullptr, false);
-    if (drawing.is_object() && drawing.contains("levels") && drawing["levels"].is_array())
-      for (const auto& level : drawing["levels"])
-        for (const auto& t : level.value("transitions", Json::array())) {
-          const charts::Index ti = c.FindTransition(t.value("id", std::string()));
-          if (ti == charts::kNone) continue;
-          for (const auto& p : t.value("parts", Json::array()))
-            if (p.contains("source") && p["source"].is_string())
-              run.parts[static_cast<std::size_t>(ti)].push_back({p["source"].get<std::string>(), std::nullopt});
-        }
+    const LibraryChart* lc = library_.Find(run.chart_id);
+    const bool drawn = lc && lc->chart == in.chart_ptr() && lc->condition_parts.size() == c.num_transitions();
     for (std::size_t ti = 0; ti < run.parts.size(); ++ti) {
       auto& ps = run.parts[ti];
+      if (drawn)
+        for (const auto& source : lc->condition_parts[ti]) ps.push_back({source, std::nullopt});
       if (ps.empty()) ps.push_back({c.def().transitions[ti].condition, std::nullopt});
       for (auto& p : ps) p.program = CompilePart(c, p.source);
     }
   }
-  Json waiting = Json::array();
   const double* slots = in.state().slots.data();
   for (std::size_t ti = 0; ti < c.num_transitions(); ++ti) {
     const auto t = static_cast<charts::Index>(ti);
     if (!in.Enabled(t)) continue;
-    Json parts = Json::array();
+    WaitingOn w{c.transition_id(t), c.transition(t).condition.Test(slots), {}};
+    w.parts.reserve(run.parts[ti].size());
     for (const auto& p : run.parts[ti])
-      parts.push_back({{"source", p.source},
-                       {"value", p.program ? Json(p.program->Test(slots)) : Json(nullptr)}});
-    waiting.push_back({{"transition", c.transition_id(t)},
-                       {"value", c.transition(t).condition.Test(slots)},
-                       {"parts", std::move(parts)}});
+      w.parts.push_back({p.source, p.program ? std::optional<bool>(p.program->Test(slots)) : std::nullopt});
+    v.waiting_on.push_back(std::move(w));
   }
-  j["waiting_on"] = std::move(waiting);
-  return j;
+  return v;
+}
+
+void Host::RefreshView(Run& run) {
+  RunView v = MakeView(run);
+  if (!run.view || v != *run.view) run.view = std::make_shared<const RunView>(std::move(v));
+  run.dirty = false;
 }
 
 std::string Host::CurrentGrade() const {
@@ -1074,21 +980,14 @@ void Host::Publish() {
     v.writer = table_.owner(i);
     v.writable = table_.read_only(i).empty() && table_.locked_by(i).empty();
   }
+  snap->runs.reserve(runs_.size());
   for (auto& r : runs_) {
-    if (!r->json || r->dirty) {
-      Json j = RunJson(*r);
-      if (!r->json || j != *r->json) r->json = std::make_shared<const Json>(std::move(j));
-      r->json_scan = r->instance->state().scan;
-      r->dirty = false;
-    }
-    snap->runs.push_back(r->json);
+    if (!r->view || r->dirty) RefreshView(*r);
+    snap->runs.push_back(r->view);
   }
-  if (alarms_.TakeChanged() || !alarms_json_) {
-    Json a = Json::array();
-    for (const auto& x : alarms_.alarms()) a.push_back(AlarmJson(x));
-    alarms_json_ = std::make_shared<const Json>(std::move(a));
-  }
-  snap->alarms = alarms_json_;
+  if (alarms_.TakeChanged() || !alarms_view_)
+    alarms_view_ = std::make_shared<const std::vector<Alarm>>(alarms_.alarms());
+  snap->alarms = alarms_view_;
   snap->loop.p50_us = lateness_->Percentile(0.50);
   snap->loop.p99_us = lateness_->Percentile(0.99);
   snap->loop.max_us = lateness_->max_us;
@@ -1101,8 +1000,7 @@ void Host::Publish() {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     snap->queue_length = queue_.size();
   }
-  const std::string g = CurrentGrade();
-  snap->current_grade = g.empty() ? Json(nullptr) : Json(g);
+  snap->current_grade = CurrentGrade();
   snap->plant_error = plant_error_;
   snap->event_seq = events_.last_seq();
   {
@@ -1126,113 +1024,16 @@ std::string ShortHash(const std::string& h) { return h.substr(0, 12) + "\u2026";
 
 }  // namespace
 
-Json Host::JournalJson(const JournalCapture& c) const {
-  Json j;
-  j["format"] = kJournalFormat;
-  j["version"] = kJournalVersion;
-  j["saved"] = c.saved;
-  j["plant"] = {{"plant", plant_json_["plant"]}, {"config", plant_json_["config"]},
-                {"dcs", plant_json_["dcs"]}, {"start_grade", plant_json_["start_grade"]}};
-  j["period"] = options_.period;
-  j["scan"] = c.scan;
-  j["time"] = c.time;
-  j["plant_error"] = c.plant_error;
-  j["simulator"] = SimulatorStateToJson(c.sim, *setup_.sim);
-  Json columns = Json::array();
-  for (const auto& info : tag_info_) columns.push_back(info.name);
-  Json runs = Json::array();
-  for (const auto& r : c.runs) {
-    Json claims = Json::array();
-    for (const auto& t : c.sim.tags)
-      if (t.claimant == r.owner) claims.push_back(t.name);
-    Json rj;
-    rj["id"] = r.id;
-    rj["chart"] = r.chart_id;
-    rj["chart_hash"] = r.chart_hash;
-    rj["mode"] = r.mode;
-    rj["user"] = r.user;
-    rj["from"] = r.from;
-    rj["to"] = r.to;
-    rj["started"] = r.started;
-    rj["started_wall"] = r.started_wall;
-    rj["run_state"] = engine::RunStateName(r.state.run_state);
-    rj["owner"] = r.owner;
-    rj["claims"] = std::move(claims);  // for the reader: the owners are restored with the tags
-    rj["trend_columns"] = columns;
-    rj["predicted"] = r.predicted ? *r.predicted : Json::array();
-    rj["state"] = engine::StateToJson(r.state);
-    runs.push_back(std::move(rj));
-  }
-  j["runs"] = std::move(runs);
-  Json alarms = Json::array();
-  for (const auto& a : c.alarms)
-    alarms.push_back({{"id", a.id}, {"key", a.key}, {"kind", a.kind}, {"source", a.source},
-                      {"priority", a.priority}, {"message", a.message}, {"run", a.run},
-                      {"engine_alarm", a.engine_alarm}, {"active", a.active},
-                      {"acknowledged", a.acked}, {"shelved", a.shelved},
-                      {"shelved_until", JournalNumber(a.shelved_until)}, {"raised", a.raised},
-                      {"cleared", a.cleared ? Json(*a.cleared) : Json(nullptr)}});
-  j["alarms"] = std::move(alarms);
-  j["next_alarm"] = c.next_alarm;
-  j["event_seq"] = c.event_seq;
-  j["next_run"] = c.next_run;
-  return j;
-}
-
-bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::string* why) {
+bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std::string* why) {
   try {
-    const std::string w = "journal";
-    if (!j.is_object() || !j.contains("format") || j["format"] != kJournalFormat)
-      throw std::invalid_argument("it is not a gradeflow recovery journal");
-    if (JournalGetInt(j, "version", w) != kJournalVersion)
-      throw std::invalid_argument("version " + j["version"].dump() + " (this program reads " +
-                                  std::to_string(kJournalVersion) + ")");
-    const Json& pj = j.at("plant");
-    for (const char* key : {"plant", "config", "dcs"}) {
-      const std::string saved = JournalGetString(pj, key, w + ".plant");
-      const std::string now = plant_json_[key].get<std::string>();
-      if (saved != now)
-        throw std::invalid_argument("it was saved for " + std::string(key) + " '" + saved +
-                                    "', this server runs " + key + " '" + now + "'");
-    }
-    const double period = JournalGetNumber(j, "period", w);
-    if (period != options_.period)
-      throw std::invalid_argument("it was saved with a base scan period of " + FormatSignificant(period, 6) +
-                                  " s, this server scans every " + FormatSignificant(options_.period, 6) + " s");
-    const std::int64_t scan = JournalGetInt(j, "scan", w);
-    const double time = JournalGetNumber(j, "time", w);
-    const double saved = JournalGetNumber(j, "saved", w);
-    const plants::SimulatorState sim = SimulatorStateFromJson(j.at("simulator"), *setup_.sim);
-    // What the journal says of the plant must be a state the plant can be in.
-    if (!std::isfinite(time) || time < 0)
-      throw std::invalid_argument("journal.time: " + FormatSignificant(time, 6) + " is not a plant time (finite, >= 0)");
-    if (scan < 0) throw std::invalid_argument("journal.scan: " + std::to_string(scan) + " is negative");
-    if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
-        sim.integrator.time < 0)
-      throw std::invalid_argument("journal.simulator.time: not a plant time (finite, >= 0)");
-    {
-      const auto& qs = setup_.sim->plant().states();
-      for (std::size_t i = 0; i < qs.size() && i < sim.integrator.x.size(); ++i) {
-        const double x = sim.integrator.x[i];
-        const double tol = 1e-6 * std::max(1.0, std::abs(x));
-        if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
-          throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
-                                      FormatSignificant(x, 6) + " " + qs[i].unit + " is outside the plant's bounds [" +
-                                      FormatSignificant(qs[i].min, 6) + ", " + FormatSignificant(qs[i].max, 6) + "]");
-      }
-    }
-
-    // Every run, checked and built before anything changes.
+    Journal j = JournalFromJson(doc, journal_plant_, options_.period, *setup_.sim);
+    // Every run, checked against the library and built before anything changes.
     std::vector<std::unique_ptr<Run>> runs;
-    const Json& rs = j.at("runs");
-    if (!rs.is_array()) throw std::invalid_argument("journal.runs: is not an array");
-    for (std::size_t k = 0; k < rs.size(); ++k) {
-      const Json& rj = rs[k];
-      const std::string wk = "journal.runs[" + std::to_string(k) + "]";
+    for (JournalRun& jr : j.runs) {
       auto run = std::make_unique<Run>();
-      run->id = JournalGetString(rj, "id", wk);
-      run->chart_id = JournalGetString(rj, "chart", wk);
-      run->chart_hash = JournalGetString(rj, "chart_hash", wk);
+      run->id = jr.id;
+      run->chart_id = jr.chart_id;
+      run->chart_hash = jr.chart_hash;
       const LibraryChart* lc = library_.Find(run->chart_id);
       if (!lc)
         throw std::invalid_argument("run " + run->id + ": chart '" + run->chart_id +
@@ -1242,19 +1043,18 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
                                     "' has changed since the run started (sha256 " +
                                     ShortHash(run->chart_hash) + " then, " + ShortHash(lc->hash) +
                                     " now)");
-      run->mode = JournalGetString(rj, "mode", wk);
-      run->user = JournalGetString(rj, "user", wk);
-      run->from_grade = JournalGetString(rj, "from", wk);
-      run->to_grade = JournalGetString(rj, "to", wk);
-      run->started = JournalGetNumber(rj, "started", wk);
-      run->started_wall = JournalGetNumber(rj, "started_wall", wk);
-      run->predicted = rj.at("predicted");
+      run->mode = jr.mode;
+      run->user = jr.user;
+      run->from_grade = jr.from;
+      run->to_grade = jr.to;
+      run->started = jr.started;
+      run->started_wall = jr.started_wall;
+      run->predicted = jr.predicted;
       engine::Instance::Options io;
       io.name = "chart:" + run->id;
       try {
         run->instance = std::make_unique<engine::Instance>(lc->chart, &table_, io);
-        const nlohmann::json state = rj.at("state");
-        run->instance->Restore(engine::StateFromJson(state));
+        run->instance->Restore(jr.state);
       } catch (const std::invalid_argument& e) {
         throw std::invalid_argument("run " + run->id + " (chart '" + run->chart_id + "'): " + e.what());
       }
@@ -1262,36 +1062,15 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
         throw std::invalid_argument("run " + run->id + ": a finished run in the journal");
       runs.push_back(std::move(run));
     }
-    std::vector<Alarm> alarms;
-    const Json& as = j.at("alarms");
-    if (!as.is_array()) throw std::invalid_argument("journal.alarms: is not an array");
-    for (std::size_t k = 0; k < as.size(); ++k) {
-      const Json& aj = as[k];
-      const std::string wk = "journal.alarms[" + std::to_string(k) + "]";
-      Alarm a;
-      a.id = JournalGetInt(aj, "id", wk);
-      a.key = JournalGetString(aj, "key", wk);
-      a.kind = JournalGetString(aj, "kind", wk);
-      a.source = JournalGetString(aj, "source", wk);
-      a.priority = JournalGetString(aj, "priority", wk);
-      a.message = JournalGetString(aj, "message", wk);
-      a.run = JournalGetString(aj, "run", wk);
-      a.engine_alarm = JournalGetInt(aj, "engine_alarm", wk);
-      a.active = JournalGetBool(aj, "active", wk);
-      a.acked = JournalGetBool(aj, "acknowledged", wk);
-      a.shelved = JournalGetBool(aj, "shelved", wk);
-      a.shelved_until = JournalGetNumber(aj, "shelved_until", wk);
-      a.raised = JournalGetNumber(aj, "raised", wk);
-      if (aj.contains("cleared") && !aj["cleared"].is_null())
-        a.cleared = JournalGetNumber(aj, "cleared", wk);
-      alarms.push_back(std::move(a));
-    }
-    const std::int64_t next_alarm = JournalGetInt(j, "next_alarm", w);
-    const std::int64_t event_seq = JournalGetInt(j, "event_seq", w);
-    const std::int64_t next_run = JournalGetInt(j, "next_run", w);
-    if (scan < 0 || event_seq < 0 || next_alarm < 1 || next_run < 1)
-      throw std::invalid_argument("journal: negative counters");
-    const std::string plant_error = JournalGetString(j, "plant_error", w);
+    const std::int64_t scan = j.scan;
+    const double time = j.time;
+    const double saved = j.saved;
+    const std::string& plant_error = j.plant_error;
+    const std::int64_t next_alarm = j.next_alarm;
+    const std::uint64_t event_seq = j.event_seq;
+    const std::int64_t next_run = j.next_run;
+    std::vector<Alarm> alarms = std::move(j.alarms);
+    const plants::SimulatorState& sim = j.sim;
 
     // The plant last: it checks everything before it changes anything.
     setup_.sim->Restore(sim);
@@ -1307,7 +1086,7 @@ bool Host::RestoreJournal(const Json& j, std::vector<std::string>* notes, std::s
     stepper_->Rebase(scan);
     stepper_->SetProcessFailed(!plant_error.empty());
     // The events of the restored runs, from the store, so that the API lists them as before.
-    std::uint64_t last_seq = static_cast<std::uint64_t>(event_seq);
+    std::uint64_t last_seq = event_seq;
     std::vector<std::pair<std::string, Json>> old;
     std::vector<std::string> columns;
     for (const auto& names : tag_info_) columns.push_back(names.name);

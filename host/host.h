@@ -4,7 +4,11 @@
 /// (times a speed factor), the chart instances, the DCS loops and the plant simulation. Other
 /// threads (the web server) never touch the loop's state: they read immutable snapshots it
 /// publishes (with a monotonic sequence number) and send it requests through a bounded queue.
-/// The loop never waits on them.
+/// The loop never waits on them. What it publishes and answers is plain values (host/views.h:
+/// the snapshot's run views and alarm list, typed outcomes, results and refusals, the plant's
+/// and grades' descriptions); web/ writes them as JSON (web/views_json.h) and maps an outcome to
+/// an HTTP status. Events are the exception: an event is made once as the JSON object that is
+/// its durable form (host/event_log.h).
 ///
 /// Threads (docs/architecture.md, "Threads"; tests/*/ run under ThreadSanitizer in CI):
 ///  - the loop: the scan, the requests, runs, alarms, trend and event log, snapshots, the
@@ -12,7 +16,7 @@
 ///  - the journal writer (with a recorder): turns a capture into the journal document, pushes
 ///    it, then calls the Request::done of the requests it covers — so with a recorder a reply
 ///    comes on this thread; without one, on the loop thread. A reply that needs no journal of
-///    its own waits for one still queued or being pushed (journal_mutex_).
+///    its own waits for one still queued or being pushed (host/journal_writer.h).
 ///  - the recorder's thread (store/recorder.h): writes what was pushed; its callbacks (the web
 ///    API's answers after their audit entry) run there.
 ///  - any thread: Submit, snapshot, EventsSince, Trend, the accessors (each under its mutex).
@@ -59,9 +63,12 @@
 #include "engine/instance.h"
 #include "host/alarms.h"
 #include "host/event_log.h"
+#include "host/journal.h"
+#include "host/journal_writer.h"
 #include "host/library_source.h"
 #include "host/plant_setup.h"
 #include "host/trend_buffer.h"
+#include "host/views.h"
 #include "live/stepper.h"
 #include "store/recorder.h"
 #include "store/store.h"
@@ -123,36 +130,20 @@ struct Snapshot {
   std::int64_t scan{0};
   std::int64_t published_ns{0};  ///< steady clock at publication
   std::vector<TagValue> tags;    ///< in table order (Host::tag_info)
-  std::vector<std::shared_ptr<const Json>> runs;  ///< every run, oldest first
-  std::shared_ptr<const Json> alarms;             ///< array of alarms (docs/api.md)
+  /// Every run, oldest first. A run unchanged since the previous publication keeps its
+  /// pointer (web/ sends only the changed ones).
+  std::vector<std::shared_ptr<const RunView>> runs;
+  /// The alarm list; the same pointer while it does not change.
+  std::shared_ptr<const std::vector<Alarm>> alarms;
   LatencyStats loop;
   std::size_t queue_length{0};
-  Json current_grade;          ///< name or null
+  std::string current_grade;   ///< the grade the plant is at; empty: between grades
   std::string plant_error;     ///< non-empty when the simulation failed
-};
-
-/// What a request came to, in the live core's terms (web/ maps it to an HTTP status).
-enum class Outcome : std::uint8_t {
-  kDone,         ///< applied
-  kCreated,      ///< applied: a run was created
-  kInvalid,      ///< names what the chart or the plant does not have, or a value out of range
-  kForbidden,    ///< nobody may do it now: a read-only or locked tag, a chart without approval
-  kNotFound,     ///< no such run, chart, tag or alarm
-  kConflict,     ///< not possible in the present state (of the run, the tag, the alarm)
-  kUnavailable,  ///< the loop has stopped, or the approvals cannot be read
-};
-
-/// The answer to a request: its outcome, and the result (kDone, kCreated) or the refusal
-/// ({"error": what, "field": which field of the request, when one, and the state's details}).
-struct Reply {
-  Outcome outcome{Outcome::kDone};
-  Json body;
-  bool ok() const { return outcome == Outcome::kDone || outcome == Outcome::kCreated; }
 };
 
 /// A request to the control loop.
 struct Request {
-  enum class Op : std::uint8_t { kStartRun, kCommand, kWriteTags, kAlarm, kResetStats };
+  using Op = RequestOp;
   Op op{Op::kCommand};
   std::string run;              ///< kCommand
   std::string chart;            ///< kStartRun: library id
@@ -234,8 +225,8 @@ class Host {
   std::optional<std::size_t> FindTag(const std::string& name) const;
   /// Who writes a tag, in words ("plant", "dcs", "chart or operator").
   const std::string& tag_writer_role(std::size_t i) const { return tag_role_[i]; }
-  const Json& plant_json() const { return plant_json_; }
-  const Json& grades_json() const { return grades_json_; }
+  const PlantView& plant_view() const { return plant_view_; }
+  const std::vector<GradeView>& grade_views() const { return grade_views_; }
   const plants::DcsConfig& dcs() const { return setup_.dcs; }
   /// Loop output limits.
   double loop_out_min(std::size_t k) const;
@@ -258,11 +249,11 @@ class Host {
   void DrainEvents(Run& run);
   void NoteEnded(Run& run);
   void Record(store::Record record);
+  /// Hands the journal writer a capture when one is due (or a clearing), with the answers of
+  /// this scan.
   void UpdateJournal();
-  struct JournalCapture;
-  /// The journal document of a capture (host/journal.h); any thread.
-  Json JournalJson(const JournalCapture& c) const;
-  void JournalWriter();
+  /// Writes a capture (on the journal writer's thread): the document, pushed to the recorder.
+  void WriteJournal(const JournalWriter::Capture& c);
   /// @returns false with *why when the journal does not fit; nothing is changed then.
   bool RestoreJournal(const Json& journal, std::vector<std::string>* notes, std::string* why);
   /// Clears the journal (Recover with --discard-journal), ends the unfinished runs as aborted
@@ -273,7 +264,10 @@ class Host {
   void SampleTrend();
   void EvaluateAlarms();
   void Publish();
-  Json RunJson(const Run& run) const;
+  /// The run as displays show it; `parts` of its transitions are compiled at the first call.
+  RunView MakeView(const Run& run) const;
+  /// Publishes the run's view at once (a reply carries it, and the next snapshot agrees).
+  void RefreshView(Run& run);
   Run* FindRun(const std::string& id);
   Run* CurrentRun();
   std::string CurrentGrade() const;
@@ -285,7 +279,9 @@ class Host {
   LibrarySource library_;
   std::vector<tags::TagInfo> tag_info_;
   std::vector<std::string> tag_role_;
-  Json plant_json_, grades_json_;
+  PlantView plant_view_;
+  std::vector<GradeView> grade_views_;
+  JournalPlant journal_plant_;  ///< what this server's journal fits
   std::vector<plants::Grade> grades_;
 
   // Loop state (loop thread only, after Start).
@@ -303,7 +299,7 @@ class Host {
   std::unique_ptr<Lateness> work_time_;  ///< scan work time, same histogram
   double next_trend_{0};
   std::int64_t last_publish_ns_{0};
-  std::shared_ptr<const Json> alarms_json_;
+  std::shared_ptr<const std::vector<Alarm>> alarms_view_;
   std::vector<Request> work_;
   std::int64_t next_run_{1};
   // Durable records (loop thread).
@@ -316,20 +312,13 @@ class Host {
   double last_fail_t_{-1e300};
   std::string fail_message_;
   /// Answers held until the journal of the scan that applied them is pushed.
-  std::vector<std::pair<std::function<void(Reply)>, Reply>> replies_;
+  std::vector<JournalWriter::Answer> replies_;
   std::atomic<std::int64_t> records_dropped_{0};
   std::int64_t dropped_seen_{0};
-  // The journal writer thread: the loop captures plain values (cheap) and hands them over; the
-  // writer builds the JSON, pushes it to the recorder, then answers the requests it covers.
-  std::mutex journal_mutex_;
-  std::condition_variable journal_wake_;
-  std::unique_ptr<JournalCapture> journal_pending_;
-  /// The writer has taken a capture and not yet pushed it: answers of later scans that need no
-  /// journal of their own wait in `journal_late_` and are given after it (in their order).
-  bool journal_writing_{false};
-  std::vector<std::pair<std::function<void(Reply)>, Reply>> journal_late_;
-  bool journal_stop_{false};
-  std::thread journal_thread_;
+  // The journal writer (with a recorder): the loop captures plain values (cheap) and hands
+  // them over; the writer builds the JSON, pushes it to the recorder, then gives the answers it
+  // covers (host/journal_writer.h).
+  std::unique_ptr<JournalWriter> journal_writer_;
 
   // Shared.
   mutable std::mutex queue_mutex_;

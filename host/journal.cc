@@ -1,8 +1,14 @@
 #include "host/journal.h"
+#include "host/predicted_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
+
+#include "base/text.h"
+#include "engine/json.h"
 
 namespace gradeflow::host {
 
@@ -279,6 +285,209 @@ plants::SimulatorState SimulatorStateFromJson(const Json& j, const plants::Simul
     s.tags.push_back(std::move(t));
   }
   return s;
+}
+
+Json PredictedTablesJson(const PredictedTables& tables) {
+  Json a = Json::array();
+  if (!tables) return a;
+  for (const auto& p : *tables) {
+    Json pts = Json::array();
+    for (const auto& [t, v] : p.points) pts.push_back(Json::array({t, v}));
+    a.push_back({{"tag", p.tag}, {"step", p.step}, {"points", std::move(pts)}});
+  }
+  return a;
+}
+
+namespace {
+
+PredictedTables PredictedFromJson(const Json& j, const std::string& where) {
+  if (!j.is_array()) Bad(where, "is not an array");
+  auto tables = std::make_shared<std::vector<PredictedTable>>();
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string w = where + "[" + std::to_string(i) + "]";
+    PredictedTable p;
+    p.tag = JournalGetString(j[i], "tag", w);
+    p.step = JournalGetString(j[i], "step", w);
+    const Json& pts = Field(j[i], "points", w);
+    if (!pts.is_array()) Bad(w + ".points", "is not an array");
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Json& pt = pts[k];
+      if (!pt.is_array() || pt.size() != 2 || !pt[0].is_number() || !pt[1].is_number())
+        Bad(w + ".points[" + std::to_string(k) + "]", "is not a [time, value] pair of numbers");
+      p.points.emplace_back(pt[0].get<double>(), pt[1].get<double>());
+    }
+    tables->push_back(std::move(p));
+  }
+  return tables;
+}
+
+Json AlarmToJson(const Alarm& a) {
+  return {{"id", a.id}, {"key", a.key}, {"kind", a.kind}, {"source", a.source},
+          {"priority", a.priority}, {"message", a.message}, {"run", a.run},
+          {"engine_alarm", a.engine_alarm}, {"active", a.active},
+          {"acknowledged", a.acked}, {"shelved", a.shelved},
+          {"shelved_until", JournalNumber(a.shelved_until)}, {"raised", a.raised},
+          {"cleared", a.cleared ? Json(*a.cleared) : Json(nullptr)}};
+}
+
+Alarm AlarmFromJson(const Json& aj, const std::string& wk) {
+  Alarm a;
+  a.id = JournalGetInt(aj, "id", wk);
+  a.key = JournalGetString(aj, "key", wk);
+  a.kind = JournalGetString(aj, "kind", wk);
+  a.source = JournalGetString(aj, "source", wk);
+  a.priority = JournalGetString(aj, "priority", wk);
+  a.message = JournalGetString(aj, "message", wk);
+  a.run = JournalGetString(aj, "run", wk);
+  a.engine_alarm = JournalGetInt(aj, "engine_alarm", wk);
+  a.active = JournalGetBool(aj, "active", wk);
+  a.acked = JournalGetBool(aj, "acknowledged", wk);
+  a.shelved = JournalGetBool(aj, "shelved", wk);
+  a.shelved_until = JournalGetNumber(aj, "shelved_until", wk);
+  a.raised = JournalGetNumber(aj, "raised", wk);
+  if (aj.contains("cleared") && !aj["cleared"].is_null()) a.cleared = JournalGetNumber(aj, "cleared", wk);
+  return a;
+}
+
+JournalRun RunFromJson(const Json& rj, const std::string& wk) {
+  JournalRun r;
+  r.id = JournalGetString(rj, "id", wk);
+  r.chart_id = JournalGetString(rj, "chart", wk);
+  r.chart_hash = JournalGetString(rj, "chart_hash", wk);
+  r.mode = JournalGetString(rj, "mode", wk);
+  r.user = JournalGetString(rj, "user", wk);
+  r.from = JournalGetString(rj, "from", wk);
+  r.to = JournalGetString(rj, "to", wk);
+  r.started = JournalGetNumber(rj, "started", wk);
+  r.started_wall = JournalGetNumber(rj, "started_wall", wk);
+  r.owner = rj.contains("owner") && rj["owner"].is_string() ? rj["owner"].get<std::string>()
+                                                           : "chart:" + r.id;
+  r.predicted = PredictedFromJson(Field(rj, "predicted", wk), wk + ".predicted");
+  const nlohmann::json state = Field(rj, "state", wk);
+  try {
+    r.state = engine::StateFromJson(state);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("run " + r.id + " (chart '" + r.chart_id + "'): " + e.what());
+  }
+  return r;
+}
+
+}  // namespace
+
+Json JournalToJson(const Journal& c, const plants::Simulator& sim,
+                   const std::vector<std::string>& trend_columns) {
+  Json j;
+  j["format"] = kJournalFormat;
+  j["version"] = kJournalVersion;
+  j["saved"] = c.saved;
+  j["plant"] = {{"plant", c.plant.plant}, {"config", c.plant.config}, {"dcs", c.plant.dcs},
+                {"start_grade", c.plant.start_grade}};
+  j["period"] = c.period;
+  j["scan"] = c.scan;
+  j["time"] = c.time;
+  j["plant_error"] = c.plant_error;
+  j["simulator"] = SimulatorStateToJson(c.sim, sim);
+  Json columns = Json::array();
+  for (const auto& name : trend_columns) columns.push_back(name);
+  Json runs = Json::array();
+  for (const auto& r : c.runs) {
+    Json claims = Json::array();
+    for (const auto& t : c.sim.tags)
+      if (t.claimant == r.owner) claims.push_back(t.name);
+    Json rj;
+    rj["id"] = r.id;
+    rj["chart"] = r.chart_id;
+    rj["chart_hash"] = r.chart_hash;
+    rj["mode"] = r.mode;
+    rj["user"] = r.user;
+    rj["from"] = r.from;
+    rj["to"] = r.to;
+    rj["started"] = r.started;
+    rj["started_wall"] = r.started_wall;
+    rj["run_state"] = engine::RunStateName(r.state.run_state);
+    rj["owner"] = r.owner;
+    rj["claims"] = std::move(claims);  // for the reader: the owners are restored with the tags
+    rj["trend_columns"] = columns;
+    rj["predicted"] = PredictedTablesJson(r.predicted);
+    rj["state"] = engine::StateToJson(r.state);
+    runs.push_back(std::move(rj));
+  }
+  j["runs"] = std::move(runs);
+  Json alarms = Json::array();
+  for (const auto& a : c.alarms) alarms.push_back(AlarmToJson(a));
+  j["alarms"] = std::move(alarms);
+  j["next_alarm"] = c.next_alarm;
+  j["event_seq"] = c.event_seq;
+  j["next_run"] = c.next_run;
+  return j;
+}
+
+Journal JournalFromJson(const Json& j, const JournalPlant& server, double server_period,
+                        const plants::Simulator& simulator) {
+  const std::string w = "journal";
+  if (!j.is_object() || !j.contains("format") || j["format"] != kJournalFormat)
+    throw std::invalid_argument("it is not a gradeflow recovery journal");
+  if (JournalGetInt(j, "version", w) != kJournalVersion)
+    throw std::invalid_argument("version " + j["version"].dump() + " (this program reads " +
+                                std::to_string(kJournalVersion) + ")");
+  Journal out;
+  // What it fits, first: a journal of another plant does not name this plant's quantities.
+  const Json& pj = Field(j, "plant", w);
+  out.plant.start_grade =
+      pj.contains("start_grade") && pj["start_grade"].is_string() ? pj["start_grade"].get<std::string>() : "";
+  auto fits = [](const char* key, const std::string& saved, const std::string& now) {
+    if (saved != now)
+      throw std::invalid_argument("it was saved for " + std::string(key) + " '" + saved +
+                                  "', this server runs " + key + " '" + now + "'");
+  };
+  out.plant.plant = JournalGetString(pj, "plant", w + ".plant");
+  fits("plant", out.plant.plant, server.plant);
+  out.plant.config = JournalGetString(pj, "config", w + ".plant");
+  fits("config", out.plant.config, server.config);
+  out.plant.dcs = JournalGetString(pj, "dcs", w + ".plant");
+  fits("dcs", out.plant.dcs, server.dcs);
+  out.period = JournalGetNumber(j, "period", w);
+  if (out.period != server_period)
+    throw std::invalid_argument("it was saved with a base scan period of " + FormatSignificant(out.period, 6) +
+                                " s, this server scans every " + FormatSignificant(server_period, 6) + " s");
+  out.scan = JournalGetInt(j, "scan", w);
+  out.time = JournalGetNumber(j, "time", w);
+  out.saved = JournalGetNumber(j, "saved", w);
+  out.sim = SimulatorStateFromJson(Field(j, "simulator", w), simulator);
+  const plants::SimulatorState& sim = out.sim;
+  // What the journal says of the plant must be a state the plant can be in.
+  if (!std::isfinite(out.time) || out.time < 0)
+    throw std::invalid_argument("journal.time: " + FormatSignificant(out.time, 6) +
+                                " is not a plant time (finite, >= 0)");
+  if (out.scan < 0) throw std::invalid_argument("journal.scan: " + std::to_string(out.scan) + " is negative");
+  if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
+      sim.integrator.time < 0)
+    throw std::invalid_argument("journal.simulator.time: not a plant time (finite, >= 0)");
+  const auto& qs = simulator.plant().states();
+  for (std::size_t i = 0; i < qs.size() && i < sim.integrator.x.size(); ++i) {
+    const double x = sim.integrator.x[i];
+    const double tol = 1e-6 * std::max(1.0, std::abs(x));
+    if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
+      throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
+                                  FormatSignificant(x, 6) + " " + qs[i].unit + " is outside the plant's bounds [" +
+                                  FormatSignificant(qs[i].min, 6) + ", " + FormatSignificant(qs[i].max, 6) + "]");
+  }
+  const Json& rs = Field(j, "runs", w);
+  if (!rs.is_array()) throw std::invalid_argument("journal.runs: is not an array");
+  for (std::size_t k = 0; k < rs.size(); ++k)
+    out.runs.push_back(RunFromJson(rs[k], "journal.runs[" + std::to_string(k) + "]"));
+  const Json& as = Field(j, "alarms", w);
+  if (!as.is_array()) throw std::invalid_argument("journal.alarms: is not an array");
+  for (std::size_t k = 0; k < as.size(); ++k)
+    out.alarms.push_back(AlarmFromJson(as[k], "journal.alarms[" + std::to_string(k) + "]"));
+  out.next_alarm = JournalGetInt(j, "next_alarm", w);
+  const std::int64_t event_seq = JournalGetInt(j, "event_seq", w);
+  out.next_run = JournalGetInt(j, "next_run", w);
+  if (event_seq < 0 || out.next_alarm < 1 || out.next_run < 1)
+    throw std::invalid_argument("journal: negative counters");
+  out.event_seq = static_cast<std::uint64_t>(event_seq);
+  out.plant_error = JournalGetString(j, "plant_error", w);
+  return out;
 }
 
 }  // namespace gradeflow::host

@@ -14,15 +14,72 @@
 ///  - "alarms", "next_alarm", "event_seq", "next_run": the host's alarm list and counters.
 /// Numbers are written so that they read back exactly; non-finite ones as "inf", "-inf", "nan".
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "engine/instance.h"
+#include "host/alarms.h"
+#include "host/views.h"
 #include "plants/simulator.h"
 
 namespace gradeflow::host {
 
 inline constexpr const char* kJournalFormat = "gradeflow-journal";
 inline constexpr int kJournalVersion = 1;
+
+/// What a journal fits: a server on this plant, configuration and DCS (the start grade is
+/// written for the reader).
+struct JournalPlant {
+  std::string plant, config, dcs, start_grade;
+};
+
+/// One unfinished run.
+struct JournalRun {
+  std::string id, chart_id, chart_hash;
+  std::string mode, user, from, to;
+  std::string owner;  ///< its instance's claimant name ("chart:" + id)
+  double started{0};       ///< plant time
+  double started_wall{0};  ///< Unix s
+  PredictedTables predicted;
+  engine::InstanceState state;
+};
+
+/// The journal's contents as plain values: the loop captures them (cheap), the journal writer
+/// turns them into the document (JournalToJson), and a restart reads them back
+/// (JournalFromJson).
+struct Journal {
+  double saved{0};  ///< wall clock, Unix s
+  JournalPlant plant;
+  double period{0};
+  std::int64_t scan{0};
+  double time{0};
+  std::string plant_error;
+  plants::SimulatorState sim;
+  std::vector<JournalRun> runs;
+  std::vector<Alarm> alarms;
+  std::int64_t next_alarm{1};
+  std::uint64_t event_seq{0};
+  std::int64_t next_run{1};
+};
+
+/// The journal document. `sim` (a simulator built like the one saved; only its description is
+/// read, so any thread may call this) names the quantities; `trend_columns` are the tag table's
+/// names, written with each run for the reader of its trend.
+nlohmann::ordered_json JournalToJson(const Journal& journal, const plants::Simulator& sim,
+                                     const std::vector<std::string>& trend_columns);
+
+/// Reads a journal document for a server on `plant` scanning every `period` s, with a
+/// simulator built like `sim`. Checked in this order: the format and version; that it fits the
+/// server (plant, configuration, DCS, scan period: "it was saved for config 'x', this server
+/// runs config 'y'"); then every field, and that the plant's state is one it can be in (finite
+/// plant times, states within their bounds), the runs' instance states, the alarms and the
+/// counters. Whether the runs' charts are in the library is the caller's to check.
+/// @throws std::invalid_argument saying what does not fit, or naming the field
+///   ("journal.runs[0].state: ...") that is missing or malformed.
+Journal JournalFromJson(const nlohmann::ordered_json& journal, const JournalPlant& plant,
+                        double period, const plants::Simulator& sim);
 
 /// The simulation's state, with states, inputs, loops and tags by name.
 nlohmann::ordered_json SimulatorStateToJson(const plants::SimulatorState& s,

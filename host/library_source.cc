@@ -93,7 +93,17 @@ LibrarySource LibrarySource::Load(const std::string& dir, const std::vector<std:
       continue;
     }
     c.info = Info(c);
-    c.drawing = charts::LayoutToJson(charts::LayoutChart(*c.chart, {}, &catalog)).dump();
+    const charts::ChartLayout layout = charts::LayoutChart(*c.chart, {}, &catalog);
+    c.drawing = charts::LayoutToJson(layout).dump();
+    c.condition_parts.assign(c.chart->num_transitions(), {});
+    for (const auto& level : layout.levels)
+      for (const auto& t : level.transitions)
+        if (const charts::Index ti = c.chart->FindTransition(t.id); ti != charts::kNone)
+          for (const auto& part : t.parts)
+            c.condition_parts[static_cast<std::size_t>(ti)].push_back(part.source);
+    for (std::size_t ti = 0; ti < c.condition_parts.size(); ++ti)
+      if (c.condition_parts[ti].empty())
+        c.condition_parts[ti].push_back(c.chart->def().transitions[ti].condition);
     lib.charts_.push_back(std::move(c));
   }
   // The library's index says how each chart was made.

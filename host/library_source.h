@@ -25,6 +25,9 @@ struct LibraryChart {
   nlohmann::ordered_json info;
   /// The drawing data (charts/layout.h, LayoutToJson), serialized.
   std::string drawing;
+  /// Per transition (by index): the parts of its condition as the drawing splits them (its
+  /// top-level `and`s), or the whole condition when it is not split. Never empty.
+  std::vector<std::vector<std::string>> condition_parts;
 };
 
 /// A chart id the server's routes use for something else (GET /api/v1/library/approvals): a

@@ -15,6 +15,7 @@
 
 #include "store/utf8.h"
 #include "web/records_api.h"
+#include "web/views_json.h"
 
 namespace gradeflow::web {
 
@@ -41,12 +42,8 @@ int HttpStatus(host::Outcome o) {
 /// begins with its status.
 HttpResponse FromReply(const Reply& rep) {
   const int status = HttpStatus(rep.outcome);
-  if (rep.ok()) return JsonResponse(status, rep.body);
-  Json body;
-  body["status"] = status;
-  if (rep.body.is_object())
-    for (const auto& [k, v] : rep.body.items()) body[k] = v;
-  return JsonResponse(status, body);
+  if (rep.ok()) return JsonResponse(status, ResultJson(rep));
+  return JsonResponse(status, RefusalJson(status, rep.refusal));
 }
 
 bool IsWrite(const std::string& method) { return method != "GET" && method != "HEAD"; }

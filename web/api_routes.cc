@@ -16,6 +16,7 @@
 #include "web/api.h"
 #include "web/http_util.h"
 #include "web/records_api.h"
+#include "web/views_json.h"
 
 namespace gradeflow::web {
 
@@ -100,9 +101,9 @@ Json LoopStats(const host::Snapshot& s, const host::Host& h) {
   return j;
 }
 
-const Json* FindRunJson(const host::Snapshot& s, const std::string& id) {
+const host::RunView* FindRunView(const host::Snapshot& s, const std::string& id) {
   for (const auto& r : s.runs)
-    if ((*r)["id"] == id) return r.get();
+    if (r->id == id) return r.get();
   return nullptr;
 }
 
@@ -223,10 +224,10 @@ struct ApiRoutes {
   static void Plant(RouteCall& c) {
     const host::Host& h = H(c);
     auto snap = h.snapshot();
-    Json j = h.plant_json();
+    Json j = PlantJson(h.plant_view());
     j["time"] = snap->time;
     j["scan"] = snap->scan;
-    j["current_grade"] = snap->current_grade;
+    j["current_grade"] = GradeJson(snap->current_grade);
     j["plant_error"] = snap->plant_error.empty() ? Json(nullptr) : Json(snap->plant_error);
     j["loop"] = LoopStats(*snap, h);
     c.Answer(JsonResponse(200, j));
@@ -244,7 +245,7 @@ struct ApiRoutes {
     A(c).Submit(std::move(r), std::move(c.done));
   }
   static void Grades(RouteCall& c) {
-    c.Answer(JsonResponse(200, Json{{"grades", H(c).grades_json()}, {"current", H(c).snapshot()->current_grade}}));
+    c.Answer(JsonResponse(200, Json{{"grades", GradesJson(H(c).grade_views())}, {"current", GradeJson(H(c).snapshot()->current_grade)}}));
   }
 
   // ---- tags and loops ----
@@ -414,7 +415,7 @@ struct ApiRoutes {
   static void Runs(RouteCall& c) {
     auto snap = H(c).snapshot();
     Json a = Json::array();
-    for (const auto& r : snap->runs) a.push_back(*r);
+    for (const auto& r : snap->runs) a.push_back(RunJson(*r));
     c.Answer(JsonResponse(200, Json{{"runs", a}}));
   }
   static void StartRun(RouteCall& c) {
@@ -437,18 +438,18 @@ struct ApiRoutes {
     if (!H(c).library().Find(r.chart))
       return c.Answer(Api::Error(404, "field 'chart': no chart '" + r.chart + "' in the library", "chart"));
     A(c).Submit(std::move(r), std::move(c.done), [](const Reply& rep, HttpResponse* resp) {
-      if (rep.outcome == host::Outcome::kCreated) resp->headers.push_back({"Location", "/api/v1/runs/" + rep.body["id"].get<std::string>()});
+      if (rep.outcome == host::Outcome::kCreated && rep.run) resp->headers.push_back({"Location", "/api/v1/runs/" + rep.run->id});
     });
   }
   /// The run of the path's {id} in the snapshot; answers 404 when there is none.
-  static const Json* FindRun(RouteCall& c, const host::Snapshot& snap) {
-    const Json* run = FindRunJson(snap, c.param("id"));
+  static const host::RunView* FindRun(RouteCall& c, const host::Snapshot& snap) {
+    const host::RunView* run = FindRunView(snap, c.param("id"));
     if (!run) c.Answer(Api::Error(404, "no run '" + Echo(c.param("id")) + "'"));
     return run;
   }
   static void Run(RouteCall& c) {
     auto snap = H(c).snapshot();
-    if (const Json* run = FindRun(c, *snap)) c.Answer(JsonResponse(200, *run));
+    if (const host::RunView* run = FindRun(c, *snap)) c.Answer(JsonResponse(200, RunJson(*run)));
   }
   static void Command(RouteCall& c) {
     Api& api = A(c);
@@ -524,16 +525,16 @@ struct ApiRoutes {
   }
   static void RunTrend(RouteCall& c) {
     auto snap = H(c).snapshot();
-    const Json* run = FindRun(c, *snap);
+    const host::RunView* run = FindRun(c, *snap);
     if (!run) return;
-    double since = (*run)["started"].get<double>();
-    double until = (*run)["ended"].is_null() ? snap->time : (*run)["ended"].get<double>();
+    double since = run->started;
+    double until = run->ended ? *run->ended : snap->time;
     HttpResponse err;
     if (!c.query.Number("since", &since, &err) || !c.query.Number("until", &until, &err)) return c.Answer(err);
-    Json j = TrendJson(H(c), std::max(since, (*run)["started"].get<double>()), until);
-    j["start"] = (*run)["started"];
-    j["end"] = (*run)["ended"];
-    j["predicted"] = (*run)["predicted"];
+    Json j = TrendJson(H(c), std::max(since, run->started), until);
+    j["start"] = run->started;
+    j["end"] = run->ended ? Json(*run->ended) : Json(nullptr);
+    j["predicted"] = PredictedJson(run->predicted);
     c.Answer(JsonResponse(200, j));
   }
   static void Events(RouteCall& c) { AnswerEvents(c, H(c), ""); }
@@ -546,7 +547,7 @@ struct ApiRoutes {
 
   // ---- alarms ----
 
-  static void Alarms(RouteCall& c) { c.Answer(JsonResponse(200, Json{{"alarms", *H(c).snapshot()->alarms}})); }
+  static void Alarms(RouteCall& c) { c.Answer(JsonResponse(200, Json{{"alarms", AlarmsJson(*H(c).snapshot()->alarms)}})); }
   /// POST /api/v1/alarms/{id}/<action>: the action is the pattern's last segment.
   static void AlarmAction(RouteCall& c) {
     std::uint64_t id = 0;
@@ -1037,9 +1038,9 @@ std::string Api::SnapshotMessage(const host::Snapshot& s, std::optional<std::uin
   j["published_ns"] = s.published_ns;
   j["tags"] = TagsObject(*host_, s, nullptr);
   Json runs = Json::array();
-  for (const auto& r : s.runs) runs.push_back(*r);
+  for (const auto& r : s.runs) runs.push_back(RunJson(*r));
   j["runs"] = runs;
-  j["alarms"] = *s.alarms;
+  j["alarms"] = AlarmsJson(*s.alarms);
   std::uint64_t last = 0;
   const std::uint64_t from = since ? *since : (s.event_seq > 100 ? s.event_seq - 100 : 0);
   auto ev = host_->EventsSince(from, 10000, "", &last);
@@ -1047,7 +1048,7 @@ std::string Api::SnapshotMessage(const host::Snapshot& s, std::optional<std::uin
   for (auto& e : ev)
     if (e["seq"].get<std::uint64_t>() <= s.event_seq) a.push_back(std::move(e));
   j["events"] = a;
-  j["current_grade"] = s.current_grade;
+  j["current_grade"] = GradeJson(s.current_grade);
   j["plant_error"] = s.plant_error.empty() ? Json(nullptr) : Json(s.plant_error);
   j["loop"] = LoopStats(s, *host_);
   return Dump(j);
@@ -1064,9 +1065,9 @@ std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot&
   j["tags"] = TagsObject(*host_, s, &prev);
   Json runs = Json::array();
   for (std::size_t i = 0; i < s.runs.size(); ++i)
-    if (i >= prev.runs.size() || prev.runs[i] != s.runs[i]) runs.push_back(*s.runs[i]);
+    if (i >= prev.runs.size() || prev.runs[i] != s.runs[i]) runs.push_back(RunJson(*s.runs[i]));
   j["runs"] = runs;
-  if (prev.alarms != s.alarms) j["alarms"] = *s.alarms;
+  if (prev.alarms != s.alarms) j["alarms"] = AlarmsJson(*s.alarms);
   Json a = Json::array();
   if (s.event_seq > prev.event_seq) {
     std::uint64_t last = 0;
@@ -1074,7 +1075,7 @@ std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot&
       if (e["seq"].get<std::uint64_t>() <= s.event_seq) a.push_back(std::move(e));
   }
   j["events"] = a;
-  if (prev.current_grade != s.current_grade) j["current_grade"] = s.current_grade;
+  if (prev.current_grade != s.current_grade) j["current_grade"] = GradeJson(s.current_grade);
   if (prev.plant_error != s.plant_error) j["plant_error"] = s.plant_error;
   j["loop"] = LoopStats(s, *host_);
   return Dump(j);

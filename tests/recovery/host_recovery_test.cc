@@ -15,6 +15,7 @@
 
 #include <sqlite3.h>
 
+#include "engine/json.h"
 #include "host/host.h"
 #include "store/recorder.h"
 #include "store/store.h"
@@ -136,10 +137,15 @@ Reply Command(Host& h, const std::string& run, engine::CommandKind kind,
   return Call(h, std::move(r));
 }
 
+/// The run's instance view as JSON (engine/json.h), with its start time; null when none.
 Json RunOf(const Host& h, const std::string& id) {
   const auto snap = h.snapshot();  // held: the loop thread may publish a newer one meanwhile
   for (const auto& r : snap->runs)
-    if ((*r)["id"] == id) return *r;
+    if (r->id == id) {
+      Json j = engine::ViewToJson(r->instance);
+      j["started"] = r->started;
+      return j;
+    }
   return Json();
 }
 
@@ -168,12 +174,12 @@ bool HasActive(const Json& run, const std::string& id) {
 /// (macro step "Change") waits for its next acknowledgement. @returns the run as the host left it.
 Json RunUntilTheSecondRequest(Host& h) {
   Reply r = Start(h, "A-B");
-  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.refusal.error;
   EXPECT_TRUE(WaitFor([&] { return !RunOf(h, "r1")["requests"].empty(); }));
   const Json first = RunOf(h, "r1")["requests"][0];
   EXPECT_EQ(first["transition"], "Start");
   r = Command(h, "r1", engine::CommandKind::kAcknowledge, first["request"].get<std::int64_t>());
-  EXPECT_EQ(r.outcome, host::Outcome::kDone) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kDone) << r.refusal.error;
   EXPECT_TRUE(WaitFor([&] {
     const Json run = RunOf(h, "r1");
     return HasActive(run, "Change") && !run["requests"].empty() &&
@@ -201,21 +207,21 @@ TEST(HostRecovery, AChartStartsOnlyWithAnApprovalInForce) {
   const std::string hash = h->library().Find("A-B")->hash;
   ASSERT_EQ(hash.size(), 64u);
   Reply r = Start(*h, "A-B");
-  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << r.body.dump();
-  const std::string e = r.body.value("error", "");
+  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << r.refusal.error;
+  const std::string e = r.refusal.error;
   EXPECT_NE(e.find("chart 'A-B' (sha256 " + hash.substr(0, 12)), std::string::npos) << e;
   EXPECT_NE(e.find("is not approved; an engineer approves it with `gradeflow approve`"),
             std::string::npos) << e;
   EXPECT_TRUE(h->snapshot()->runs.empty()) << "a refused start creates no run";
   rec.Approve(h->library());
   r = Start(*h, "A-B");
-  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.refusal.error;
   std::string error;
   ASSERT_TRUE(rec.store->Revoke(hash, "eng", &error)) << error;
   r = Command(*h, "r1", engine::CommandKind::kAbort);
   EXPECT_EQ(r.outcome, host::Outcome::kDone);
   r = Start(*h, "A-B");
-  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << "a revoked approval is not in force: " << r.body.dump();
+  EXPECT_EQ(r.outcome, host::Outcome::kForbidden) << "a revoked approval is not in force: " << r.refusal.error;
   h->Stop();
   fs::remove_all(dir);
 }
@@ -277,7 +283,7 @@ TEST(HostRecovery, ARestoredRunIsHeldWhereItWasAndCompletesAfterResume) {
 
   // The operator resumes; the change runs to its end, acknowledged step by step.
   Reply r = Command(*h, "r1", engine::CommandKind::kResume);
-  ASSERT_EQ(r.outcome, host::Outcome::kDone) << r.body.dump();
+  ASSERT_EQ(r.outcome, host::Outcome::kDone) << r.refusal.error;
   EXPECT_TRUE(WaitFor([&] {
     const Json run = RunOf(*h, "r1");
     if (run["run_state"] == "complete") return true;
@@ -343,8 +349,9 @@ TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
     rec.Approve(h->library());
     h->Start();
     const Reply r = Start(*h, "A-C");
-    EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.body.dump();
-    EXPECT_EQ(r.body["id"], "r2");
+    EXPECT_EQ(r.outcome, host::Outcome::kCreated) << r.refusal.error;
+    ASSERT_TRUE(r.run);
+    EXPECT_EQ(r.run->id, "r2");
     h->Stop();
   }
   fs::remove_all(dir);

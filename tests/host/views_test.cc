@@ -1,0 +1,190 @@
+// The live core's typed answers and snapshots (host/views.h): what a reply and a published run
+// carry, without JSON or HTTP. The host runs its scans without the loop thread (RunScans).
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "host/host.h"
+
+namespace gradeflow::host {
+namespace {
+
+const std::string kLibrary = std::string(GRADEFLOW_SOURCE_DIR) + "/library/quadtank";
+
+std::unique_ptr<Host> MakeHost(const std::string& grade = "A") {
+  HostOptions ho;
+  ho.plant.plant = "quadtank";
+  ho.plant.grade = grade;
+  std::vector<std::string> errors;
+  auto h = Host::Create(ho, &errors);
+  EXPECT_NE(h, nullptr) << (errors.empty() ? "" : errors[0]);
+  if (!h) return h;
+  std::vector<std::string> warnings;
+  h->SetLibrary(LibrarySource::Load(kLibrary, {}, h->Catalog(), &warnings));
+  return h;
+}
+
+/// Submits a request and runs one scan, in which it is applied. @returns its reply.
+Reply Apply(Host& h, Request r) {
+  std::optional<Reply> got;
+  r.done = [&got](Reply reply) { got = std::move(reply); };
+  EXPECT_TRUE(h.Submit(std::move(r)));
+  h.RunScans(1);
+  EXPECT_TRUE(got.has_value()) << "answered in the scan that applied it";
+  return got ? *got : Reply{};
+}
+
+Reply StartRun(Host& h, const std::string& chart, charts::Mode mode = charts::Mode::kAuto) {
+  Request r;
+  r.op = Request::Op::kStartRun;
+  r.chart = chart;
+  r.mode = mode;
+  r.user = "op1";
+  return Apply(h, std::move(r));
+}
+
+Reply RunCommand(Host& h, const std::string& run, engine::Command cmd) {
+  Request r;
+  r.op = Request::Op::kCommand;
+  r.run = run;
+  r.command = std::move(cmd);
+  return Apply(h, std::move(r));
+}
+
+TEST(HostViews, AStartAnswersWithTheRunCreatedAsPublished) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  const Reply r = StartRun(*h, "A-B");
+  ASSERT_EQ(r.outcome, Outcome::kCreated) << r.refusal.error;
+  EXPECT_EQ(r.op, RequestOp::kStartRun);
+  ASSERT_TRUE(r.run);
+  EXPECT_EQ(r.run->id, "r1");
+  EXPECT_EQ(r.run->chart, "A-B");
+  EXPECT_EQ(r.run->instance.run_state, engine::RunState::kRunning);
+  EXPECT_EQ(r.run->instance.mode, charts::Mode::kAuto);
+  EXPECT_TRUE(r.run->instance.active_steps.empty()) << "the initial steps activate at its first scan";
+  EXPECT_FALSE(r.run->valid_commands.empty());
+  EXPECT_FALSE(r.run->ended.has_value());
+  ASSERT_TRUE(r.run->predicted);
+  h->RunScans(1);
+  const auto snap = h->snapshot();
+  ASSERT_EQ(snap->runs.size(), 1u);
+  EXPECT_EQ(snap->runs[0]->id, "r1");
+  EXPECT_FALSE(snap->runs[0]->instance.active_steps.empty());
+  EXPECT_EQ(snap->current_grade, "A");
+  ASSERT_TRUE(snap->alarms);
+}
+
+TEST(HostViews, ARefusalNamesWhatIsInTheWayWithTheStateItIsIn) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  ASSERT_EQ(StartRun(*h, "A-B").outcome, Outcome::kCreated);
+  Reply r = StartRun(*h, "A-C");
+  EXPECT_EQ(r.outcome, Outcome::kConflict);
+  EXPECT_EQ(r.refusal.run, "r1");
+  ASSERT_TRUE(r.refusal.run_state.has_value());
+  EXPECT_EQ(*r.refusal.run_state, engine::RunState::kRunning);
+  EXPECT_NE(r.refusal.error.find("one grade change runs per plant unit at a time"), std::string::npos)
+      << r.refusal.error;
+  EXPECT_FALSE(r.run) << "a refusal carries no result";
+
+  r = StartRun(*h, "no-such-chart");
+  EXPECT_EQ(r.outcome, Outcome::kNotFound);
+  EXPECT_EQ(r.refusal.field, "chart");
+
+  engine::Command fire;
+  fire.kind = engine::CommandKind::kFire;
+  fire.transition = "NoSuchTransition";
+  r = RunCommand(*h, "r1", fire);
+  EXPECT_EQ(r.outcome, Outcome::kInvalid);
+  EXPECT_EQ(r.refusal.field, "transition");
+  EXPECT_NE(r.refusal.error.find("no transition 'NoSuchTransition' in chart 'A-B'"), std::string::npos)
+      << r.refusal.error;
+
+  engine::Command resume;
+  resume.kind = engine::CommandKind::kResume;
+  r = RunCommand(*h, "r1", resume);
+  EXPECT_EQ(r.outcome, Outcome::kConflict) << "a running run cannot be resumed";
+  ASSERT_TRUE(r.refusal.valid_commands.has_value());
+  EXPECT_FALSE(r.refusal.valid_commands->empty());
+  ASSERT_TRUE(r.refusal.run_state.has_value());
+  EXPECT_EQ(*r.refusal.run_state, engine::RunState::kRunning);
+}
+
+TEST(HostViews, AStartAtAnotherGradeIsRefusedWithBothGrades) {
+  auto h = MakeHost("A");
+  ASSERT_TRUE(h);
+  const Reply r = StartRun(*h, "B-A");
+  ASSERT_EQ(r.outcome, Outcome::kConflict);
+  EXPECT_EQ(r.refusal.field, "chart");
+  ASSERT_TRUE(r.refusal.grade.has_value());
+  EXPECT_EQ(r.refusal.grade->from_grade, "B");
+  EXPECT_EQ(r.refusal.grade->current_grade, "A");
+  EXPECT_TRUE(h->snapshot()->runs.empty());
+}
+
+TEST(HostViews, WritesAnswerWithTheValuesAfterThemAndRefuseAnOwnedTagWithItsOwner) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  Request w;
+  w.op = Request::Op::kWriteTags;
+  w.writes = {{"LC1.sp", 7.0}, {"LC1.sp", 7.5}};
+  w.user = "op1";
+  Reply r = Apply(*h, w);
+  ASSERT_EQ(r.outcome, Outcome::kDone) << r.refusal.error;
+  EXPECT_EQ(r.op, RequestOp::kWriteTags);
+  ASSERT_EQ(r.values.size(), 1u) << "a tag written twice is listed once";
+  EXPECT_EQ(r.values[0].first, "LC1.sp");
+  EXPECT_DOUBLE_EQ(r.values[0].second, 7.5);
+
+  w.writes = {{"no_such_tag", 1.0}};
+  r = Apply(*h, w);
+  EXPECT_EQ(r.outcome, Outcome::kNotFound);
+  EXPECT_EQ(r.refusal.field, "no_such_tag");
+
+  ASSERT_EQ(StartRun(*h, "A-B").outcome, Outcome::kCreated);
+  h->RunScans(200);
+  const auto snap = h->snapshot();
+  std::string owned;
+  for (std::size_t i = 0; i < snap->tags.size() && owned.empty(); ++i)
+    if (snap->tags[i].owner == "chart:r1" && h->tag_info()[i].name.find(".sp") != std::string::npos)
+      owned = h->tag_info()[i].name;
+  ASSERT_FALSE(owned.empty()) << "the chart owns a set point";
+  w.writes = {{owned, 8.0}};
+  w.user = "op2";
+  r = Apply(*h, w);
+  EXPECT_EQ(r.outcome, Outcome::kConflict);
+  EXPECT_EQ(r.refusal.owner, "chart:r1");
+  EXPECT_EQ(r.refusal.field, owned);
+}
+
+TEST(HostViews, AnUnchangedRunAndAlarmListKeepTheirPointersAcrossPublications) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  ASSERT_EQ(StartRun(*h, "A-B").outcome, Outcome::kCreated);
+  engine::Command abort;
+  abort.kind = engine::CommandKind::kAbort;
+  const Reply r = RunCommand(*h, "r1", abort);
+  ASSERT_EQ(r.outcome, Outcome::kDone) << r.refusal.error;
+  ASSERT_TRUE(r.run);
+  EXPECT_EQ(r.run->instance.run_state, engine::RunState::kAborted);
+  ASSERT_TRUE(r.run->ended.has_value());
+  // The next run is the one scanned; the ended one no longer changes.
+  ASSERT_EQ(StartRun(*h, "A-C").outcome, Outcome::kCreated);
+  h->RunScans(20);
+  const auto first = h->snapshot();
+  h->RunScans(20);
+  const auto second = h->snapshot();
+  ASSERT_NE(first->seq, second->seq);
+  ASSERT_EQ(second->runs.size(), 2u);
+  EXPECT_EQ(first->runs[0], second->runs[0]) << "an ended run is published once";
+  EXPECT_NE(first->runs[1], second->runs[1]) << "the running one anew";
+  EXPECT_GT(second->runs[1]->instance.scan, first->runs[1]->instance.scan);
+  EXPECT_EQ(first->alarms, second->alarms) << "an unchanged alarm list is shared";
+}
+
+}  // namespace
+}  // namespace gradeflow::host
