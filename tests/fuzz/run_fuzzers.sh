@@ -14,7 +14,8 @@
 # (-fsanitize=fuzzer-no-link gives the libraries coverage instrumentation without a second main;
 # the fuzz targets themselves link with -fsanitize=fuzzer,address,undefined.)
 #
-# TARGETs default to fuzz_loader, fuzz_expression, fuzz_request and fuzz_ws. Each runs SECONDS s
+# TARGETs default to fuzz_loader, fuzz_expression, fuzz_request and fuzz_ws, run GRADEFLOW_JOBS
+# (default 2) at a time. Each runs SECONDS s
 # (-max_total_time) with -timeout=10 -rss_limit_mb=2048 -detect_leaks=1, on a copy of
 # tests/fuzz/corpus/<name> (the seed corpus is not modified), with tests/fuzz/<name>.dict.
 # UBSan reports abort (halt_on_error). Crash, leak, timeout and OOM inputs are kept in
@@ -43,14 +44,14 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/gradeflow-fuzz.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$build/fuzz-artifacts" "$build/fuzz-logs"
 
-failures=0
-for target in "${targets[@]}"; do
+# One target: runs it, prints its summary line (and what failed), exits non-zero on a failure.
+fuzz_one() {
+  local target="$1" name bin corpus artifacts log rc runs speed cov found f
   name="${target#fuzz_}"
   bin="$build/tests/fuzz/$target"
   if [[ ! -x "$bin" ]]; then
     echo "FAIL     $target: $bin not found (build it: ninja -C $build $target)"
-    failures=$((failures + 1))
-    continue
+    return 1
   fi
   corpus="$work/corpus-$name"
   mkdir -p "$corpus"
@@ -71,14 +72,35 @@ for target in "${targets[@]}"; do
   cov="$(grep -oE 'cov: [0-9]+ ft: [0-9]+ corp: [0-9]+/[0-9]+[a-zA-Z]*' "$log" | tail -n 1)"
   found="$(find "$artifacts" -type f | head -n 5)"
   if [[ "$rc" != 0 || -n "$found" ]] || grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:' "$log"; then
-    failures=$((failures + 1))
     echo "FAIL     $target: exit $rc, ${runs:-?} runs, ${speed:-?} exec/s, ${cov:-no coverage line}"
     grep -m 3 -E 'ERROR:|runtime error:|invariant failed|SUMMARY:' "$log" | sed 's/^/         /'
     for f in $found; do echo "         artifact: $f"; done
     echo "         log: $log"
-  else
-    echo "ok       $target: ${runs:-?} runs in ${seconds} s, ${speed:-?} exec/s, ${cov:-no coverage line}"
+    return 1
   fi
+  echo "ok       $target: ${runs:-?} runs in ${seconds} s, ${speed:-?} exec/s, ${cov:-no coverage line}"
+}
+
+# GRADEFLOW_JOBS targets at a time (default 2, one per core), each with its own output file so
+# that the summary lines are not interleaved; printed in the targets' order.
+jobs="${GRADEFLOW_JOBS:-2}"
+failures=0
+declare -a pids=() outs=()
+for i in "${!targets[@]}"; do
+  outs[i]="$work/summary-$i"
+  fuzz_one "${targets[i]}" >"${outs[i]}" 2>&1 &
+  pids[i]=$!
+  if (( (i + 1) % jobs == 0 )); then
+    for j in "${!pids[@]}"; do
+      wait "${pids[j]}" || failures=$((failures + 1))
+      cat "${outs[j]}"
+    done
+    pids=()
+  fi
+done
+for j in "${!pids[@]}"; do
+  wait "${pids[j]}" || failures=$((failures + 1))
+  cat "${outs[j]}"
 done
 
 echo "run_fuzzers.sh: ${#targets[@]} target(s), $failures failure(s)"

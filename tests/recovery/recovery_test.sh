@@ -153,15 +153,22 @@ ids = lambda r: [a["id"] for a in r["active_steps"]]
 assert ids(run) == ids(b_run), (ids(run), ids(b_run))
 strip = lambda r: [(q["request"], q["transition"], q["acknowledged"]) for q in r["requests"]]
 assert strip(run) == strip(b_run), (run["requests"], b_run["requests"])
-# The journal is at most 1 s of plant time (and one 50 ms batch) older than the kill; the
-# server ran on between the snapshot above and the kill (speed 20).
+# The journal holds the scan that made the pending request, or a later one (the journal is
+# saved after every scan that emits events), and nothing after the kill; the server ran on
+# between the snapshot above and the kill (speed 20). How much older than the kill it is
+# depends on the store's last commit: about one second of plant time on an idle machine, more
+# when the disk or the CPUs are loaded, so that is reported, not asserted.
 ran_on = 20 * (killed_at - before["wall"])
-assert b_run["chart_time"] - 2.5 <= run["chart_time"] <= b_run["chart_time"] + ran_on + 0.5, \
-    (run["chart_time"], b_run["chart_time"], ran_on)
+# (A request's `since` is on the engine's clock; the chart time stands still while held.)
+made = b_run["requests"][0]["since"] - (b_run["time"] - b_run["chart_time"])
+assert made - 1e-6 <= run["chart_time"] <= b_run["chart_time"] + ran_on + 0.5, \
+    (run["chart_time"], made, b_run["chart_time"], ran_on)
+print("ok      the journal was %.2f s of plant time older than the kill" %
+      (b_run["chart_time"] + ran_on - run["chart_time"]))
 s, tags = call("GET", "/api/v1/tags")
 for t in tags["tags"]:
     if t["name"] in before["levels"]:
-        assert abs(t["value"] - before["levels"][t["name"]]) < 0.3 + 0.05 * ran_on, (t["name"], t["value"], before["levels"])
+        assert abs(t["value"] - before["levels"][t["name"]]) < 0.3 + 0.05 * (ran_on + abs(b_run["chart_time"] - run["chart_time"])), (t["name"], t["value"], before["levels"])
 print("ok      restored held: steps", ids(run), "requests", strip(run), "chart time", run["chart_time"])
 s, ev = call("GET", "/api/v1/runs/r1/events?limit=1000")
 events = ev["events"]

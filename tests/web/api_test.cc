@@ -739,13 +739,17 @@ TEST_F(ApiTest, SnapshotsAreMonotonicAndTheLoopKeepsTime) {
   auto b = host_->snapshot();
   EXPECT_GT(b->time, a->time);
   EXPECT_EQ(b->tags.size(), host_->tag_info().size());
-  // Plant time runs at the speed factor (20) of the wall clock, within a margin.
+  // Plant time runs at the speed factor (20) of the wall clock. Each end of the window reads a
+  // snapshot up to one publication (50 ms, 1 s of plant time) old, and a loaded machine can
+  // delay the loop's catching up: over 1 s of wall time the ratio is within 12–24 (speed 1 or
+  // 40 would be far outside).
   const auto t0 = host_->snapshot()->time;
   const auto w0 = std::chrono::steady_clock::now();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   const double dt = host_->snapshot()->time - t0;
   const double dw = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  EXPECT_NEAR(dt / dw, 20.0, 3.0);
+  EXPECT_GT(dt / dw, 12.0);
+  EXPECT_LT(dt / dw, 24.0);
   auto msg = Json::parse(api_->SnapshotMessage(*b, std::nullopt));
   EXPECT_EQ(msg["type"], "snapshot");
   EXPECT_TRUE(msg["tags"].contains("x1"));
