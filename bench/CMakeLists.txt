@@ -24,6 +24,15 @@ if(GRADEFLOW_BENCH)
   target_link_libraries(plant_bench PRIVATE gradeflow_plants gradeflow_engine benchmark::benchmark)
   target_compile_definitions(plant_bench PRIVATE GRADEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gradeflow_target(plant_bench)
+  # The MPC's QP per sample (mpc/qp.h): the quadruple tank of chapter 4.
+  add_executable(mpc_bench mpc_bench.cc)
+  target_link_libraries(mpc_bench PRIVATE gradeflow_mpc benchmark::benchmark)
+  target_compile_definitions(mpc_bench PRIVATE GRADEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The dumped QPs solved again, for bench/mpc_peers.sh (CVXOPT, R quadprog on the same QPs).
+  add_executable(mpc_qp_replay mpc_qp_replay.cc)
+  target_link_libraries(mpc_qp_replay PRIVATE gradeflow_mpc)
+  gradeflow_target(mpc_qp_replay)
+  gradeflow_target(mpc_bench)
 endif()
 
 # Web server load generator (bench/web_load.sh; docs/api.md "Performance").

@@ -16,6 +16,7 @@
 #include "base/text.h"
 #include "cli/headless.h"
 #include "cli/interop.h"
+#include "cli/mpc_cli.h"
 #include "cli/optimize_cli.h"
 #include "cli/plant_cli.h"
 #include "cli/serve_cli.h"
@@ -284,7 +285,7 @@ int main(int argc, char** argv) {
   // --version, a typo) every command is registered, for the help and the error message.
   const std::string first = argc > 1 ? argv[1] : "";
   static constexpr const char* kCommands[] = {"validate", "run",    "plant",  "simulate", "optimize", "serve",
-                                              "library",  "import", "export", "users",    "audit",    "approve"};
+                                              "library",  "import", "export", "users",    "audit",    "approve", "mpc"};
   const bool named = std::find(std::begin(kCommands), std::end(kCommands), first) != std::end(kCommands);
   auto wanted = [&](std::initializer_list<std::string_view> names) {
     return !named || std::find(names.begin(), names.end(), first) != names.end();
@@ -379,6 +380,9 @@ int main(int argc, char** argv) {
   cli::RecordsArgs records_args;
   if (wanted({"users", "audit", "approve"})) cli::AddRecordsCommands(&app, &records_args);
 
+  cli::MpcArgs mpc_args;
+  CLI::App* mpc = wanted({"mpc"}) ? cli::AddMpcCommand(&app, &mpc_args) : nullptr;
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -392,6 +396,7 @@ int main(int argc, char** argv) {
   if (simulate && *simulate) return gradeflow::cli::SimulateCommand(sa, ss, std::cout, std::cerr);
   if (serve && *serve) return gradeflow::cli::ServeCommand(serve_args);
   if (optimize && *optimize) return gradeflow::cli::OptimizeCommand(oa, std::cout, std::cerr);
+  if (mpc && *mpc) return gradeflow::cli::MpcCommand(mpc_args, std::cout, std::cerr);
   if (library && *library) return gradeflow::cli::LibraryCommand(*library, library_args, std::cout, std::cerr);
   if (cli::InteropChosen(interop_args)) return cli::InteropCommand(interop_args, std::cout, std::cerr);
   if (int rc = gradeflow::cli::RecordsCommand(records_args, std::cout, std::cerr); rc >= 0) return rc;
