@@ -10,6 +10,7 @@
 
 #include "base/text.h"
 #include "cli/headless.h"
+#include "mpc/dcs_block.h"
 #include "plants/registry.h"
 
 namespace gradeflow::cli {
@@ -36,15 +37,16 @@ std::string Writer(const std::string& name, const plants::Simulator& sim) {
   const auto dot = name.find('.');
   if (dot != std::string::npos) {
     const std::string field = name.substr(dot + 1);
-    if (field == "pv" || field == "alarm") return "dcs";
-    if (field == "out") return "dcs (auto); operator or chart (manual)";
+    // A loop's L.pv, L.alarm and a block's status tags are the DCS's alone (read-only).
+    const auto k = sim.table().Find(name);
+    if (field == "pv" || field == "alarm" || (k && !sim.table().read_only(*k).empty())) return "dcs";
+    const bool out = field == "out" || (field.size() > 4 && field.compare(field.size() - 4, 4, "_out") == 0);
+    if (out) return "dcs (auto); operator or chart (manual)";
     return "chart or operator";
   }
   const Plant& p = sim.plant();
   if (int j = p.FindInput(name); j >= 0)
-    return sim.dcs().driver(j) >= 0
-               ? "plant (the output of " + sim.dcs().config().loops[static_cast<std::size_t>(sim.dcs().driver(j))].name + ")"
-               : "chart or operator";
+    return sim.dcs().driver(j) >= 0 ? "plant (the output of " + sim.dcs().driver_name(j) + ")" : "chart or operator";
   return "plant";
 }
 
@@ -175,6 +177,7 @@ int PlantCommand(const PlantArgs& a, bool grades, bool json, std::ostream& out, 
     tags::TagTable t;
     plants::SimulatorOptions so;
     so.integrator = ps.dcs.integrator;
+    so.blocks = mpc::MakeDcsBlock;
     plants::Simulator sim(p, ps.dcs, so, &t);
     sim.Start(0, g);
     return t;

@@ -47,13 +47,16 @@ std::string RoleOf(const std::string& name, const plants::Simulator& sim) {
   const auto dot = name.find('.');
   if (dot != std::string::npos) {
     const std::string field = name.substr(dot + 1);
-    if (field == "pv" || field == "alarm") return "dcs";
-    if (field == "out") return "dcs (auto); operator or chart (manual)";
+    // A loop's L.pv, L.alarm and a block's status tags are the DCS's alone (read-only).
+    const auto k = sim.table().Find(name);
+    if (field == "pv" || field == "alarm" || (k && !sim.table().read_only(*k).empty())) return "dcs";
+    const bool out = field == "out" || (field.size() > 4 && field.compare(field.size() - 4, 4, "_out") == 0);
+    if (out) return "dcs (auto); operator or chart (manual)";
     return "chart or operator";
   }
   const plants::Plant& p = sim.plant();
   if (int j = p.FindInput(name); j >= 0)
-    return sim.dcs().driver(j) >= 0 ? "plant (driven by a DCS loop)" : "chart or operator";
+    return sim.dcs().driver(j) >= 0 ? "plant (driven by " + sim.dcs().driver_name(j) + " of the DCS)" : "chart or operator";
   return "plant";
 }
 
@@ -817,6 +820,11 @@ void Host::EvaluateAlarms() {
   Run* run = CurrentRun();
   const bool running = run && run->instance->state().run_state == RunState::kRunning;
   const std::string owner = run ? run->instance->options().name : std::string();
+  for (std::size_t k = 0; k < dcs.num_blocks(); ++k) {
+    const plants::DcsBlock& b = dcs.block(k);
+    if (table_.value(b.alarm_tag()) != 0)
+      condition("block:" + b.name(), "controller", b.name(), "high", b.alarm_message(), "", 0);
+  }
   for (std::size_t k = 0; k < dcs.num_loops(); ++k) {
     const auto& lt = dcs.tags(k);
     const auto& l = dcs.config().loops[k];

@@ -176,6 +176,14 @@ Json SimulatorStateToJson(const plants::SimulatorState& s, const plants::Simulat
                      {"pid_started", pid.started}});
   }
   dj["loops"] = loops;
+  // The controller blocks (the MPC): each block's own document, with its name. Written only
+  // when the DCS has blocks, so a journal of the PI loops alone is as before.
+  if (!s.dcs.blocks.empty()) {
+    Json blocks = Json::array();
+    for (std::size_t k = 0; k < s.dcs.blocks.size() && k < dcs.num_blocks(); ++k)
+      blocks.push_back({{"name", dcs.block(k).name()}, {"state", Json::parse(s.dcs.blocks[k])}});
+    dj["blocks"] = blocks;
+  }
   j["dcs"] = dj;
   Json tj = Json::array();
   for (const auto& t : s.tags)
@@ -270,6 +278,23 @@ plants::SimulatorState SimulatorStateFromJson(const Json& j, const plants::Simul
     pid.started = JournalGetBool(loops[k], "pid_started", wk);
     s.dcs.loops.push_back(pid);
     s.dcs.out.push_back(JournalGetNumber(loops[k], "output", wk));
+  }
+  const std::size_t nb = dcs.num_blocks();
+  if (nb > 0 || dj.contains("blocks")) {
+    const Json& blocks = Field(dj, "blocks", wd);
+    if (!blocks.is_array()) Bad(wd + ".blocks", "is not an array");
+    if (blocks.size() != nb)
+      Bad(wd + ".blocks", std::to_string(blocks.size()) + " block(s) saved, the DCS '" +
+                              dcs.config().name + "' has " + std::to_string(nb));
+    for (std::size_t k = 0; k < nb; ++k) {
+      const std::string wk = wd + ".blocks[" + std::to_string(k) + "]";
+      const std::string name = JournalGetString(blocks[k], "name", wk);
+      if (name != dcs.block(k).name())
+        Bad(wk, "block '" + name + "' saved, the DCS has '" + dcs.block(k).name() + "' here");
+      std::string state = Field(blocks[k], "state", wk).dump();
+      if (std::string why; !dcs.block(k).Fits(state, &why)) Bad(wk + ".state", why);
+      s.dcs.blocks.push_back(std::move(state));
+    }
   }
   const Json& tj = Field(j, "tags", w);
   if (!tj.is_array()) Bad(w + ".tags", "is not an array");

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "base/text.h"
+#include "mpc/dcs_block.h"
 #include "plants/registry.h"
 
 namespace gradeflow::host {
@@ -63,6 +64,7 @@ bool BuildPlant(const PlantArgs& a, bool simulate, tags::TagTable* table, PlantS
   plants::SimulatorOptions so;
   so.integrator = out->dcs.integrator;
   so.seed = a.seed;
+  so.blocks = mpc::MakeDcsBlock;  // the DCS configuration's MPC blocks
   if (simulate) {
     const auto& specs = out->nominal->grade_specs();
     if (specs.empty() && a.grade.empty()) {

@@ -364,6 +364,60 @@ void Controller::Reset() {
   have_start_ = false;
 }
 
+void Controller::Reset(const Eigen::VectorXd& u_prev) {
+  const Eigen::Index m = spec_.model.B.cols();
+  if (u_prev.size() != m)
+    Bad("the input has " + std::to_string(u_prev.size()) + " values, the plant has " + std::to_string(m));
+  if (!u_prev.allFinite()) Bad("the input is not finite");
+  Reset();
+  xi_.tail(m) = u_prev;
+  u_prev_ = u_prev;
+}
+
+Controller::State Controller::Save() const {
+  State s;
+  s.xi = xi_;
+  s.warm = have_start_;
+  if (have_start_) {
+    s.start_x = start_.x;
+    s.start_active = start_.active;
+  }
+  return s;
+}
+
+bool Controller::Fits(const State& s, std::string* why) const {
+  auto no = [&](const std::string& w) {
+    *why = w;
+    return false;
+  };
+  if (s.xi.size() != xi_.size())
+    return no("the state has " + std::to_string(s.xi.size()) + " values, the controller " + std::to_string(xi_.size()));
+  if (!s.xi.allFinite()) return no("the state is not finite");
+  if (s.warm) {
+    if (s.start_x.size() != f_.H().rows())
+      return no("the warm start has " + std::to_string(s.start_x.size()) + " moves, the QP " +
+                std::to_string(f_.H().rows()));
+    if (!s.start_x.allFinite()) return no("the warm start is not finite");
+    const auto rows = static_cast<int>(f_.rows().size());
+    for (int r : s.start_active)
+      if (r < 0 || r >= rows) return no("the warm start's working set names row " + std::to_string(r) + " of " + std::to_string(rows));
+  }
+  return true;
+}
+
+void Controller::Restore(const State& s) {
+  if (std::string why; !Fits(s, &why)) Bad(why);
+  const Eigen::Index m = spec_.model.B.cols();
+  xi_ = s.xi;
+  u_prev_ = xi_.tail(m);
+  have_start_ = s.warm;
+  start_ = {};
+  if (s.warm) {
+    start_.x = s.start_x;
+    start_.active = s.start_active;
+  }
+}
+
 LinearController Controller::Linear() const {
   const Eigen::Index nx = xi_.size(), ny = num_meas_, nr = spec_.model.Cz.rows(), m = spec_.model.B.cols();
   // Ks's rows: the first move = K_r ref + K_u u(k−1) + K_x x (Formulation::Ks).

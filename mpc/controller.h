@@ -114,6 +114,24 @@ class Controller {
   void Track(const Eigen::VectorXd& u_applied);
   /// Estimate, integrators and u(k−1) to zero (the operating point).
   void Reset();
+  /// At rest at the operating point's estimate with u(k−1) = u_prev: the start of a controller
+  /// that takes over a plant running at the input u_prev (the observer learns the rest).
+  void Reset(const Eigen::VectorXd& u_prev);
+
+  /// What the controller carries from one sample to the next, as a plain value: ξ and the
+  /// warm start of the next QP (its point and working set; the factor is made again).
+  struct State {
+    Eigen::VectorXd xi;
+    bool warm{false};
+    Eigen::VectorXd start_x;
+    std::vector<int> start_active;
+  };
+  State Save() const;
+  /// Continues from a saved state. @throws std::invalid_argument naming what does not fit
+  /// (sizes, values that are not finite, working-set rows out of range); nothing is changed.
+  void Restore(const State& state);
+  /// Whether Restore would take `state`; if not, why.
+  bool Fits(const State& state, std::string* why) const;
 
   /// ξ = [x̂; x_i; u(k−1)].
   const Eigen::VectorXd& state() const { return xi_; }

@@ -184,6 +184,32 @@ bool ParseDcsConfig(std::string_view text, const std::string& file, DcsConfig* o
       c.loops.push_back(std::move(l));
     }
   }
+  // Controller blocks beside the loops: kept as JSON, read by the part that runs them.
+  r.Accept("mpc");
+  if (auto blocks = j.find("mpc"); blocks != j.end()) {
+    if (!blocks->is_array()) {
+      r.Error("\"mpc\" must be an array of MPC blocks");
+    } else {
+      for (std::size_t k = 0; k < blocks->size(); ++k) {
+        const Json& bj = (*blocks)[k];
+        DcsBlockConfig b;
+        b.type = "mpc";
+        b.where = file + ": mpc[" + std::to_string(k) + "]";
+        if (!bj.is_object()) {
+          errors->push_back(b.where + ": an MPC block must be an object");
+          continue;
+        }
+        auto n = bj.find("name");
+        if (n == bj.end() || !n->is_string()) {
+          errors->push_back(b.where + ": missing \"name\" (a string: the block's tag prefix)");
+          continue;
+        }
+        b.name = n->get<std::string>();
+        b.json = bj.dump();
+        c.blocks.push_back(std::move(b));
+      }
+    }
+  }
   r.Finish();
   if (errors->size() != before) return false;
   *out = std::move(c);
@@ -276,6 +302,13 @@ bool CheckDcsConfig(const DcsConfig& c, const Plant& plant, std::vector<std::str
     if (l.td > 0 && !(l.n > 0)) errors->push_back(lw + ": n must be > 0 with derivative action");
     if (!(l.deviation_alarm > 0)) errors->push_back(lw + ": deviation_alarm must be > 0");
   }
+  for (const DcsBlockConfig& b : c.blocks) {
+    if (!IsIdentifier(b.name))
+      errors->push_back(b.where + ": the name '" + b.name + "' must be an identifier (a tag prefix)");
+    if (std::find(names.begin(), names.end(), b.name) != names.end())
+      errors->push_back(b.where + ": the name '" + b.name + "' is already a loop's or a block's");
+    names.push_back(b.name);
+  }
   return errors->size() == before;
 }
 
@@ -308,8 +341,14 @@ PidOutputs PidStep(const LoopConfig& c, double lo, double hi, const PidInputs& i
   return o;
 }
 
-Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table)
+Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table,
+         const DcsBlockFactory& blocks)
     : config_(config), table_(table) {
+  if (!config_.blocks.empty() && !blocks)
+    throw std::invalid_argument("DCS configuration '" + config_.name + "' has a " +
+                                config_.blocks.front().type + " block ('" +
+                                config_.blocks.front().name +
+                                "'), which this command cannot run (only the PI loops)");
   std::vector<std::string> errors;
   CheckDcsConfig(config_, plant, &errors);
   if (!errors.empty()) {
@@ -370,6 +409,64 @@ Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table)
     t.out_lock = "is computed by " + l.name + " in auto; set " + l.name +
                  ".mode = 0 (manual) to write it";
   }
+  for (const DcsBlockConfig& bc : config_.blocks) {
+    std::unique_ptr<DcsBlock> b = blocks(bc, plant, table_);
+    if (!b) throw std::invalid_argument(bc.where + ": a block of type '" + bc.type + "' cannot be made");
+    const std::size_t bk = blocks_.size();
+    const auto& driven = b->driven_inputs();
+    for (std::size_t i = 0; i < driven.size(); ++i) {
+      const int j = driven[i];
+      if (j < 0 || j >= plant.num_inputs())
+        throw std::invalid_argument(bc.where + ": drives an input the plant does not have");
+      const auto sj = static_cast<std::size_t>(j);
+      if (driver_[sj] >= 0)
+        throw std::invalid_argument(bc.where + ": input '" + plant.inputs()[sj].name +
+                                    "' is already driven by loop or block " + driver_name(j));
+      driver_[sj] = static_cast<int>(n + block_outputs_.size());
+      block_outputs_.emplace_back(bk, i);
+    }
+    blocks_.push_back(std::move(b));
+  }
+}
+
+double Dcs::output(std::size_t driver) const {
+  const std::size_t n = config_.loops.size();
+  if (driver < n) return out_[driver];
+  const auto& [b, i] = block_outputs_[driver - n];
+  return blocks_[b]->output(i);
+}
+
+std::string Dcs::driver_name(int input) const {
+  const int d = driver_[static_cast<std::size_t>(input)];
+  if (d < 0) return "";
+  const std::size_t n = config_.loops.size();
+  if (static_cast<std::size_t>(d) < n) return config_.loops[static_cast<std::size_t>(d)].name;
+  return blocks_[block_outputs_[static_cast<std::size_t>(d) - n].first]->name();
+}
+
+bool Dcs::AnyDue(double t) const {
+  if (!started_) return false;
+  if (!config_.loops.empty() && Due(t)) return true;
+  for (const auto& b : blocks_)
+    if (b->Due(t)) return true;
+  return false;
+}
+
+void Dcs::ExecuteDue(double t) {
+  if (!started_) return;
+  if (!config_.loops.empty() && Due(t)) Execute(t);
+  for (const auto& b : blocks_)
+    if (b->Due(t)) b->Execute(t);
+}
+
+double Dcs::hold_until() const {
+  double until = std::numeric_limits<double>::infinity();
+  if (!config_.loops.empty()) {
+    if (config_.period <= 0) return 0;
+    until = next_due_;
+  }
+  for (const auto& b : blocks_) until = std::min(until, b->next_due());
+  return std::isfinite(until) ? until : 0.0;
 }
 
 void Dcs::UpdateOutputLock(std::size_t k, LoopMode mode) {
@@ -401,6 +498,7 @@ void Dcs::Start(double t, const Eigen::VectorXd& inputs) {
   count_ = 0;
   next_due_ = t;
   started_ = true;
+  for (const auto& b : blocks_) b->Start(t, inputs);
 }
 
 bool Dcs::Due(double t) const {
@@ -450,6 +548,7 @@ DcsState Dcs::Save() const {
   s.next_due = next_due_;
   s.loops = state_;
   s.out = out_;
+  for (const auto& b : blocks_) s.blocks.push_back(b->Save());
   return s;
 }
 
@@ -468,6 +567,22 @@ void Dcs::Restore(const DcsState& s) {
   }
   if (!std::isfinite(s.last) || !std::isfinite(s.start) || !std::isfinite(s.next_due) || s.count < 0)
     throw std::invalid_argument("DCS state: bad execution times");
+  if (s.blocks.size() != blocks_.size())
+    throw std::invalid_argument("DCS state: " + std::to_string(s.blocks.size()) +
+                                " block(s) saved, the configuration '" + config_.name + "' has " +
+                                std::to_string(blocks_.size()));
+  // Blocks first: each checks its own state, and a block that refuses leaves the loops as
+  // they were (the blocks restored before it are restored again from their saved state).
+  std::vector<std::string> before;
+  for (const auto& b : blocks_) before.push_back(b->Save());
+  for (std::size_t k = 0; k < blocks_.size(); ++k) {
+    try {
+      blocks_[k]->Restore(s.blocks[k]);
+    } catch (const std::invalid_argument& e) {
+      for (std::size_t i = 0; i < k; ++i) blocks_[i]->Restore(before[i]);
+      throw std::invalid_argument("DCS state: block " + blocks_[k]->name() + ": " + e.what());
+    }
+  }
   started_ = s.started;
   last_ = s.last;
   start_ = s.start;

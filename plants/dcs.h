@@ -25,7 +25,9 @@
 /// `L.out` holds the last automatic output until someone writes it.
 
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -62,6 +64,16 @@ struct LoopConfig {
   double deviation_alarm{std::numeric_limits<double>::infinity()};
 };
 
+/// A controller block of the DCS beside the PI loops, e.g. a model predictive controller
+/// (`"mpc"`, mpc/dcs_block.h). The DCS configuration keeps its JSON as text; the program part
+/// that can run it turns it into a DcsBlock (SimulatorOptions::blocks).
+struct DcsBlockConfig {
+  std::string type;  ///< the key it was given under: "mpc"
+  std::string name;  ///< its tag prefix, e.g. "MPC"
+  std::string json;  ///< the block's whole object, as JSON text
+  std::string where; ///< the file and position, for messages: "quadtank-mpc.json: mpc[0]"
+};
+
 /// The DCS configuration of a plant (one JSON file).
 struct DcsConfig {
   std::string name;          ///< the configuration's name (the file name without .json)
@@ -73,6 +85,8 @@ struct DcsConfig {
   /// at or after each multiple of the period (counted from the start).
   double period{0};
   std::vector<LoopConfig> loops;
+  /// Controller blocks beside the loops (`"mpc": [...]`), each executed at its own sample.
+  std::vector<DcsBlockConfig> blocks;
   /// Integration tolerances for this plant (atol is in the units of its states).
   IntegratorOptions integrator;
 };
@@ -139,8 +153,44 @@ struct DcsState {
   double next_due{0};
   std::vector<PidState> loops;   ///< per loop: integral, derivative filter, previous pv
   std::vector<double> out;       ///< per loop: the output at the last execution
+  std::vector<std::string> blocks;  ///< per block: its state as JSON text (DcsBlock::Save)
   bool operator==(const DcsState&) const = default;
 };
+
+/// A controller block of the DCS (DcsBlockConfig), bound to a plant and a tag table. It reads
+/// its tags and the plant's measured tags when due and computes the inputs it drives; the
+/// simulator applies them like a loop's output. It declares its tags when it is made.
+class DcsBlock {
+ public:
+  virtual ~DcsBlock() = default;
+  virtual const std::string& name() const = 0;
+  /// The plant inputs it drives (indices), in the order of output().
+  virtual const std::vector<int>& driven_inputs() const = 0;
+  /// At rest at time t with the plant inputs `inputs`: its set points at the present
+  /// measurements, its outputs at the inputs, its mode the configured one.
+  virtual void Start(double t, const Eigen::VectorXd& inputs) = 0;
+  virtual bool Due(double t) const = 0;
+  /// One execution at time t (only when Due): reads its tags, writes them stamped t.
+  virtual void Execute(double t) = 0;
+  /// The time it is next due.
+  virtual double next_due() const = 0;
+  /// The value of its k-th driven input, as of the last execution.
+  virtual double output(std::size_t k) const = 0;
+  /// Its state between scans as JSON text; Restore continues from it (after the tags were
+  /// restored). @throws std::invalid_argument when the state does not fit (nothing changed).
+  virtual std::string Save() const = 0;
+  virtual void Restore(const std::string& state) = 0;
+  /// Its alarm tag (a bool: raised while it needs attention) and, while raised, why.
+  virtual std::size_t alarm_tag() const = 0;
+  virtual std::string alarm_message() const = 0;
+  /// Whether Restore would take `state`; if not, why. Changes nothing.
+  virtual bool Fits(const std::string& state, std::string* why) const = 0;
+};
+
+/// Makes the block of a configuration, declaring its tags in *table. @throws
+/// std::invalid_argument naming the problems (its configuration, a tag that exists already).
+using DcsBlockFactory = std::function<std::unique_ptr<DcsBlock>(const DcsBlockConfig&, const Plant&,
+                                                                 tags::TagTable*)>;
 
 /// The loops of a DCS configuration, bound to a plant and a tag table.
 class Dcs {
@@ -156,7 +206,10 @@ class Dcs {
   /// L.sp, L.pv [pv unit], L.ff, L.out [output unit], L.mode (int 0/1), L.alarm (bool). The
   /// plant tags the loops measure (a state or output name) must be declared in *table already.
   /// @throws std::invalid_argument listing the problems, or for a tag that exists already.
-  Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table);
+  /// The configuration's blocks are made by `blocks` after the loops' tags are declared; a
+  /// configuration with blocks and no factory is refused (std::invalid_argument).
+  Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table,
+      const DcsBlockFactory& blocks = {});
 
   /// Puts every loop at rest at time t: for each loop sp = pv = the present value of its
   /// measured tag, ff = out = `inputs(j)` of its driven input j, mode = the configured mode, and
@@ -171,6 +224,13 @@ class Dcs {
   /// The time the loops are next due (with period 0: the time of the last execution, since they
   /// are due at every scan).
   double next_due() const { return next_due_; }
+  /// True when the loops or a block are due at time t.
+  bool AnyDue(double t) const;
+  /// Executes what is due at time t: the loops (when they are), then each block that is.
+  void ExecuteDue(double t);
+  /// Until when the inputs the DCS drives stay as they are: the earliest next due time of the
+  /// loops (when there are any) and the blocks; 0 when something is due at every scan.
+  double hold_until() const;
 
   /// The state between scans (see DcsState).
   DcsState Save() const;
@@ -183,10 +243,15 @@ class Dcs {
   std::size_t num_loops() const { return config_.loops.size(); }
   const LoopTags& tags(std::size_t loop) const { return tags_[loop]; }
   const PidState& state(std::size_t loop) const { return state_[loop]; }
-  /// The output of a loop at its last execution.
-  double output(std::size_t loop) const { return out_[loop]; }
-  /// The loop driving plant input j, or -1.
+  /// The output of a loop at its last execution; for a driver() index ≥ num_loops(), the
+  /// value a block computed for the input.
+  double output(std::size_t driver) const;
+  /// The loop driving plant input j (< num_loops()), a block's output (≥ num_loops()), or -1.
   int driver(int input) const { return driver_[static_cast<std::size_t>(input)]; }
+  /// The name of the loop or block that drives input j, or "".
+  std::string driver_name(int input) const;
+  std::size_t num_blocks() const { return blocks_.size(); }
+  const DcsBlock& block(std::size_t k) const { return *blocks_[k]; }
   /// The plant input a loop drives.
   int driven_input(std::size_t loop) const { return input_[loop]; }
   double out_min(std::size_t loop) const { return lo_[loop]; }
@@ -204,6 +269,9 @@ class Dcs {
   std::vector<PidState> state_;
   std::vector<double> out_, lo_, hi_;
   std::vector<int> input_, driver_;
+  std::vector<std::unique_ptr<DcsBlock>> blocks_;
+  /// Per driver index ≥ num_loops(): the block and its output.
+  std::vector<std::pair<std::size_t, std::size_t>> block_outputs_;
   double last_{0};
   double start_{0};
   std::int64_t count_{0};

@@ -165,7 +165,7 @@ Simulator::Simulator(const Plant& plant, const DcsConfig& dcs, SimulatorOptions 
       options_(std::move(options)),
       table_(table),
       tags_(Declare(plant, table)),
-      dcs_(dcs, plant, table),
+      dcs_(dcs, plant, table, options_.blocks),
       integrator_(plant, options_.integrator),
       normal_(std::make_unique<Normal>(options_.seed)) {
   for (const Disturbance& d : options_.disturbances) {
@@ -231,10 +231,10 @@ void Simulator::Start(double t, const Eigen::VectorXd& x, const Eigen::VectorXd&
 
 void Simulator::Control() {
   if (!started_) return;
-  const bool executed = dcs_.Due(t_);
-  if (executed) dcs_.Execute(t_);
+  const bool executed = dcs_.AnyDue(t_);
+  if (executed) dcs_.ExecuteDue(t_);
   bool all_driven = true;
-  double hold = dcs_.config().period > 0 ? dcs_.next_due() : 0.0;
+  double hold = dcs_.hold_until();
   for (int j = 0; j < plant_.num_inputs(); ++j) {
     const auto sj = static_cast<std::size_t>(j);
     const int loop = dcs_.driver(j);
@@ -405,6 +405,12 @@ void Simulator::Restore(const SimulatorState& s) {
   if (s.dcs.loops.size() != dcs_.num_loops())
     fail(std::to_string(s.dcs.loops.size()) + " DCS loop(s) saved, " +
          std::to_string(dcs_.num_loops()) + " configured");
+  if (s.dcs.blocks.size() != dcs_.num_blocks())
+    fail(std::to_string(s.dcs.blocks.size()) + " DCS block(s) saved, " +
+         std::to_string(dcs_.num_blocks()) + " configured");
+  for (std::size_t k = 0; k < s.dcs.blocks.size(); ++k)
+    if (std::string why; !dcs_.block(k).Fits(s.dcs.blocks[k], &why))
+      fail("DCS block " + dcs_.block(k).name() + ": " + why);
   if (!std::isfinite(s.time) || !std::isfinite(s.hold)) fail("time or hold is not finite");
   for (double v : s.inputs)
     if (!std::isfinite(v)) fail("an input is not finite");

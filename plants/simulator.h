@@ -103,6 +103,9 @@ struct SimulatorOptions {
   std::uint64_t seed{1};
   /// Owner name of the plant tags (the DCS tags are owned by Dcs::kOwner).
   std::string owner{"plant"};
+  /// Makes the DCS configuration's controller blocks (the MPC: mpc::MakeDcsBlock); without
+  /// it a configuration with blocks is refused.
+  DcsBlockFactory blocks;
 };
 
 /// How a base scan of the simulator went.

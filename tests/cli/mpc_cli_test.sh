@@ -236,4 +236,41 @@ run "refused: a disturbance on a state" 1 mpc sim --controller "$ctl" --disturb 
 has "refused: inputs only" err "mpc sim takes disturbances on the inputs only"
 run "usage: mpc without a subcommand" 2 mpc
 
+# ---- the MPC block of the DCS (docs/mpc.md "The MPC block") --------------------------------------
+run "plant: the quadtank-mpc DCS lists the block's tags" 0 plant quadtank --config thesis-ch4 --dcs quadtank-mpc --json
+py "plant --json: MPC tags, the pumps driven by the block" '
+import json
+j = json.load(open("out"))
+tags = {t["name"]: t for t in j["tags"]}
+for n in ("MPC.mode", "MPC.y1_sp", "MPC.y2_sp", "MPC.y1_pred", "MPC.u1_out", "MPC.iterations", "MPC.solve_us", "MPC.active", "MPC.alarm"):
+    assert n in tags, n
+assert tags["u1"]["writer"] == "plant (the output of MPC)", tags["u1"]
+assert tags["MPC.y1_pv"]["writer"] == "dcs", tags["MPC.y1_pv"]
+assert tags["MPC.y1_sp"]["unit"] == "V", tags["MPC.y1_sp"]
+'
+run "run: a chart ramps the MPC set point and hands over" 0 run "$src/examples/mpc/quadtank-mpc-step.xml" \
+  --plant quadtank --config thesis-ch4 --dcs quadtank-mpc --grade P0 --until 900 --json --trend mpc.csv --every 3
+py "run: complete at Done, y1 at +3 V, no MPC alarm, every level below 20 cm" '
+import csv, json
+j = json.load(open("out"))
+assert j["run_state"] == "complete" and j["active_steps"] == ["Done"], (j["run_state"], j["active_steps"])
+t = j["tags"]
+assert abs(t["y1"] - 7.1222) < 0.01 and abs(t["MPC.y1_pv"] - t["MPC.y1_sp"]) < 0.01, t
+assert t["MPC.alarm"] == 0 and t["MPC.fallback"] == 0 and t["MPC.mode"] == 1, t
+rows = list(csv.DictReader(open("mpc.csv")))
+assert len(rows) > 200, len(rows)
+assert max(float(r[x]) for r in rows for x in ("x1", "x2", "x3", "x4")) < 20, "a tank overflowed"
+assert max(float(r["MPC.active"]) for r in rows) > 0, "level 2 never reached its bound"
+'
+run "run: the same chart is refused on the PI loops (no MPC tags)" 1 run "$src/examples/mpc/quadtank-mpc-step.xml" \
+  --plant quadtank --config thesis-ch4 --grade P0 --until 10
+has "run: the unknown tag is named" err "MPC.y1_sp"
+cat > mpc-and-loop.json <<'JSON'
+{"plant": "quadtank", "loops": [{"name": "LC1", "pv": "x1", "output": "u1", "kp": 0.3, "ti": 60}],
+ "mpc": [{"name": "MPC", "controller": "CTL"}]}
+JSON
+sed -i "s|CTL|$ctl|" mpc-and-loop.json
+run "refused: a loop and the MPC on one pump" 1 simulate --plant quadtank --config thesis-ch4 --dcs mpc-and-loop.json --grade P0 --until 10
+has "refused: the pump and the loop named" err "input 'u1' is already driven by loop or block LC1"
+
 checks_done

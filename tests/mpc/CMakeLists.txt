@@ -11,3 +11,8 @@ gradeflow_test(mpc_qp_test
 gradeflow_test(mpc_controller_test
   SOURCES controller_test.cc
   LIBS gradeflow_mpc)
+# The MPC as a block of the DCS (mpc/dcs_block.h) in the plant simulator: Fig. 4.6 as in mpc
+# sim, auto/manual, a bad measurement, save/restore, refused configurations.
+gradeflow_test(mpc_dcs_block_test
+  SOURCES dcs_block_test.cc
+  LIBS gradeflow_mpc)

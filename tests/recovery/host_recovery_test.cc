@@ -318,6 +318,63 @@ TEST(HostRecovery, ARestoredRunIsHeldWhereItWasAndCompletesAfterResume) {
   fs::remove_all(dir);
 }
 
+// The MPC as the DCS (docs/mpc.md "The MPC block"): the block's estimate, warm start and due
+// times are journaled with the plant, so that a run restored after a restart holds where it
+// was, and after resume the MPC takes the level to its set point and the chart completes.
+TEST(HostRecovery, ARunUnderTheMpcIsRestoredWithTheController) {
+  const fs::path dir = TempDir("mpc");
+  const fs::path lib = dir / "lib";
+  fs::create_directories(lib);
+  fs::copy_file(GRADEFLOW_SOURCE_DIR "/examples/mpc/quadtank-mpc-step.xml", lib / "quadtank-mpc-step.xml");
+  Records rec(dir);
+  Json before;
+  double sp_before = 0;
+  {
+    auto h = MakeHostOf(rec, "quadtank", "thesis-ch4", "P0", lib.string(), 0.01, "quadtank-mpc");
+    ASSERT_EQ(h->library().charts().size(), 1u);
+    rec.Approve(h->library());
+    h->Start();
+    Request r;
+    r.op = Request::Op::kStartRun;
+    r.chart = "quadtank-mpc-step";
+    r.mode = charts::Mode::kAuto;
+    r.user = "op1";
+    const Reply started = Call(*h, std::move(r));
+    ASSERT_EQ(started.outcome, host::Outcome::kCreated) << started.refusal.error;
+    // Into the ramp of the set point, then a hold (an event: the journal is written).
+    ASSERT_TRUE(WaitFor([&] { return RunOf(*h, "r1")["chart_time"].get<double>() > 40; }));
+    ASSERT_EQ(Command(*h, "r1", engine::CommandKind::kHold).outcome, host::Outcome::kDone);
+    ASSERT_TRUE(WaitFor([&] { return RunOf(*h, "r1")["run_state"] == "held"; }));
+    before = RunOf(*h, "r1");
+    h->Stop();
+    sp_before = h->snapshot()->tags[*h->FindTag("MPC.y1_sp")].value;
+    ASSERT_TRUE(rec.recorder->Flush());
+  }
+  ASSERT_EQ(ActiveIds(before), std::vector<std::string>{"Ramp_y1"});
+  std::string error;
+  const auto journal = rec.store->LoadJournal(&error);
+  ASSERT_TRUE(journal.has_value()) << error;
+  EXPECT_NE(journal->dump().find("\"blocks\""), std::string::npos) << "the MPC's state is in the journal";
+
+  auto h = MakeHostOf(rec, "quadtank", "thesis-ch4", "P0", lib.string(), 0.01, "quadtank-mpc");
+  const RecoveryReport rep = h->Recover(false);
+  ASSERT_TRUE(rep.ok) << (rep.messages.empty() ? "" : rep.messages.front());
+  EXPECT_TRUE(rep.restored);
+  h->Start();
+  const Json after = RunOf(*h, "r1");
+  EXPECT_EQ(after["run_state"], "held");
+  EXPECT_EQ(ActiveIds(after), ActiveIds(before));
+  EXPECT_NEAR(h->snapshot()->tags[*h->FindTag("MPC.y1_sp")].value, sp_before, 1e-9);
+  ASSERT_EQ(Command(*h, "r1", engine::CommandKind::kResume).outcome, host::Outcome::kDone);
+  EXPECT_TRUE(WaitFor([&] { return RunOf(*h, "r1")["run_state"] == "complete"; }, 60s)) << RunOf(*h, "r1").dump();
+  const auto snap = h->snapshot();
+  EXPECT_NEAR(snap->tags[*h->FindTag("y1")].value, 7.1222, 0.01);
+  EXPECT_EQ(snap->tags[*h->FindTag("MPC.alarm")].value, 0);
+  h->Stop();
+  ASSERT_TRUE(rec.recorder->Flush());
+  fs::remove_all(dir);
+}
+
 TEST(HostRecovery, AJournalThatDoesNotFitIsRefusedOrDiscarded) {
   const fs::path dir = TempDir("refuse");
   Records rec(dir);
