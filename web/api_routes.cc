@@ -610,10 +610,19 @@ struct ApiRoutes {
     const Principal& p = c.principal();
     if (p.via != "session")
       return c.Answer(Api::Error(400, "there is no session to end: this request is authenticated by an API key"));
-    api.auth_->Logout(c.auth.session_token);
-    HttpResponse r = JsonResponse(200, Json{{"status", "logged out"}, {"user", p.user}});
-    r.headers.push_back({"Set-Cookie", SetCookie("", c.request.secure, true)});
-    c.Answer(std::move(r));
+    auto cb = NoStoreAnswer(std::move(c.done));
+    const std::string user = p.user;
+    const bool secure = c.request.secure;
+    api.auth_->Logout(c.auth.session_token, [cb, user, secure](std::string error) {
+      Guarded("the logout", *cb, [&] {
+        // The session is refused here either way; the cookie is cleared either way.
+        HttpResponse r = error.empty()
+                             ? JsonResponse(200, Json{{"status", "logged out"}, {"user", user}})
+                             : Api::Error(500, "logged out of this server, but the store could not delete the session "
+                                               "(another server on it may still accept it until it expires): " + error);
+        r.headers.push_back({"Set-Cookie", SetCookie("", secure, true)});
+        (*cb)(std::move(r));
+      });
   }
   static void Login(RouteCall& c) {
     Api& api = A(c);

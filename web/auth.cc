@@ -493,13 +493,17 @@ void Auth::Login(const std::string& user, const std::string& password, const std
   }
 }
 
-void Auth::Logout(const std::string& token) {
-  std::function<void()> job;
+void Auth::Logout(const std::string& token, std::function<void(std::string)> done) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job = EndSessionLocked(token);
+    EndSessionLocked(token);  // from memory now; the store's copy is deleted below
   }
-  DeleteEnded(std::move(job));
+  auto job = [this, token, done = std::move(done)] {
+    std::string e;
+    if (!store_->DeleteSession(token, &e) && e.empty()) e = "the session could not be deleted";
+    done(e);
+  };
+  if (!pool_.Post(job)) job();  // on the caller's thread, without mutex_
 }
 
 std::function<void()> Auth::EndSessionLocked(const std::string& token) {

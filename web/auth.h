@@ -135,8 +135,10 @@ class Auth {
   /// (AuthOptions, "Login back-off"): concurrent attempts cannot outrun the back-off.
   void Login(const std::string& user, const std::string& password, const std::string& client,
              std::function<void(LoginResult)> done);
-  /// Ends a session (forgets it at once; deletes it from the store on a worker).
-  void Logout(const std::string& token);
+  /// Ends a session: refused from memory at once, then deleted from the store on a worker;
+  /// `done(error)` after the deletion ("" when it was removed), so that the logout is answered
+  /// only once another server on the same store would refuse the session too.
+  void Logout(const std::string& token, std::function<void(std::string)> done);
 
   /// Checks the password of `user` again: an electronic signature (on a worker). Wrong
   /// passwords count as failed logins. done(status, error): 200, 403 wrong, 429, 503.
