@@ -42,15 +42,6 @@ double Median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-/// The design model with the controller's measurement as its C_y (the whole state in modes 0
-/// and 1): the nominal plant of AnalyzeLoop.
-mpc::DiscreteModel NominalPlant(const mpc::Controller& c) {
-  mpc::DiscreteModel md = c.spec().model;
-  if (c.spec().mode == mpc::ControlMode::kStateFeedback || c.spec().mode == mpc::ControlMode::kStateIntegrators)
-    md.Cy = Eigen::MatrixXd::Identity(md.n(), md.n());
-  return md;
-}
-
 /// The closed loop's pole moduli, largest first.
 Eigen::VectorXd PoleModuli(const mpc::LoopAnalysis& a) {
   Eigen::VectorXd mod = a.poles.cwiseAbs();
@@ -61,7 +52,7 @@ Eigen::VectorXd PoleModuli(const mpc::LoopAnalysis& a) {
 int Check(const MpcArgs& a, const mpc::MpcConfig& cfg, std::ostream& out) {
   const mpc::Controller c = mpc::Controller::Make(cfg.spec);
   const mpc::Formulation& f = c.formulation();
-  const Eigen::VectorXd poles = PoleModuli(mpc::AnalyzeLoop(c, NominalPlant(c), 2));
+  const Eigen::VectorXd poles = PoleModuli(mpc::AnalyzeLoop(c, mpc::DesignLoopPlant(c), 2));
   if (a.json) {
     ordered_json j;
     j["name"] = cfg.name;
@@ -158,7 +149,7 @@ std::string BodeSvg(const std::string& title, const std::vector<std::string>& ou
 int Analyze(const MpcArgs& a, const mpc::MpcConfig& cfg, std::ostream& out, std::ostream& err) {
   const mpc::Controller c = mpc::Controller::Make(cfg.spec);
   const bool state = cfg.spec.mode == mpc::ControlMode::kStateFeedback || cfg.spec.mode == mpc::ControlMode::kStateIntegrators;
-  mpc::DiscreteModel plant = NominalPlant(c);
+  mpc::DiscreteModel plant = mpc::DesignLoopPlant(c);
   std::string on = "the design model";
   if (!a.plant.empty() || !a.mismatch.empty()) {
     const auto p = SimulatedPlant(a, cfg);

@@ -14,7 +14,9 @@
 #include <cstdio>
 
 #include "engine/json.h"
+#include "host/block_view.h"
 #include "host/journal.h"
+#include "mpc/dcs_block.h"
 
 namespace gradeflow::host {
 
@@ -212,6 +214,7 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
     tags::TagTable t;
     plants::SimulatorOptions so;
     so.integrator = h->setup_.dcs.integrator;
+    so.blocks = mpc::MakeDcsBlock;
     try {
       plants::Simulator sim(p, h->setup_.dcs, so, &t);
       sim.Start(0, g);
@@ -222,6 +225,14 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
       // no tag values for a grade the simulator cannot start at
     }
     h->grade_views_.push_back(std::move(gv));
+  }
+  for (const plants::DcsBlockConfig& b : h->setup_.dcs.blocks) {
+    try {
+      h->block_views_.push_back(MakeBlockView(b));
+    } catch (const std::exception& e) {  // the simulator made the block: this does not happen
+      errors->push_back(b.where + ": " + e.what());
+      return nullptr;
+    }
   }
   return h;
 }

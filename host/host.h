@@ -227,6 +227,8 @@ class Host {
   const std::string& tag_writer_role(std::size_t i) const { return tag_role_[i]; }
   const PlantView& plant_view() const { return plant_view_; }
   const std::vector<GradeView>& grade_views() const { return grade_views_; }
+  /// The DCS's controller blocks (its MPCs), in configuration order.
+  const std::vector<BlockView>& block_views() const { return block_views_; }
   const plants::DcsConfig& dcs() const { return setup_.dcs; }
   /// Loop output limits.
   double loop_out_min(std::size_t k) const;
@@ -281,6 +283,7 @@ class Host {
   std::vector<std::string> tag_role_;
   PlantView plant_view_;
   std::vector<GradeView> grade_views_;
+  std::vector<BlockView> block_views_;
   JournalPlant journal_plant_;  ///< what this server's journal fits
   std::vector<plants::Grade> grades_;
 

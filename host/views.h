@@ -26,6 +26,24 @@ struct PlantView {
   std::vector<plants::Quantity> states, inputs, outputs;
 };
 
+/// A controller block of the DCS (the MPC, docs/mpc.md "The MPC block"): what it is, the names
+/// its tags are made of, and its loop while no constraint is active (on its design model).
+struct BlockView {
+  std::string name, type, description;
+  std::string controller;  ///< the controller file's name
+  std::string mode;        ///< its control mode, in words
+  double sample{0};        ///< s
+  int hp{0}, hu{0};        ///< prediction and control horizons (samples)
+  std::vector<std::string> inputs, controlled, measured;
+  bool stable{false};
+  double largest_pole{0};  ///< the largest closed-loop pole modulus
+  std::vector<double> s0;  ///< the static sensitivity S(1), its diagonal (per measured output)
+  std::vector<double> w;   ///< frequencies, rad/s
+  /// Per measured output i: |S_ii| and |T_ii| in dB at w.
+  std::vector<std::vector<double>> s_db, t_db;
+  double sensitivity_peak_db{0}, sensitivity_peak_w{0};
+};
+
 /// Values by name, in the model's (or the tag table's) order.
 using NamedValues = std::vector<std::pair<std::string, double>>;
 

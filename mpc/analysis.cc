@@ -82,4 +82,11 @@ LoopAnalysis AnalyzeLoop(const Controller& c, const DiscreteModel& plant, int po
   return a;
 }
 
+DiscreteModel DesignLoopPlant(const Controller& c) {
+  DiscreteModel md = c.spec().model;
+  if (c.spec().mode == ControlMode::kStateFeedback || c.spec().mode == ControlMode::kStateIntegrators)
+    md.Cy = Eigen::MatrixXd::Identity(md.n(), md.n());
+  return md;
+}
+
 }  // namespace gradeflow::mpc

@@ -43,4 +43,8 @@ struct LoopAnalysis {
 /// fit the controller.
 LoopAnalysis AnalyzeLoop(const Controller& c, const DiscreteModel& plant, int points = 200, double w_min = 0);
 
+/// The controller's design model with its measurement as C_y (the whole state in modes 0 and
+/// 1): the nominal plant of AnalyzeLoop.
+DiscreteModel DesignLoopPlant(const Controller& c);
+
 }  // namespace gradeflow::mpc

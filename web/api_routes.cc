@@ -90,6 +90,84 @@ Json LoopJson(const host::Host& h, const host::Snapshot& s, std::size_t k) {
   return j;
 }
 
+/// A controller block (the MPC) as the faceplate shows it: its description and its tags' values.
+Json BlockJson(const host::Host& h, const host::Snapshot& s, std::size_t k) {
+  const host::BlockView& b = h.block_views()[k];
+  auto val = [&](const std::string& t) {
+    const auto i = h.FindTag(b.name + "." + t);
+    return i ? s.tags[*i].value : 0.0;
+  };
+  auto own = [&](const std::string& t) {
+    const auto i = h.FindTag(b.name + "." + t);
+    return i ? s.tags[*i].owner : std::string();
+  };
+  Json j;
+  j["name"] = b.name;
+  j["type"] = b.type;
+  j["description"] = b.description;
+  j["controller"] = b.controller;
+  j["control_mode"] = b.mode;
+  j["sample"] = b.sample;
+  j["hp"] = b.hp;
+  j["hu"] = b.hu;
+  j["mode"] = val("mode") != 0 ? "auto" : "manual";
+  Json outs = Json::array();
+  for (const auto& z : b.controlled) {
+    const auto i = h.FindTag(z);
+    outs.push_back({{"name", z},
+                    {"unit", i ? h.tag_info()[*i].unit : ""},
+                    {"sp", val(z + "_sp")},
+                    {"pv", val(z + "_pv")},
+                    {"pred", val(z + "_pred")},
+                    {"sp_tag", b.name + "." + z + "_sp"},
+                    {"sp_owner", own(z + "_sp")}});
+  }
+  j["controlled"] = outs;
+  Json ins = Json::array();
+  for (const auto& u : b.inputs) {
+    const auto i = h.FindTag(b.name + "." + u + "_out");
+    ins.push_back({{"name", u},
+                   {"unit", i ? h.tag_info()[*i].unit : ""},
+                   {"out", val(u + "_out")},
+                   {"min", i && h.tag_info()[*i].min ? Json(*h.tag_info()[*i].min) : Json(nullptr)},
+                   {"max", i && h.tag_info()[*i].max ? Json(*h.tag_info()[*i].max) : Json(nullptr)},
+                   {"out_tag", b.name + "." + u + "_out"}});
+  }
+  j["inputs"] = ins;
+  j["iterations"] = val("iterations");
+  j["solve_us"] = val("solve_us");
+  j["active"] = val("active");
+  j["status"] = val("status");
+  static constexpr const char* kFallback[] = {"none", "softened", "held"};
+  const auto fb = static_cast<std::size_t>(std::clamp(val("fallback"), 0.0, 2.0));
+  j["fallback"] = kFallback[fb];
+  j["alarm"] = val("alarm") != 0;
+  j["stable"] = b.stable;
+  j["largest_pole"] = b.largest_pole;
+  return j;
+}
+
+/// The block's unconstrained loop on its design model (docs/mpc.md, MPCfrsp): |S_ii| and |T_ii|
+/// in dB per measured output over the frequencies, S(1), the sensitivity peak.
+Json BlockBodeJson(const host::BlockView& b) {
+  Json j;
+  j["name"] = b.name;
+  j["measured"] = b.measured;
+  j["w"] = b.w;
+  Json s = Json::object(), t = Json::object();
+  for (std::size_t i = 0; i < b.measured.size() && i < b.s_db.size(); ++i) {
+    s[b.measured[i]] = b.s_db[i];
+    t[b.measured[i]] = b.t_db[i];
+  }
+  j["S_db"] = s;
+  j["T_db"] = t;
+  j["static_sensitivity"] = b.s0;
+  j["sensitivity_peak"] = {{"db", b.sensitivity_peak_db}, {"w", b.sensitivity_peak_w}};
+  j["stable"] = b.stable;
+  j["largest_pole"] = b.largest_pole;
+  return j;
+}
+
 Json LoopStats(const host::Snapshot& s, const host::Host& h) {
   Json j;
   j["lateness_us"] = {{"p50", s.loop.p50_us}, {"p99", s.loop.p99_us}, {"max", s.loop.max_us}};
@@ -379,6 +457,128 @@ struct ApiRoutes {
     });
   }
 
+  // ---- controller blocks (the MPC) ----
+
+  static std::optional<std::size_t> FindBlock(const host::Host& h, const std::string& name) {
+    for (std::size_t i = 0; i < h.block_views().size(); ++i)
+      if (h.block_views()[i].name == name) return i;
+    return std::nullopt;
+  }
+  static void Blocks(RouteCall& c) {
+    const host::Host& h = H(c);
+    auto snap = h.snapshot();
+    Json a = Json::array();
+    for (std::size_t k = 0; k < h.block_views().size(); ++k) a.push_back(BlockJson(h, *snap, k));
+    c.Answer(JsonResponse(200, Json{{"time", snap->time}, {"blocks", a}}));
+  }
+  static void Block(RouteCall& c) {
+    const host::Host& h = H(c);
+    auto k = FindBlock(h, c.param("name"));
+    if (!k) return c.Answer(Api::Error(404, "no controller block '" + Echo(c.param("name")) + "'"));
+    c.Answer(JsonResponse(200, BlockJson(h, *h.snapshot(), *k)));
+  }
+  static void BlockBode(RouteCall& c) {
+    const host::Host& h = H(c);
+    auto k = FindBlock(h, c.param("name"));
+    if (!k) return c.Answer(Api::Error(404, "no controller block '" + Echo(c.param("name")) + "'"));
+    c.Answer(JsonResponse(200, BlockBodeJson(h.block_views()[*k])));
+  }
+  /// PUT /api/v1/blocks/{name}: {"mode": "auto"|"manual", "sp": {"y1": 7.1}, "out": {"u1": 2.5}}
+  /// — the block's tags written as one request, checked like every tag write (limits, a chart's
+  /// ownership unless taken over, the output locked in auto), audited with before and after.
+  static void WriteBlock(RouteCall& c) {
+    host::Host& h = H(c);
+    auto k = FindBlock(h, c.param("name"));
+    if (!k) return c.Answer(Api::Error(404, "no controller block '" + Echo(c.param("name")) + "'"));
+    const host::BlockView& bv = h.block_views()[*k];
+    JsonBody b;
+    if (!ParseBody(c, &b, {"mode", "sp", "out", "takeover", "user", "reason"})) return;
+    HttpResponse err;
+    Request r;
+    r.op = Request::Op::kWriteTags;
+    const std::string& B = bv.name;
+    std::string mode;
+    if (!b.String("mode", &mode, &err)) return c.Answer(err);
+    if (b.Has("mode") && mode != "auto" && mode != "manual")
+      return c.Answer(Api::Error(400, "field 'mode': expected \"auto\" or \"manual\", got \"" + Echo(mode) + "\"", "mode"));
+    // sp: by controlled output; out: by input. Each value a finite number within its tag's limits.
+    std::vector<std::pair<std::string, double>> sp, out;
+    auto read = [&](const char* field, const std::vector<std::string>& names, const char* suffix,
+                    std::vector<std::pair<std::string, double>>* into) -> bool {
+      if (!b.Has(field)) return true;
+      const Json& o = b.json()[field];
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      if (!o.is_object() || o.empty()) {
+        c.Answer(Api::Error(400, "field '" + std::string(field) + "': expected an object by name (" + list + ")", field));
+        return false;
+      }
+      for (auto it = o.begin(); it != o.end(); ++it) {
+        const std::string where = std::string(field) + "." + it.key();
+        if (std::find(names.begin(), names.end(), it.key()) == names.end()) {
+          c.Answer(Api::Error(400, "field '" + Echo(where) + "': " + B + " has no such " +
+                                       (std::string(field) == "sp" ? "controlled output" : "input") + " (" + list + ")", field));
+          return false;
+        }
+        if (!it->is_number() || !std::isfinite(it->get<double>())) {
+          c.Answer(Api::Error(400, "field '" + Echo(where) + "': expected a finite number", field));
+          return false;
+        }
+        const double v = it->get<double>();
+        const std::string tag = B + "." + it.key() + suffix;
+        const auto& info = h.tag_info()[*h.FindTag(tag)];
+        if ((info.min && v < *info.min) || (info.max && v > *info.max)) {
+          c.Answer(Api::Error(400, "field '" + Echo(where) + "': " + Json(v).dump() + " is outside the limits of " + tag, field));
+          return false;
+        }
+        into->emplace_back(tag, v);
+      }
+      return true;
+    };
+    if (!read("sp", bv.controlled, "_sp", &sp) || !read("out", bv.inputs, "_out", &out)) return;
+    for (const auto& w : sp) r.writes.push_back({w.first, w.second});
+    if (b.Has("mode")) r.writes.push_back({B + ".mode", mode == "auto" ? 1.0 : 0.0});
+    if (!out.empty()) {
+      if (b.Has("mode") && mode == "manual") {
+        // The block releases its outputs at its next sample in manual: write them then.
+        auto second = std::make_shared<Request>();
+        second->op = Request::Op::kWriteTags;
+        for (const auto& w : out) second->writes.push_back({w.first, w.second});
+        second->wait_unlock = 2 * bv.sample;
+        r.next = second;
+      } else {
+        for (const auto& w : out) r.writes.insert(r.writes.begin(), {w.first, w.second});
+      }
+    }
+    if (r.writes.empty() && !r.next) return c.Answer(Api::Error(400, "nothing to write: give mode, sp or out"));
+    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
+        !b.String("reason", &r.reason, &err))
+      return c.Answer(err);
+    Acting(c, &r.user);
+    {
+      auto snap = h.snapshot();
+      Json before = Json::object(), after = Json::object();
+      if (b.Has("mode")) {
+        before["mode"] = snap->tags[*h.FindTag(B + ".mode")].value != 0 ? "auto" : "manual";
+        after["mode"] = mode;
+      }
+      for (const auto* list : {&sp, &out})
+        for (const auto& [tag, v] : *list) {
+          before[tag] = snap->tags[*h.FindTag(tag)].value;
+          after[tag] = v;
+        }
+      c.audit->entry.old_value = before;
+      c.audit->entry.new_value = after;
+      c.audit->entry.reason = r.reason;
+    }
+    if (r.takeover && !ReasonOk(c, "loop.takeover", r.reason)) return;
+    const std::size_t block = *k;
+    host::Host* hp = &h;
+    A(c).Submit(std::move(r), std::move(c.done), [hp, block](const Reply& rep, HttpResponse* resp) {
+      if (rep.ok()) resp->body = Dump(BlockJson(*hp, *hp->snapshot(), block));
+    });
+  }
+
   // ---- the library ----
 
   static const host::LibraryChart* FindChart(RouteCall& c) {
@@ -623,6 +823,7 @@ struct ApiRoutes {
         r.headers.push_back({"Set-Cookie", SetCookie("", secure, true)});
         (*cb)(std::move(r));
       });
+    });
   }
   static void Login(RouteCall& c) {
     Api& api = A(c);
@@ -903,6 +1104,25 @@ std::vector<Route> ApiRoutes::Table() {
                      {403, Resp("locked tag", errors)}, {404, Resp("unknown loop", errors)},
                      {409, Resp("owned by a running chart", errors)}},
        .handler = [](RouteCall& c) { WriteLoop(c); }},
+      {.method = "GET", .pattern = "/api/v1/blocks", .summary = "The DCS's controller blocks (MPC)",
+       .responses = {{200, Resp("blocks", Obj({{"time", T("number")}, {"blocks", Array(T("object"))}}))}},
+       .handler = [](RouteCall& c) { Blocks(c); }},
+      {.method = "GET", .pattern = "/api/v1/blocks/{name}", .summary = "One controller block",
+       .responses = {{200, Resp("block", T("object"))}, {404, Resp("unknown block", errors)}},
+       .handler = [](RouteCall& c) { Block(c); }},
+      {.method = "GET", .pattern = "/api/v1/blocks/{name}/bode",
+       .summary = "A block's unconstrained loop on its design model: |S| and |T| (dB) over frequency",
+       .responses = {{200, Resp("frequency response", T("object"))}, {404, Resp("unknown block", errors)}},
+       .handler = [](RouteCall& c) { BlockBode(c); }},
+      {.method = "PUT", .pattern = "/api/v1/blocks/{name}",
+       .summary = "Sets a controller block's mode, set points (by controlled output) or manual outputs (by input)",
+       .permission = "loop.write",
+       .body = Obj({{"mode", Enum({"auto", "manual"})}, {"sp", T("object")}, {"out", T("object")},
+                    {"takeover", T("boolean")}, {"user", audit_user}, {"reason", T("string")}}),
+       .responses = {{200, Resp("written", T("object"))}, {400, Resp("bad value", errors)},
+                     {403, Resp("locked tag", errors)}, {404, Resp("unknown block", errors)},
+                     {409, Resp("owned by a running chart", errors)}},
+       .handler = [](RouteCall& c) { WriteBlock(c); }},
       {.method = "GET", .pattern = "/api/v1/grades", .summary = "The plant's grades (stationary points)",
        .responses = {{200, Resp("grades", Obj({{"grades", Array(T("object"))}, {"current", Nullable("string")}}))}},
        .handler = [](RouteCall& c) { Grades(c); }},

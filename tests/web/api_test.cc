@@ -414,16 +414,14 @@ class CustomHostTest : public HostFixture {
     host_->Stop();
     host_.reset();
     for (const auto& [file, text] : charts) std::ofstream(dir_ / file) << text;
-    ho.plant.plant = "quadtank";
-    ho.plant.grade = "A";
+    if (ho.plant.plant.empty()) ho.plant.plant = "quadtank";
+    if (ho.plant.grade.empty()) ho.plant.grade = "A";
     ho.speed = speed_;
     ho.publish_every = 0.01;
     std::vector<std::string> errors, warnings;
     host_ = host::Host::Create(ho, &errors);
     ASSERT_NE(host_, nullptr) << (errors.empty() ? "" : errors.front());
-    host_->SetLibrary(host::LibrarySource::Load(
-        dir_.string(), {std::string(GRADEFLOW_SOURCE_DIR) + "/examples/quadtank-a-to-b.xml"},
-        host_->Catalog(), &warnings));
+    host_->SetLibrary(host::LibrarySource::Load(dir_.string(), extra_charts_, host_->Catalog(), &warnings));
     for (const auto& w : warnings) ADD_FAILURE() << w;
     host_->Start();
     ApiOptions ao;
@@ -432,6 +430,8 @@ class CustomHostTest : public HostFixture {
     ao.read_rate = 0;
     api_ = std::make_unique<Api>(host_.get(), ao);
   }
+  /// Charts given by file beside the library folder's.
+  std::vector<std::string> extra_charts_{std::string(GRADEFLOW_SOURCE_DIR) + "/examples/quadtank-a-to-b.xml"};
   /// The listed alarms of one kind.
   std::vector<Json> AlarmsOf(const std::string& kind) {
     std::vector<Json> out;
@@ -447,6 +447,69 @@ class CustomHostTest : public HostFixture {
     return states;
   }
 };
+
+/// The MPC as the DCS (docs/api.md "blocks"): the block with its live values, its Bode data,
+/// writes of mode, set points and manual outputs checked before anything is written.
+TEST_F(CustomHostTest, MpcBlockRoutes) {
+  host::HostOptions ho;
+  ho.plant.config = "thesis-ch4";
+  ho.plant.dcs = "quadtank-mpc";
+  ho.plant.grade = "P0";
+  extra_charts_.clear();
+  for (const auto& e : std::filesystem::directory_iterator(dir_))  // the fixture's charts are for the PI loops
+    if (e.path().extension() == ".xml") std::filesystem::remove(e.path());
+  std::filesystem::copy_file(GRADEFLOW_SOURCE_DIR "/examples/mpc/quadtank-mpc-step.xml", dir_ / "quadtank-mpc-step.xml");
+  Remake(ho, {});
+  auto r = Call("GET", "/api/v1/blocks");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const Json blocks = Body(r)["blocks"];
+  ASSERT_EQ(blocks.size(), 1u);
+  const Json& b = blocks[0];
+  EXPECT_EQ(b["name"], "MPC");
+  EXPECT_EQ(b["mode"], "auto");
+  EXPECT_EQ(b["sample"], 3.0);
+  EXPECT_EQ(b["control_mode"], "disturbance observer (mode 4)");
+  ASSERT_EQ(b["controlled"].size(), 2u);
+  EXPECT_EQ(b["controlled"][0]["name"], "y1");
+  EXPECT_EQ(b["controlled"][0]["unit"], "V");
+  EXPECT_NEAR(b["controlled"][0]["sp"].get<double>(), b["controlled"][0]["pv"].get<double>(), 1e-6);
+  EXPECT_EQ(b["inputs"][1]["out_tag"], "MPC.u2_out");
+  EXPECT_EQ(b["fallback"], "none");
+  EXPECT_TRUE(b["stable"].get<bool>());
+  EXPECT_EQ(Call("GET", "/api/v1/blocks/NOPE").status, 404);
+  // The loop on the design model: S(0) = 0 with the disturbance observer, |S| ≤ a few dB.
+  r = Call("GET", "/api/v1/blocks/MPC/bode");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const Json bode = Body(r);
+  EXPECT_EQ(bode["w"].size(), 120u);
+  EXPECT_EQ(bode["S_db"]["y1"].size(), 120u);
+  for (const auto& s0 : bode["static_sensitivity"]) EXPECT_LT(std::abs(s0.get<double>()), 1e-6);
+  EXPECT_LT(bode["S_db"]["y1"][0].get<double>(), -20) << "integral action: |S| small at low frequency";
+  EXPECT_GT(bode["sensitivity_peak"]["db"].get<double>(), 0);
+
+  // Writes: a set point, checked first; a bad name, value or field refuses the whole request.
+  const double y1 = b["controlled"][0]["pv"].get<double>();
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({"sp": {"y9": 1}})").status, 400);
+  EXPECT_NE(Call("PUT", "/api/v1/blocks/MPC", R"({"sp": {"y9": 1}})").body.find("MPC has no such controlled output (y1, y2)"),
+            std::string::npos);
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "manual", "sp": {"y1": 99}})").status, 400);
+  EXPECT_EQ(Body(Call("GET", "/api/v1/blocks/MPC"))["mode"], "auto") << "nothing was written";
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({"sp": 3})").status, 400);
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({"gain": 3})").status, 400);
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({})").status, 400);
+  EXPECT_EQ(Call("PUT", "/api/v1/blocks/MPC", R"({"out": {"u1": 2}})").status, 403) << "locked in auto";
+  r = Call("PUT", "/api/v1/blocks/MPC", Json{{"sp", {{"y1", y1 + 0.5}}}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_NEAR(Body(r)["controlled"][0]["sp"].get<double>(), y1 + 0.5, 1e-12);
+  EXPECT_TRUE(WaitFor([&] { return Body(Call("GET", "/api/v1/tags/y1"))["value"].get<double>() > y1 + 0.25; }));
+  // Manual with an output in one request: the output is written once the block released it.
+  r = Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "manual", "out": {"u1": 2.5}})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Body(r)["mode"], "manual");
+  EXPECT_TRUE(WaitFor([&] { return std::abs(Body(Call("GET", "/api/v1/tags/u1"))["value"].get<double>() - 2.5) < 1e-9; }));
+  r = Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "auto"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+}
 
 TEST_F(CustomHostTest, OverflowAlarmRaisedAcknowledgedReturnsToNormal) {
   speed_ = 60;
