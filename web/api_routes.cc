@@ -548,6 +548,9 @@ struct ApiRoutes {
         r.next = second;
       } else {
         for (const auto& w : out) r.writes.insert(r.writes.begin(), {w.first, w.second});
+        // Switched to manual but not yet sampled since: the outputs are released at the next
+        // sample, so the write waits for it (in auto it is refused at once).
+        if (h.snapshot()->tags[*h.FindTag(B + ".mode")].value == 0) r.wait_unlock = 2 * bv.sample;
       }
     }
     if (r.writes.empty() && !r.next) return c.Answer(Api::Error(400, "nothing to write: give mode, sp or out"));

@@ -46,9 +46,10 @@ export function makeStore(gradeflow, users, library = null) {
 }
 
 /// Starts `gradeflow serve` (with `--store` when given) and waits until it answers.
-export async function startServer(gradeflow, src, port, library, { store = null, speed = 4 } = {}) {
+/// `extra`: more `serve` options (e.g. another plant configuration and DCS).
+export async function startServer(gradeflow, src, port, library, { store = null, speed = 4, extra = [] } = {}) {
   const args = ['serve', '--plant', 'quadtank', '--library', library, '--bind', '127.0.0.1',
-    '--port', String(port), '--speed', String(speed), '--static', path.join(src, 'web', 'static')];
+    '--port', String(port), '--speed', String(speed), '--static', path.join(src, 'web', 'static'), ...extra];
   if (store) args.push('--store', store);
   const proc = spawn(gradeflow, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   let out = '';

@@ -10,6 +10,7 @@ import { ChartView, formatSeconds } from './chart.js';
 import { Trend } from './trend.js';
 import { evaluate, scopeOf } from './condition.js';
 import { $, h } from './dom.js';
+import { MpcFaceplates } from './mpc.js';
 
 /// Disables a control the logged-in role may not use and says why (its tooltip); `busy` is
 /// another reason to disable it (e.g. the command is not valid now).
@@ -29,6 +30,9 @@ const num = (v, d = 2) => (typeof v === 'number' && Number.isFinite(v) ? v.toFix
 
 const live = new Live();
 const view = new ChartView($('chart-area'));
+// (`ask` and `gate` are function declarations of this module.)
+const mpc = new MpcFaceplates($('mpc-faceplates'), $('bode'),
+  { live, get, put, user: () => USER, errorText, ask: (...a) => ask(...a), gate, needsReason });
 const stats = { updates: 0, lastMs: 0, maxMs: 0, times: [] };
 window.gradeflow = { live, stats };
 
@@ -36,6 +40,7 @@ let plant = null;
 let library = [];
 let grades = { grades: [], current: null };
 let loops = [];
+let blocks = []; // the DCS's controller blocks (MPC)
 let trend = null;
 let drawings = new Map(); // chart id → drawing (or {error})
 let shownChart = null; // chart id drawn
@@ -48,11 +53,14 @@ let messageTimer = null;
 // ---- Static data (reloaded after every reconnection: the server may have restarted) -------
 
 async function loadStatic() {
-  const [p, l, g, lp] = await Promise.all([get('/plant'), get('/library'), get('/grades'), get('/loops')]);
+  const [p, l, g, lp, bl] = await Promise.all([get('/plant'), get('/library'), get('/grades'), get('/loops'),
+    get('/blocks')]);
   if (p.ok) plant = p.body;
   if (l.ok) library = l.body.charts || [];
   if (g.ok) grades = g.body;
   if (lp.ok) loops = lp.body.loops || [];
+  blocks = bl.ok ? bl.body.blocks || [] : [];
+  mpc.set(blocks);
   drawings = new Map();
   shownChart = null;
   buildTrend();
@@ -88,6 +96,17 @@ function buildTrend() {
     { title: 'Levels and setpoints', unit: unitOf(plant.states || [], states[0]) || 'cm', tags: levelTags },
     { title: 'Pumps and feedforwards', unit: unitOf(plant.inputs || [], inputs[0]) || 'V', tags: pumpTags },
   ];
+  // Per controller block: its controlled outputs, their set points (dashed) and what it
+  // predicts at the end of its horizon (thin).
+  for (const b of blocks) {
+    const tags = [];
+    b.controlled.forEach((z, k) => {
+      tags.push({ tag: `${b.name}.${z.name}_pv`, label: `${b.name}.${z.name}`, hue: k });
+      tags.push({ tag: `${b.name}.${z.name}_sp`, label: `${b.name}.${z.name}_sp`, dashed: true, hue: k });
+      tags.push({ tag: `${b.name}.${z.name}_pred`, label: `${b.name}.${z.name}_pred`, dashed: true, hue: k + 2 });
+    });
+    groups.push({ title: `${b.name}: outputs, set points, predictions`, unit: (b.controlled[0] || {}).unit || '', tags });
+  }
   trend = new Trend($('trends'), groups, 300);
   const since = Math.max(0, (plant.time || live.time || 0) - 300);
   get(`/trend?since=${since}`).then((r) => {
@@ -290,6 +309,7 @@ function render(force = false) {
   renderManual(run, force);
   renderMacroModes(run, force);
   renderFaceplates(false);
+  mpc.render();
   if (trend && run) {
     trend.setMarks(run.started ?? null, run.ended ?? null);
   }
