@@ -11,5 +11,5 @@ add_library(gradeflow_optimizer
 target_include_directories(gradeflow_optimizer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gradeflow_optimizer
   PUBLIC gradeflow_plants gradeflow_charts nlohmann_json::nlohmann_json
-  PRIVATE NLopt::nlopt)
+  PRIVATE NLopt::nlopt gradeflow_mpc)  # the DCS's MPC blocks, when a chart is checked against its tags
 gradeflow_target(gradeflow_optimizer)

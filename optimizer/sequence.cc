@@ -7,6 +7,9 @@
 #include <memory>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
+#include "mpc/dcs_block.h"
 #include "plants/simulator.h"
 #include "tags/tag_table.h"
 
@@ -14,7 +17,38 @@ namespace gradeflow::optimizer {
 
 namespace {
 
+/// A controller block of the DCS (the MPC) as the chart sees it: its name, the plant inputs it
+/// drives (the chart does not write them) and the outputs whose set points it takes.
+struct BlockTargets {
+  std::string name;
+  std::vector<std::string> inputs, controlled;
+};
 
+/// Reads what a chart needs of each block from its JSON (docs/mpc.md "The MPC block"): the
+/// controller file's "controlled" names; it drives every plant input (the controller files
+/// of gradeflow name no inputs: a model from a plant has them all).
+bool BlockTargetsOf(const plants::DcsConfig& dcs, const plants::Plant& plant, std::vector<BlockTargets>* out,
+                    std::string* error) {
+  for (const auto& b : dcs.blocks) {
+    BlockTargets t;
+    t.name = b.name;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(b.json);
+      const auto c = j.find("controller");
+      if (c == j.end() || !c->is_object()) {
+        *error = b.where + ": the chart needs the block's controller inline (its \"controlled\" outputs)";
+        return false;
+      }
+      for (const auto& z : c->at("controlled")) t.controlled.push_back(z.get<std::string>());
+    } catch (const std::exception& e) {
+      *error = b.where + ": " + e.what();
+      return false;
+    }
+    for (const auto& q : plant.inputs()) t.inputs.push_back(q.name);
+    out->push_back(std::move(t));
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -34,7 +68,16 @@ bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& 
   q.name = plant.name() + ": grade " + problem.from + " to grade " + problem.to;
 
   const auto& tr = s.trajectories;
+  std::vector<BlockTargets> blocks;
+  if (!BlockTargetsOf(dcs, plant, &blocks, error)) return false;
+  auto driven_by_block = [&](const std::string& input) {
+    for (const auto& b : blocks)
+      if (std::find(b.inputs.begin(), b.inputs.end(), input) != b.inputs.end()) return true;
+    return false;
+  };
   for (const auto& c : s.controls) {
+    // An input an MPC drives is the MPC's: the chart moves its set points instead (below).
+    if (driven_by_block(c.input)) continue;
     const int j = plant.FindInput(c.input);
     if (j < 0) {
       *error = "the solution's control " + c.input + " is not an input of plant " + plant.name();
@@ -55,18 +98,26 @@ bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& 
     q.controls.push_back(std::move(t));
     q.hand_over.values.push_back({q.controls.back().tag, s.u0[j], plant.inputs()[j].unit});
   }
-  for (const auto& l : dcs.loops) {
-    // The loop's measured value: a state or an output.
-    const int xi = plant.FindState(l.pv), yi = plant.FindOutput(l.pv);
+  // What sets the pace of each measured value: a loop's set point, or an MPC's set point of a
+  // controlled output; both follow the optimal trajectory.
+  struct Target {
+    std::string name, pv, sp, mode;
+  };
+  std::vector<Target> targets;
+  for (const auto& l : dcs.loops) targets.push_back({l.name, l.pv, l.name + ".sp", l.name + ".mode"});
+  for (const auto& b : blocks)
+    for (const auto& z : b.controlled) targets.push_back({b.name, z, b.name + "." + z + "_sp", b.name + ".mode"});
+  for (const auto& tg : targets) {
+    const int xi = plant.FindState(tg.pv), yi = plant.FindOutput(tg.pv);
     if (xi < 0 && yi < 0) {
-      *error = "DCS loop " + l.name + " measures \"" + l.pv + "\", not a state or output of plant " + plant.name();
+      *error = "DCS loop or block " + tg.name + " measures \"" + tg.pv + "\", not a state or output of plant " + plant.name();
       return false;
     }
     const std::string unit = xi >= 0 ? plant.states()[xi].unit : plant.outputs()[yi].unit;
     charts::ReferenceTrack r;
-    r.name = l.pv;
-    r.tag = l.name + ".sp";
-    r.label = l.pv + " setpoint of " + l.name + " (predicted)";
+    r.name = tg.pv;
+    r.tag = tg.sp;
+    r.label = tg.pv + " setpoint of " + tg.name + " (predicted)";
     r.unit = unit;
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
       const double v = xi >= 0 ? tr.x[i][xi] : tr.y[i][yi];
@@ -91,12 +142,16 @@ bool ToSequence(const Problem& problem, const Solution& s, const plants::Plant& 
       to_value = y(yi);
     }
     q.references.push_back(std::move(r));
-    q.start_check.values.push_back({l.pv, from_value, std::max(start_tolerance * std::abs(from_value), 0.01), unit});
-    q.start_check.modes.push_back({l.name, true});
-    q.hand_over.values.push_back({l.name + ".sp", to_value, unit});
-    q.abort.hold.push_back(l.name + ".sp");
-    q.abort.hold.push_back(l.name + ".ff");
-    q.abort.set.push_back({l.name + ".mode", 1, ""});
+    q.start_check.values.push_back({tg.pv, from_value, std::max(start_tolerance * std::abs(from_value), 0.01), unit});
+    const bool loop = tg.sp == tg.name + ".sp";
+    if (std::none_of(q.start_check.modes.begin(), q.start_check.modes.end(),
+                     [&](const auto& m) { return m.loop == tg.name; }))
+      q.start_check.modes.push_back({tg.name, true});
+    q.hand_over.values.push_back({tg.sp, to_value, unit});
+    q.abort.hold.push_back(tg.sp);
+    if (loop) q.abort.hold.push_back(tg.name + ".ff");
+    if (std::none_of(q.abort.set.begin(), q.abort.set.end(), [&](const auto& v) { return v.tag == tg.mode; }))
+      q.abort.set.push_back({tg.mode, 1, ""});
   }
   // Every state no loop measures (the quadruple tank's upper tanks) is checked at the start
   // too: the inputs' trajectories were computed from the whole old stationary state. Such a
@@ -157,6 +212,7 @@ std::shared_ptr<const charts::Chart> SolutionToChart(const Problem& problem, con
   tags::TagTable table;
   plants::SimulatorOptions sim_options;
   sim_options.integrator = dcs.integrator;
+  sim_options.blocks = mpc::MakeDcsBlock;
   std::unique_ptr<plants::Simulator> sim;
   try {
     sim = std::make_unique<plants::Simulator>(plant, dcs, sim_options, &table);

@@ -273,4 +273,25 @@ sed -i "s|CTL|$ctl|" mpc-and-loop.json
 run "refused: a loop and the MPC on one pump" 1 simulate --plant quadtank --config thesis-ch4 --dcs mpc-and-loop.json --grade P0 --until 10
 has "refused: the pump and the loop named" err "input 'u1' is already driven by loop or block LC1"
 
+# ---- a library grade change under the MPC (quadtank-ch3-mpc: the library's thesis-ch3 tank) ------
+run "optimize: A-B for the MPC as the DCS" 0 optimize --problem "$src/library/quadtank/problem.json" --dcs quadtank-ch3-mpc --output ab-mpc.xml
+py "optimize: the chart moves the MPC set points and writes no pump" '
+import re
+x = open("ab-mpc.xml").read()
+tags = set(re.findall(r"tag=\"([^\"]+)\"", x))
+assert tags == {"MPC.y1_sp", "MPC.y2_sp"}, tags
+assert "MPC.mode" in x and "<dcs>quadtank-ch3-mpc</dcs>" in x, "start check and provenance"
+'
+run "run: the library change A-B under the MPC" 0 run ab-mpc.xml --plant quadtank --dcs quadtank-ch3-mpc --grade A --until 600 --json --trend ab-mpc.csv --every 1
+py "run: complete at grade B, settled within 0.05 cm by 300 s, no level above 19.8 cm, no MPC alarm" '
+import csv, json
+j = json.load(open("out"))
+assert j["run_state"] == "complete" and j["active_steps"] == ["Grade_B"], (j["run_state"], j["active_steps"])
+assert j["tags"]["MPC.alarm"] == 0
+rows = [(float(r["t"]), float(r["x1"]), float(r["x2"]), max(float(r[k]) for k in ("x1", "x2", "x3", "x4"))) for r in csv.DictReader(open("ab-mpc.csv"))]
+assert max(r[3] for r in rows) < 19.8, max(r[3] for r in rows)
+late = [r for r in rows if r[0] >= 300]
+assert late and all(abs(r[1] - 9) < 0.05 and abs(r[2] - 12) < 0.05 for r in late), late[:3]
+'
+
 checks_done
