@@ -265,6 +265,7 @@ class MpcBlock final : public plants::DcsBlock {
     last_ = t;
     // Due times are start + k·h (counted, so that they do not drift by rounding).
     const double eps = 1e-9 * std::max(1.0, std::abs(t));
+    count_ = std::max(count_, static_cast<long long>(std::floor((t - start_) / h_)));  // after a long pause: no loop
     while (start_ + static_cast<double>(count_) * h_ <= t + eps) ++count_;
     next_due_ = start_ + static_cast<double>(count_) * h_;
   }
@@ -368,8 +369,11 @@ class MpcBlock final : public plants::DcsBlock {
     if (!flag("started", &p->started) || !number("start", &p->start) || !number("last", &p->last) ||
         !number("count", &count) || !number("next_due", &p->next_due) || !flag("warm", &p->c.warm))
       return false;
-    if (count < 0 || count != std::floor(count)) {
-      *why = "\"count\" must be a whole number >= 0";
+    // The samples counted since the start: start + count·h is the next due time, one or two
+    // samples after the last (anything else is not a state this block saved).
+    const double done = (p->last - p->start) / h_;  // samples from the start to the last one
+    if (count < 0 || count != std::floor(count) || count < done - 1e-6 || count > done + 2 || count > 9.0e15) {
+      *why = "\"count\" must be a whole number of samples from the start to just after the last one";
       return false;
     }
     p->count = static_cast<long long>(count);

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mpc/config.h"
 #include "mpc/dcs_block.h"
 #include "plants/simulator.h"
 #include "tags/tag_table.h"
@@ -24,9 +25,8 @@ struct BlockTargets {
   std::vector<std::string> inputs, controlled;
 };
 
-/// Reads what a chart needs of each block from its JSON (docs/mpc.md "The MPC block"): the
-/// controller file's "controlled" names; it drives every plant input (the controller files
-/// of gradeflow name no inputs: a model from a plant has them all).
+/// Reads what a chart needs of each block from its controller (docs/mpc.md "The MPC block"):
+/// the outputs it controls and the inputs it drives.
 bool BlockTargetsOf(const plants::DcsConfig& dcs, const plants::Plant& plant, std::vector<BlockTargets>* out,
                     std::string* error) {
   for (const auto& b : dcs.blocks) {
@@ -39,12 +39,18 @@ bool BlockTargetsOf(const plants::DcsConfig& dcs, const plants::Plant& plant, st
         *error = b.where + ": the chart needs the block's controller inline (its \"controlled\" outputs)";
         return false;
       }
-      for (const auto& z : c->at("controlled")) t.controlled.push_back(z.get<std::string>());
+      const mpc::MpcConfig cfg = mpc::MpcConfigFromJson(*c, b.where + ": controller");
+      t.controlled = cfg.controlled;
+      t.inputs = cfg.inputs;  // the plant's, or those its model names
     } catch (const std::exception& e) {
       *error = b.where + ": " + e.what();
       return false;
     }
-    for (const auto& q : plant.inputs()) t.inputs.push_back(q.name);
+    for (const auto& u : t.inputs)
+      if (plant.FindInput(u) < 0) {
+        *error = b.where + ": block " + b.name + " drives '" + u + "', not an input of plant " + plant.name();
+        return false;
+      }
     out->push_back(std::move(t));
   }
   return true;

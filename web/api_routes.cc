@@ -361,6 +361,11 @@ struct ApiRoutes {
         !b.String("reason", &r.reason, &err))
       return c.Answer(err);
     Acting(c, &r.user);
+    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
+      r.next->user = r.user;
+      r.next->reason = r.reason;
+      r.next->takeover = r.takeover;
+    }
     store::AuditEntry& audit = c.audit->entry;
     audit.target = h.tag_info()[*i].name;
     audit.old_value = h.snapshot()->tags[*i].value;
@@ -435,6 +440,11 @@ struct ApiRoutes {
         !b.String("reason", &r.reason, &err))
       return c.Answer(err);
     Acting(c, &r.user);
+    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
+      r.next->user = r.user;
+      r.next->reason = r.reason;
+      r.next->takeover = r.takeover;
+    }
     {
       auto snap = h.snapshot();
       Json before = Json::object(), after = Json::object();
@@ -558,6 +568,11 @@ struct ApiRoutes {
         !b.String("reason", &r.reason, &err))
       return c.Answer(err);
     Acting(c, &r.user);
+    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
+      r.next->user = r.user;
+      r.next->reason = r.reason;
+      r.next->takeover = r.takeover;
+    }
     {
       auto snap = h.snapshot();
       Json before = Json::object(), after = Json::object();

@@ -500,7 +500,13 @@ void Auth::Logout(const std::string& token, std::function<void(std::string)> don
   }
   auto job = [this, token, done = std::move(done)] {
     std::string e;
-    if (!store_->DeleteSession(token, &e) && e.empty()) e = "the session could not be deleted";
+    try {
+      // Already gone (a second logout with the same cookie, or removed as expired by the
+      // store): ended all the same.
+      if (!store_->DeleteSession(token, &e) && e == "no such session") e.clear();
+    } catch (const std::exception& x) {
+      e = x.what();
+    }
     done(e);
   };
   if (!pool_.Post(job)) job();  // on the caller's thread, without mutex_

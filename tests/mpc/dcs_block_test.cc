@@ -215,6 +215,19 @@ TEST(MpcBlock, SaveAndRestoreContinueTheRun) {
   bad = saved;
   bad.dcs.blocks.clear();
   EXPECT_THROW(b.sim->Restore(bad), std::invalid_argument);
+  // A sample count that does not fit its times (1e300 samples, or none since the start).
+  for (double count : {1e300, 0.0}) {
+    bad = saved;
+    j = nlohmann::json::parse(bad.dcs.blocks[0]);
+    j["count"] = count;
+    bad.dcs.blocks[0] = j.dump();
+    try {
+      b.sim->Restore(bad);
+      ADD_FAILURE() << "restored count " << count;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("\"count\" must be a whole number of samples"), std::string::npos) << e.what();
+    }
+  }
 }
 
 std::string FirstError(const std::string& json, const std::string& plant_config = "thesis-ch4") {

@@ -503,10 +503,11 @@ TEST_F(CustomHostTest, MpcBlockRoutes) {
   EXPECT_NEAR(Body(r)["controlled"][0]["sp"].get<double>(), y1 + 0.5, 1e-12);
   EXPECT_TRUE(WaitFor([&] { return Body(Call("GET", "/api/v1/tags/y1"))["value"].get<double>() > y1 + 0.25; }));
   // Manual with an output in one request: the output is written once the block released it.
-  r = Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "manual", "out": {"u1": 2.5}})");
+  r = Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "manual", "out": {"u1": 2.5}, "user": "otto"})");
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(Body(r)["mode"], "manual");
   EXPECT_TRUE(WaitFor([&] { return std::abs(Body(Call("GET", "/api/v1/tags/u1"))["value"].get<double>() - 2.5) < 1e-9; }));
+  EXPECT_EQ(Body(Call("GET", "/api/v1/tags/MPC.u1_out"))["writer"], "otto") << "the delayed write is the same user's";
   r = Call("PUT", "/api/v1/blocks/MPC", R"({"mode": "auto"})");
   ASSERT_EQ(r.status, 200) << r.body;
 }
