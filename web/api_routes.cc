@@ -273,6 +273,24 @@ struct ApiRoutes {
   static void Acting(RouteCall& c, std::string* user) {
     if (A(c).auth_) *user = c.principal().user;
   }
+  /// The writer of a tag write: the body's `takeover`, `user` and `reason`, the acting user
+  /// (Acting), passed on to a delayed second write (`next`, e.g. a manual output written once
+  /// the loop or block released it). @returns false when refused (and answered).
+  static bool ReadWriter(RouteCall& c, const JsonBody& b, Request* r) {
+    HttpResponse err;
+    if (!b.Bool("takeover", &r->takeover, &err) || !b.String("user", &r->user, &err) ||
+        !b.String("reason", &r->reason, &err)) {
+      c.Answer(err);
+      return false;
+    }
+    Acting(c, &r->user);
+    if (r->next) {
+      r->next->user = r->user;
+      r->next->reason = r->reason;
+      r->next->takeover = r->takeover;
+    }
+    return true;
+  }
   /// A required reason (with access control): @returns false when refused (and answered).
   static bool ReasonOk(RouteCall& c, const char* action, const std::string& reason) {
     const Permission& p = PermissionFor(action);
@@ -357,15 +375,7 @@ struct ApiRoutes {
     } else if (!b.Number("value", &v, &err)) {
       return c.Answer(err);
     }
-    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
-        !b.String("reason", &r.reason, &err))
-      return c.Answer(err);
-    Acting(c, &r.user);
-    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
-      r.next->user = r.user;
-      r.next->reason = r.reason;
-      r.next->takeover = r.takeover;
-    }
+    if (!ReadWriter(c, b, &r)) return;
     store::AuditEntry& audit = c.audit->entry;
     audit.target = h.tag_info()[*i].name;
     audit.old_value = h.snapshot()->tags[*i].value;
@@ -436,15 +446,7 @@ struct ApiRoutes {
       }
     }
     if (r.writes.empty()) return c.Answer(Api::Error(400, "nothing to write: give mode, sp, ff or out"));
-    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
-        !b.String("reason", &r.reason, &err))
-      return c.Answer(err);
-    Acting(c, &r.user);
-    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
-      r.next->user = r.user;
-      r.next->reason = r.reason;
-      r.next->takeover = r.takeover;
-    }
+    if (!ReadWriter(c, b, &r)) return;
     {
       auto snap = h.snapshot();
       Json before = Json::object(), after = Json::object();
@@ -564,15 +566,7 @@ struct ApiRoutes {
       }
     }
     if (r.writes.empty() && !r.next) return c.Answer(Api::Error(400, "nothing to write: give mode, sp or out"));
-    if (!b.Bool("takeover", &r.takeover, &err) || !b.String("user", &r.user, &err) ||
-        !b.String("reason", &r.reason, &err))
-      return c.Answer(err);
-    Acting(c, &r.user);
-    if (r.next) {  // the delayed write (the manual output) is the same user's, with the same reason
-      r.next->user = r.user;
-      r.next->reason = r.reason;
-      r.next->takeover = r.takeover;
-    }
+    if (!ReadWriter(c, b, &r)) return;
     {
       auto snap = h.snapshot();
       Json before = Json::object(), after = Json::object();
