@@ -2,7 +2,9 @@
 // the comparison with other solvers on the same problems (bench/mpc_peers.sh): each sample's QP
 // min ½xᵀHx + gᵀx, Ax ≤ b, timed alone (the whole solve, nothing of the simulation), `repeats`
 // times; prints per solver the median of the per-sample medians and the worst, in µs, and the
-// objective of each sample's solution to OUT (one row per sample, one column per solver).
+// objective of each sample's solution to OUT (one row per sample, one column per solver). The
+// active set solves into the result it wrote before (ActiveSetQp::Solve(..., QpResult*)), as
+// the MPC controller does, so that its storage is reused.
 //
 //   BUILD/bench/mpc_qp_replay DIR [REPEATS] [OUT.csv]
 
@@ -82,7 +84,10 @@ int main(int argc, char** argv) {
       gradeflow::mpc::QpResult res;
       for (int r = 0; r < repeats; ++r) {
         const auto t0 = std::chrono::steady_clock::now();
-        res = solver == 2 ? ip.Solve(g, A, b) : as.Solve(g, b, warm ? &start : nullptr);
+        if (solver == 2)
+          res = ip.Solve(g, A, b);
+        else
+          as.Solve(g, b, warm ? &start : nullptr, {}, &res);  // (into the last result, as the controller does)
         t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
       }
       if (res.status != gradeflow::mpc::QpStatus::kOptimal) {

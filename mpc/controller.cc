@@ -215,17 +215,25 @@ void QpPointOf(ControlMode mode, Eigen::Index no, Eigen::Index ni, const Eigen::
 }  // namespace
 
 void Controller::Advance(const Eigen::VectorXd& meas, const Eigen::VectorXd& r, const Eigen::VectorXd& u,
-                         Eigen::VectorXd* xi) const {
+                         Eigen::VectorXd* xi, AdvanceWork* work) const {
+  // (In *work: no allocation once its vectors have their sizes.)
+  Eigen::VectorXd &z = work->z, &xh0 = work->xh, &e = work->e;
   const Eigen::Index pz = spec_.model.Cz.rows();
   if (ni_ > 0) {
-    const Eigen::VectorXd z = spec_.mode == ControlMode::kStateIntegrators
-                                  ? Eigen::VectorXd(spec_.model.Cz * meas)
-                                  : Eigen::VectorXd(meas.head(pz));
+    if (spec_.mode == ControlMode::kStateIntegrators)
+      z.noalias() = spec_.model.Cz * meas;
+    else
+      z = meas.head(pz);
     xi->segment(no_, ni_) += r - z;
   }
   if (no_ > 0) {
-    const Eigen::VectorXd xh = xi->head(no_);
-    xi->head(no_) = Ao_ * xh + Bo_ * u + K_ * (meas - Co_ * xh);
+    xh0 = xi->head(no_);
+    e = meas;
+    e.noalias() -= Co_ * xh0;  // the innovation
+    auto xh = xi->head(no_);
+    xh.noalias() = Ao_ * xh0;
+    xh.noalias() += Bo_ * u;
+    xh.noalias() += K_ * e;
   }
   xi->tail(u.size()) = u;
 }
@@ -304,9 +312,11 @@ const ControlStep& Controller::Update(const Eigen::VectorXd& meas, const Eigen::
 
   QpPointOf(spec_.mode, no_, ni_, xi_, meas, r, &x_qp_, &ref_qp_);
   f_.Sample(x_qp_, u_prev_, ref_qp_, &g_, &omega_);
-  QpResult res = spec_.solver == QpSolver::kActiveSet
-                     ? as_.Solve(g_, omega_, have_start_ ? &start_ : nullptr, spec_.qp)
-                     : ip_.Solve(g_, f_.Omega(), omega_, spec_.qp);
+  QpResult& res = res_;
+  if (spec_.solver == QpSolver::kActiveSet)
+    as_.Solve(g_, omega_, have_start_ ? &start_ : nullptr, spec_.qp, &res);
+  else
+    res = ip_.Solve(g_, f_.Omega(), omega_, spec_.qp);
   step_.status = res.status;
   const bool usable = (res.status == QpStatus::kOptimal ||
                        (res.status == QpStatus::kIterationLimit && spec_.solver == QpSolver::kActiveSet)) &&
@@ -338,9 +348,8 @@ const ControlStep& Controller::Update(const Eigen::VectorXd& meas, const Eigen::
     step_.u = u_prev_ + step_.theta.head(m);
     if (!step_.u.allFinite()) hold("the QP's solution is not finite: the last input is held");
   }
-  step_.z_pred = f_.PredictZ(x_qp_, u_prev_, step_.theta);
-  step_.zc_pred = f_.PredictZc(x_qp_, u_prev_, step_.theta);
-  Advance(meas, r, step_.u, &xi_);
+  f_.Predict(x_qp_, u_prev_, step_.theta, &step_.z_pred, &step_.zc_pred);
+  Advance(meas, r, step_.u, &xi_, &advance_work_);
   u_prev_ = step_.u;
   step_.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return step_;
@@ -430,7 +439,8 @@ LinearController Controller::Linear() const {
     const Eigen::VectorXd up = xi.tail(m);
     *u = up + Ks.leftCols(nref) * ref + Ks.middleCols(nref, m) * up + Ks.rightCols(x.size()) * x;
     *next = xi;
-    Advance(y, r, *u, next);
+    AdvanceWork work;
+    Advance(y, r, *u, next, &work);
   };
   LinearController lc;
   lc.A.resize(nx, nx);

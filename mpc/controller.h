@@ -157,8 +157,11 @@ class Controller {
  private:
   Controller() = default;
   /// After u: integrators and observer advance, u(k−1) = u.
+  struct AdvanceWork {
+    Eigen::VectorXd z, xh, e;
+  };
   void Advance(const Eigen::VectorXd& meas, const Eigen::VectorXd& r, const Eigen::VectorXd& u,
-               Eigen::VectorXd* xi) const;
+               Eigen::VectorXd* xi, AdvanceWork* work) const;
   void SolveSoftened(const Eigen::VectorXd& g, const Eigen::VectorXd& omega);
 
   ControllerSpec spec_;
@@ -179,6 +182,8 @@ class Controller {
   ActiveSetQp soft_;
   ControlStep step_;
   Eigen::VectorXd g_, omega_, x_qp_, ref_qp_;  ///< per-sample work
+  QpResult res_;                               ///< the last QP's result (its storage reused)
+  AdvanceWork advance_work_;
 };
 
 }  // namespace gradeflow::mpc

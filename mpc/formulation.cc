@@ -206,12 +206,26 @@ void Formulation::Sample(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev
 
 Eigen::VectorXd Formulation::PredictZ(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
                                       const Eigen::VectorXd& theta) const {
-  return psi_ * x + gamma_ * u_prev + theta_ * theta;
+  Eigen::VectorXd z, zc;
+  Predict(x, u_prev, theta, &z, &zc);
+  return z;
 }
 
 Eigen::VectorXd Formulation::PredictZc(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
                                        const Eigen::VectorXd& theta) const {
-  return psi_c_ * x + gamma_c_ * u_prev + theta_c_ * theta;
+  Eigen::VectorXd z, zc;
+  Predict(x, u_prev, theta, &z, &zc);
+  return zc;
+}
+
+void Formulation::Predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev, const Eigen::VectorXd& theta,
+                          Eigen::VectorXd* z, Eigen::VectorXd* zc) const {
+  z->noalias() = psi_ * x;
+  z->noalias() += gamma_ * u_prev;
+  z->noalias() += theta_ * theta;
+  zc->noalias() = psi_c_ * x;
+  zc->noalias() += gamma_c_ * u_prev;
+  zc->noalias() += theta_c_ * theta;
 }
 
 }  // namespace gradeflow::mpc

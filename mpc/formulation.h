@@ -76,6 +76,9 @@ class Formulation {
   /// Predicted constrained outputs at I_p (stacked).
   Eigen::VectorXd PredictZc(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
                             const Eigen::VectorXd& theta) const;
+  /// The same two, into *z and *zc (their storage reused: no allocation once they have the size).
+  void Predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev, const Eigen::VectorXd& theta,
+               Eigen::VectorXd* z, Eigen::VectorXd* zc) const;
 
   /// The unconstrained control law (section 4.2, "Linear properties"): the first move
   /// Δu(k) = K_s [r; u(k−1); x] when no constraint is active. m × (p_z + m + n).

@@ -60,6 +60,48 @@ double KktResidual(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eig
 
 // ---- Active set ------------------------------------------------------------------------------
 
+/// What a solve works in, kept between solves so that it is allocated once: the working set's
+/// factorization (Q, R and the rows in its order), the iterates and the two factors handed out
+/// in turn as QpResult::factor.
+struct ActiveSetQp::Workspace {
+  Eigen::MatrixXd Q, R;
+  Eigen::VectorXd v, y;
+  std::vector<int> rows;
+  bool changed{false};  ///< the working set changed since it was loaded from a start's factor
+  Eigen::VectorXd gb, w, r, weq, req, p, ap, c, grad, lam, mu, vres, lvres;
+  std::vector<char> in;
+  std::vector<double> bw;
+  std::vector<std::pair<double, int>> breaks;
+  Eigen::MatrixXd At, Ab;  ///< Solve(g, A, b): this call's A, in w
+  Eigen::VectorXd anorm;
+  std::shared_ptr<WorkingSetFactor> slots[2];
+};
+
+void ActiveSetQp::WorkspaceDeleter::operator()(Workspace* w) const { delete w; }
+
+ActiveSetQp::ActiveSetQp() : work_(new Workspace) {}
+ActiveSetQp::~ActiveSetQp() = default;
+ActiveSetQp::ActiveSetQp(const ActiveSetQp& o)
+    : H_(o.H_), llt_(o.llt_), L_(o.L_), Li_(o.Li_), A_(o.A_), At_(o.At_), Ab_(o.Ab_), anorm_(o.anorm_), generation_(o.generation_),
+      work_(new Workspace) {}
+ActiveSetQp& ActiveSetQp::operator=(const ActiveSetQp& o) {
+  if (this != &o) {
+    H_ = o.H_;
+    llt_ = o.llt_;
+    L_ = o.L_;
+    Li_ = o.Li_;
+    A_ = o.A_;
+    At_ = o.At_;
+    Ab_ = o.Ab_;
+    anorm_ = o.anorm_;
+    generation_ = std::max(generation_, o.generation_) + 1;  // (no factor of the old constraints is used)
+    work_.reset(new Workspace);
+  }
+  return *this;
+}
+ActiveSetQp::ActiveSetQp(ActiveSetQp&& o) noexcept = default;
+ActiveSetQp& ActiveSetQp::operator=(ActiveSetQp&& o) noexcept = default;
+
 bool ActiveSetQp::Setup(const Eigen::MatrixXd& H) {
   if (H.rows() != H.cols() || H.size() == 0 || !H.allFinite()) return false;
   if ((H - H.transpose()).cwiseAbs().maxCoeff() > 1e-10 * std::max(1.0, H.cwiseAbs().maxCoeff())) return false;
@@ -67,8 +109,12 @@ bool ActiveSetQp::Setup(const Eigen::MatrixXd& H) {
   if (llt_.info() != Eigen::Success) return false;
   H_ = H;
   L_ = llt_.matrixL();
+  Li_ = Eigen::MatrixXd::Identity(H.rows(), H.cols());
+  L_.triangularView<Eigen::Lower>().solveInPlace(Li_);
   A_.resize(0, 0);
   At_.resize(0, 0);
+  Ab_.resize(0, 0);
+  if (!work_) work_.reset(new Workspace);
   return true;
 }
 
@@ -78,6 +124,7 @@ bool ActiveSetQp::SetConstraints(const Eigen::MatrixXd& A) {
   ++generation_;
   At_ = A_.transpose();
   if (At_.cols() > 0) L_.triangularView<Eigen::Lower>().solveInPlace(At_);  // L⁻¹ Aᵀ: the rows in w = Lᵀ x
+  Ab_ = At_.transpose();
   anorm_ = At_.colwise().norm().transpose();
   return true;
 }
@@ -85,36 +132,63 @@ bool ActiveSetQp::SetConstraints(const Eigen::MatrixXd& A) {
 QpResult ActiveSetQp::Solve(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                             const Start* start, const QpOptions& options) const {
   if (const std::string why = CheckProblem(H_, g, A, b); !why.empty()) return Invalid(why);
-  Eigen::MatrixXd At = A.transpose();
-  if (At.cols() > 0) L_.triangularView<Eigen::Lower>().solveInPlace(At);
-  return Run(g, A, At, b, start, options);
+  Workspace& k = *work_;
+  k.At = A.transpose();
+  if (k.At.cols() > 0) L_.triangularView<Eigen::Lower>().solveInPlace(k.At);
+  k.Ab = k.At.transpose();
+  k.anorm = k.At.colwise().norm().transpose();
+  QpResult res;
+  Run(g, k.At, k.Ab, k.anorm, false, b, start, options, &res);
+  return res;
 }
 
 QpResult ActiveSetQp::Solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const Start* start,
                             const QpOptions& options) const {
+  QpResult res;
+  Solve(g, b, start, options, &res);
+  return res;
+}
+
+void ActiveSetQp::Solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const Start* start,
+                        const QpOptions& options, QpResult* out) const {
   // A was checked by SetConstraints: only g and b here.
-  if (H_.size() == 0) return Invalid("the solver is not set up (no Hessian)");
-  if (At_.rows() != H_.rows()) return Invalid("SetConstraints was not called");
-  if (g.size() != H_.rows()) return Invalid("g has " + std::to_string(g.size()) + " entries, H is " + std::to_string(H_.rows()) + "x" + std::to_string(H_.rows()));
-  if (b.size() != A_.rows()) return Invalid("A has " + std::to_string(A_.rows()) + " rows, b " + std::to_string(b.size()) + " entries");
-  if (!g.allFinite()) return Invalid("g has an entry that is not finite");
+  auto invalid = [&](std::string why) { *out = Invalid(std::move(why)); };
+  if (H_.size() == 0) return invalid("the solver is not set up (no Hessian)");
+  if (At_.rows() != H_.rows()) return invalid("SetConstraints was not called");
+  if (g.size() != H_.rows())
+    return invalid("g has " + std::to_string(g.size()) + " entries, H is " + std::to_string(H_.rows()) + "x" +
+                   std::to_string(H_.rows()));
+  if (b.size() != A_.rows())
+    return invalid("A has " + std::to_string(A_.rows()) + " rows, b " + std::to_string(b.size()) + " entries");
+  if (!g.allFinite()) return invalid("g has an entry that is not finite");
   for (Eigen::Index i = 0; i < b.size(); ++i)
-    if (std::isnan(b(i)) || b(i) == -kInf) return Invalid("b[" + std::to_string(i) + "] is not a number or -inf");
-  return Run(g, A_, At_, b, start, options);
+    if (std::isnan(b(i)) || b(i) == -kInf) return invalid("b[" + std::to_string(i) + "] is not a number or -inf");
+  Run(g, At_, Ab_, anorm_, true, b, start, options, out);
 }
 
 namespace {
 
 /// The working set's rows (columns of Āᵀ) as N = Q [R; 0], Q orthogonal, updated by Givens
 /// rotations when a row enters or leaves (Gill, Golub, Murray and Saunders 1974): O(n²) each,
-/// instead of a factorization per iteration.
+/// instead of a factorization per iteration. It works in storage it is given (the solver's
+/// workspace), so that it allocates nothing once that has its sizes.
 class WorkingSet {
  public:
-  explicit WorkingSet(Eigen::Index n) : Q_(Eigen::MatrixXd::Identity(n, n)), R_(Eigen::MatrixXd::Zero(n, n)), v_(n) {}
+  WorkingSet(Eigen::Index n, Eigen::MatrixXd& Q, Eigen::MatrixXd& R, Eigen::VectorXd& v, Eigen::VectorXd& y,
+             std::vector<int>& rows, bool& changed)
+      : Q_(Q), R_(R), v_(v), y_(y), rows_(rows), changed_(changed) {
+    Q_.resize(n, n);
+    R_.resize(n, n);
+    v_.resize(n);
+    y_.resize(n);
+    Clear();
+  }
   void Load(const WorkingSetFactor& f) {
     Q_ = f.Q;
     R_ = f.R;
     rows_ = f.rows;
+    changed_ = false;
+    basis_ = true;
   }
   void Save(WorkingSetFactor* f) const {
     f->Q = Q_;
@@ -128,6 +202,11 @@ class WorkingSet {
   bool Add(int i, const Eigen::Ref<const Eigen::VectorXd>& a, double dep = 1e-10) {
     const Eigen::Index n = Q_.rows(), k = size();
     if (k >= n) return false;
+    if (!basis_) {  // (an empty set's basis is any orthogonal Q: made when the first row enters)
+      Q_.setIdentity();
+      R_.setZero();
+      basis_ = true;
+    }
     v_.noalias() = Q_.transpose() * a;
     for (Eigen::Index j = n - 1; j > k; --j) {
       if (v_(j) == 0) continue;
@@ -141,6 +220,7 @@ class WorkingSet {
     if (std::abs(v_(k)) <= dep * a.norm()) return false;
     R_.col(k).head(k + 1) = v_.head(k + 1);
     rows_.push_back(i);
+    changed_ = true;
     return true;
   }
   /// Removes the row at position j of rows().
@@ -157,16 +237,21 @@ class WorkingSet {
       Q_.applyOnTheRight(c, c + 1, G);
       R_(c + 1, c) = 0;
     }
+    changed_ = true;
   }
   /// The minimizer of ½ wᵀw + ḡᵀw with the working set's rows as equalities (= bW, in the order
   /// of rows()): Q₁ R⁻ᵀ bW − Z Zᵀ ḡ.
-  void EqualityPoint(const Eigen::VectorXd& gb, const Eigen::VectorXd& bW, Eigen::VectorXd* w) {
+  void EqualityPoint(const Eigen::VectorXd& gb, const Eigen::Ref<const Eigen::VectorXd>& bW, Eigen::VectorXd* w) {
     const Eigen::Index n = Q_.rows(), k = size();
-    if (k > 0) {
-      const Eigen::VectorXd y1 = R_.topLeftCorner(k, k).transpose().triangularView<Eigen::Lower>().solve(bW);
+    if (k == 0) {
+      *w = -gb;
+      return;
+    }
+    {
+      auto y1 = y_.head(k);
+      y1 = bW;
+      R_.topLeftCorner(k, k).transpose().triangularView<Eigen::Lower>().solveInPlace(y1);
       w->noalias() = Q_.leftCols(k) * y1;
-    } else {
-      w->setZero(n);
     }
     if (k < n) {
       v_.head(n - k).noalias() = Q_.rightCols(n - k).transpose() * gb;
@@ -174,9 +259,9 @@ class WorkingSet {
     }
   }
   void Clear() {
-    Q_.setIdentity();
-    R_.setZero();
     rows_.clear();
+    changed_ = true;
+    basis_ = false;
   }
   /// −Z Zᵀ d: d's part orthogonal to the working set's rows, negated.
   void Project(const Eigen::VectorXd& d, Eigen::VectorXd* p) {
@@ -185,47 +270,83 @@ class WorkingSet {
       p->setZero(n);
       return;
     }
+    if (k == 0) {  // Z Zᵀ = I
+      *p = -d;
+      return;
+    }
     v_.head(n - k).noalias() = Q_.rightCols(n - k).transpose() * d;
     p->noalias() = -Q_.rightCols(n - k) * v_.head(n - k);
   }
-  /// The least-squares multipliers μ of d ≈ N μ: R⁻¹ Q₁ᵀ d.
+  /// The least-squares multipliers μ of d ≈ N μ: R⁻¹ Q₁ᵀ d, in mu's first size() entries (mu
+  /// keeps n entries, so that its storage is not made again as the set grows and shrinks).
   void Multipliers(const Eigen::VectorXd& d, Eigen::VectorXd* mu) {
     const Eigen::Index k = size();
-    mu->resize(k);
+    mu->resize(Q_.rows());
     if (k == 0) return;
-    mu->noalias() = Q_.leftCols(k).transpose() * d;
-    R_.topLeftCorner(k, k).triangularView<Eigen::Upper>().solveInPlace(*mu);
+    auto head = mu->head(k);
+    head.noalias() = Q_.leftCols(k).transpose() * d;
+    R_.topLeftCorner(k, k).triangularView<Eigen::Upper>().solveInPlace(head);
   }
 
  private:
-  Eigen::MatrixXd Q_, R_;
-  Eigen::VectorXd v_;
-  std::vector<int> rows_;
+  Eigen::MatrixXd& Q_;
+  Eigen::MatrixXd& R_;
+  Eigen::VectorXd& v_;
+  Eigen::VectorXd& y_;
+  std::vector<int>& rows_;
+  bool& changed_;
+  bool basis_{false};  ///< Q and R hold a factorization (else the set is empty: Q is made by Add)
 };
+
+/// r = Ā w − b (≤ 0 where a row holds).
+void Slacks(const Eigen::MatrixXd& Ab, const Eigen::VectorXd& w, const Eigen::VectorXd& b, Eigen::VectorXd* r) {
+  r->resize(b.size());
+  if (b.size() > 0) r->noalias() = Ab * w;
+  *r -= b;
+}
 
 }  // namespace
 
-QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, const Eigen::MatrixXd& At,
-                          const Eigen::VectorXd& b, const Start* start, const QpOptions& options) const {
-  // In w = Lᵀ x the problem is min ½ wᵀw + ḡᵀw, Ā w ≤ b, with ḡ = L⁻¹ g and Āᵀ = At.
+void ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& At, const Eigen::MatrixXd& Ab,
+                      const Eigen::VectorXd& anorm, bool fixed_a, const Eigen::VectorXd& b, const Start* start,
+                      const QpOptions& options, QpResult* out) const {
+  // In w = Lᵀ x the problem is min ½ wᵀw + ḡᵀw, Ā w ≤ b, with ḡ = L⁻¹ g, Āᵀ = At and Ā = Ab.
   const Eigen::Index n = H_.rows(), m = At.cols();
-  if (start && start->x.size() != n) return Invalid("the start has " + std::to_string(start->x.size()) + " entries, not " + std::to_string(n));
-  if (start && !start->x.allFinite()) return Invalid("the start is not finite");
+  if (start && start->x.size() != n) {
+    *out = Invalid("the start has " + std::to_string(start->x.size()) + " entries, not " + std::to_string(n));
+    return;
+  }
+  if (start && !start->x.allFinite()) {
+    *out = Invalid("the start is not finite");
+    return;
+  }
+  Workspace& k = *work_;
+  QpResult& res = *out;
+  res.factor.reset();  // (before a slot is chosen: it may hold one)
+  res.message.clear();
+  res.phase1_iterations = 0;
   const double tol = options.tolerance;
-  const double scale_b = 1 + (m > 0 ? b.cwiseAbs().cwiseMin(1e300).maxCoeff() : 0.0);
+  // (Rows with b = +inf bound nothing. Usually there are none: then the checks over all rows
+  // are whole-vector operations.)
+  const bool finite_b = b.allFinite();
+  const double scale_b = 1 + (m == 0 ? 0.0 : finite_b ? b.cwiseAbs().maxCoeff() : b.cwiseAbs().cwiseMin(1e300).maxCoeff());
   const double feas_tol = tol * scale_b;
-  const Eigen::VectorXd gb = L_.triangularView<Eigen::Lower>().solve(g);
+  Eigen::VectorXd& gb = k.gb;
+  gb.noalias() = Li_.triangularView<Eigen::Lower>() * g;
 
-  QpResult res;
-  Eigen::VectorXd w = -gb;  // the unconstrained minimizer
-  Eigen::VectorXd r(m);  // Ā w − b: ≤ 0 where satisfied
-  if (m > 0) r.noalias() = At.transpose() * w;
-  r -= b;
-  std::vector<char> in(static_cast<std::size_t>(m), 0);
-  WorkingSet ws(n);
-  Eigen::VectorXd anorm_own;
-  if (&At != &At_) anorm_own = At.colwise().norm().transpose();
-  const Eigen::VectorXd& anorm = &At == &At_ ? anorm_ : anorm_own;
+  Eigen::VectorXd& w = k.w;
+  Eigen::VectorXd& r = k.r;  // Ā w − b: ≤ 0 where satisfied
+  w = -gb;  // the unconstrained minimizer
+  Slacks(Ab, w, b, &r);
+  std::vector<char>& in = k.in;
+  in.assign(static_cast<std::size_t>(m), 0);
+  WorkingSet ws(n, k.Q, k.R, k.v, k.y, k.rows, k.changed);
+  auto feasible_at = [&](const Eigen::VectorXd& rr) {
+    if (finite_b) return m == 0 || rr.maxCoeff() <= feas_tol;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (std::isfinite(b(i)) && rr(i) > feas_tol) return false;
+    return true;
+  };
 
   // A start: first the minimizer with its working set's rows as equalities (the previous
   // sample's active set usually is this sample's, or nearly: then the optimality phase has
@@ -233,13 +354,15 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
   // start); when that point is not feasible, the start's own point with the rows active there;
   // when that is not feasible either, the unconstrained minimizer (and the feasibility phase
   // from there).
-  const bool fixed_a = &At == &At_;
+  const WorkingSetFactor* loaded = nullptr;
   if (start && !start->active.empty()) {
-    std::vector<double> bw;
+    std::vector<double>& bw = k.bw;
+    bw.clear();
     const WorkingSetFactor* f = start->factor.get();
     if (fixed_a && f && f->owner == this && f->generation == generation_ && f->rows.size() == start->active.size() &&
         f->Q.rows() == n && std::is_permutation(f->rows.begin(), f->rows.end(), start->active.begin())) {
       ws.Load(*f);  // the previous solution's factorization, as it was
+      loaded = f;
       for (int i : f->rows) {
         in[static_cast<std::size_t>(i)] = 1;
         bw.push_back(b(i));
@@ -253,30 +376,23 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
         }
       }
     }
-    Eigen::VectorXd weq(n);
-    ws.EqualityPoint(gb, Eigen::Map<const Eigen::VectorXd>(bw.data(), static_cast<Eigen::Index>(bw.size())), &weq);
-    Eigen::VectorXd req(m);
-    if (m > 0) req.noalias() = At.transpose() * weq;
-    req -= b;
-    bool feasible = weq.allFinite();
-    for (Eigen::Index i = 0; i < m && feasible; ++i) feasible = !(std::isfinite(b(i)) && req(i) > feas_tol);
-    if (feasible) {
-      w = weq;
-      r = req;
+    ws.EqualityPoint(gb, Eigen::Map<const Eigen::VectorXd>(bw.data(), static_cast<Eigen::Index>(bw.size())), &k.weq);
+    Slacks(Ab, k.weq, b, &k.req);
+    if (k.weq.allFinite() && feasible_at(k.req)) {
+      w.swap(k.weq);
+      r.swap(k.req);
     } else {
       ws.Clear();
+      loaded = nullptr;
       std::fill(in.begin(), in.end(), 0);
     }
   }
   if (start && !start->active.empty() && ws.size() == 0) {
-    Eigen::VectorXd wx = L_.transpose() * start->x, rx(m);
-    if (m > 0) rx.noalias() = At.transpose() * wx;
-    rx -= b;
-    bool feasible = true;
-    for (Eigen::Index i = 0; i < m && feasible; ++i) feasible = !(std::isfinite(b(i)) && rx(i) > feas_tol);
-    if (feasible) {
-      w = wx;
-      r = rx;
+    k.weq.noalias() = L_.transpose() * start->x;
+    Slacks(Ab, k.weq, b, &k.req);
+    if (feasible_at(k.req)) {
+      w.swap(k.weq);
+      r.swap(k.req);
       for (int i : start->active) {
         if (i < 0 || i >= m || in[static_cast<std::size_t>(i)]) continue;
         if (!std::isfinite(b(i)) || std::abs(r(i)) > feas_tol) continue;
@@ -288,45 +404,67 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
     in[static_cast<std::size_t>(ws.rows()[static_cast<std::size_t>(j)])] = 0;
     ws.Remove(j);
   };
-  auto finish = [&](QpStatus status, std::string message, int iterations, const Eigen::VectorXd& lambda_w) {
+  auto finish = [&](QpStatus status, std::string message, int iterations, const Eigen::VectorXd* lambda_w,
+                    bool negate) {
     res.status = status;
     res.message = std::move(message);
-    res.x = L_.transpose().triangularView<Eigen::Upper>().solve(w);
-    res.lambda = Eigen::VectorXd::Zero(m);
-    for (Eigen::Index k = 0; k < lambda_w.size() && k < ws.size(); ++k)
-      res.lambda(ws.rows()[static_cast<std::size_t>(k)]) = std::max(0.0, lambda_w(k));
+    res.x.noalias() = Li_.transpose().triangularView<Eigen::Upper>() * w;
+    res.lambda.setZero(m);
+    const Eigen::Index nl = lambda_w ? lambda_w->size() : 0;
+    for (Eigen::Index j = 0; j < nl && j < ws.size(); ++j) {
+      const double l = negate ? -(*lambda_w)(j) : (*lambda_w)(j);
+      res.lambda(ws.rows()[static_cast<std::size_t>(j)]) = std::max(0.0, l);
+    }
     res.active = ws.rows();
     std::sort(res.active.begin(), res.active.end());
     res.iterations = iterations;
     // The KKT residual (KktResidual) from what the solver has: H x + g + Aᵀλ = L (w + ḡ + Āᵀλ),
     // with λ nonzero on the working set only; A x − b = Ā w − b, computed again.
-    Eigen::VectorXd v = w + gb;
+    Eigen::VectorXd& v = k.vres;
+    v = w + gb;
     for (int i : ws.rows()) v += res.lambda(i) * At.col(i);
-    double rmax = (L_.triangularView<Eigen::Lower>() * v).lpNorm<Eigen::Infinity>();
+    k.lvres.noalias() = L_.triangularView<Eigen::Lower>() * v;
+    double rmax = k.lvres.lpNorm<Eigen::Infinity>();
     if (m > 0) {
-      if (iterations > 0) {  // (else r was computed from this w)
-        r.noalias() = At.transpose() * w;
-        r -= b;
+      if (iterations > 0) Slacks(Ab, w, b, &r);  // (else r was computed from this w)
+      if (finite_b) {
+        rmax = std::max({rmax, r.maxCoeff(), res.lambda.cwiseProduct(r).cwiseAbs().maxCoeff()});
+      } else {
+        for (Eigen::Index i = 0; i < m; ++i)
+          if (std::isfinite(b(i))) rmax = std::max({rmax, r(i), std::abs(res.lambda(i) * r(i))});
       }
-      for (Eigen::Index i = 0; i < m; ++i)
-        if (std::isfinite(b(i))) rmax = std::max({rmax, r(i), std::abs(res.lambda(i) * r(i))});
     }
     res.residual = rmax;
-    (void)A;
-    if (fixed_a && status == QpStatus::kOptimal) {
-      auto f = std::make_shared<WorkingSetFactor>();
-      ws.Save(f.get());
-      f->owner = this;
-      f->generation = generation_;
-      res.factor = std::move(f);
+    if (fixed_a && status == QpStatus::kOptimal && ws.size() > 0) {
+      if (loaded && !k.changed) {
+        res.factor = start->factor;  // the start's working set, unchanged
+      } else {
+        // A slot no one else holds is written again in place; else a new one.
+        std::shared_ptr<WorkingSetFactor> f;
+        for (auto& slot : k.slots) {
+          if (!slot) slot = std::make_shared<WorkingSetFactor>();
+          if (slot.use_count() == 1) {
+            f = slot;
+            break;
+          }
+        }
+        if (!f) f = std::make_shared<WorkingSetFactor>();
+        ws.Save(f.get());
+        f->owner = this;
+        f->generation = generation_;
+        res.factor = std::move(f);
+      }
     }
-    return res;
   };
 
-  Eigen::VectorXd p(n), ap(m), mu, c(n);
+  Eigen::VectorXd &p = k.p, &ap = k.ap, &mu = k.mu, &c = k.c;
+  p.resize(n);
+  ap.resize(m);
+  c.resize(n);
   // ---- Feasibility phase: minimize the sum of the violated constraints.
   int it = 0;
   for (;; ++it) {
+    if (feasible_at(r)) break;
     c.setZero();
     bool violated = false;
     for (Eigen::Index i = 0; i < m; ++i)
@@ -340,7 +478,7 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
       return finish(QpStatus::kIterationLimit,
                     "the feasibility phase did not find a feasible point within " +
                         std::to_string(options.max_iterations) + " iterations",
-                    it, Eigen::VectorXd());
+                    it, nullptr, false);
     }
     // The steepest descent of the sum in the working set's null space.
     ws.Project(c, &p);
@@ -350,23 +488,25 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
       ws.Multipliers(c, &mu);
       Eigen::Index j = -1;
       double best = 1e-12 * std::max(1.0, c.lpNorm<Eigen::Infinity>());
-      for (Eigen::Index k = 0; k < mu.size(); ++k)
-        if (mu(k) > best) best = mu(k), j = k;
+      for (Eigen::Index q = 0; q < ws.size(); ++q)
+        if (mu(q) > best) best = mu(q), j = q;
       if (j < 0) {
         res.phase1_iterations = it + 1;
-        return finish(QpStatus::kInfeasible, "no point satisfies the constraints (the sum of violations has a positive minimum)",
-                      it + 1, Eigen::VectorXd());
+        return finish(QpStatus::kInfeasible,
+                      "no point satisfies the constraints (the sum of violations has a positive minimum)", it + 1,
+                      nullptr, false);
       }
       remove(j);
       continue;
     }
     // Along p: stop where a satisfied row would be violated, or where the slope of the sum
     // (which rises as violated rows become satisfied) is no longer negative.
-    if (m > 0) ap.noalias() = At.transpose() * p;
+    if (m > 0) ap.noalias() = Ab * p;
     const double pn = p.norm();
     double block_alpha = kInf;
     int block = -1;
-    std::vector<std::pair<double, int>> breaks;
+    auto& breaks = k.breaks;
+    breaks.clear();
     for (Eigen::Index i = 0; i < m; ++i) {
       if (!std::isfinite(b(i)) || in[static_cast<std::size_t>(i)]) continue;
       const double eps = 1e-10 * anorm(i) * pn;
@@ -392,7 +532,7 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
     if (!std::isfinite(alpha)) {  // only by rounding: go to the last breakpoint
       if (breaks.empty()) {
         res.phase1_iterations = it + 1;
-        return finish(QpStatus::kInfeasible, "no point satisfies the constraints", it + 1, Eigen::VectorXd());
+        return finish(QpStatus::kInfeasible, "no point satisfies the constraints", it + 1, nullptr, false);
       }
       alpha = breaks.back().first;
       add = breaks.back().second;
@@ -411,7 +551,7 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
   }
 
   // ---- Optimality phase: feasible iterates, one equality-constrained step per iteration.
-  Eigen::VectorXd grad(n), lam;
+  Eigen::VectorXd &grad = k.grad, &lam = k.lam;
   for (;; ++it) {
     grad = w + gb;
     ws.Project(grad, &p);
@@ -420,17 +560,17 @@ QpResult ActiveSetQp::Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, co
       lam = -lam;
       Eigen::Index j = -1;
       double most = -tol * (1 + grad.lpNorm<Eigen::Infinity>());
-      for (Eigen::Index k = 0; k < lam.size(); ++k)
-        if (lam(k) < most) most = lam(k), j = k;
-      if (j < 0) return finish(QpStatus::kOptimal, "", it, lam);
+      for (Eigen::Index q = 0; q < ws.size(); ++q)
+        if (lam(q) < most) most = lam(q), j = q;
+      if (j < 0) return finish(QpStatus::kOptimal, "", it, &lam, false);
       remove(j);
       continue;
     }
     if (it >= options.max_iterations) {
       ws.Multipliers(grad, &lam);
-      return finish(QpStatus::kIterationLimit, "", it, -lam);
+      return finish(QpStatus::kIterationLimit, "", it, &lam, true);
     }
-    if (m > 0) ap.noalias() = At.transpose() * p;
+    if (m > 0) ap.noalias() = Ab * p;
     const double pn = p.norm();
     double alpha = 1;
     int block = -1;

@@ -69,8 +69,19 @@ struct QpOptions {
 double KktResidual(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
                    const Eigen::VectorXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda);
 
+/// Solve keeps its work vectors and working-set factorization in the solver between calls, so
+/// that a solve whose sizes do not change allocates nothing unless its working set changes (and
+/// with the QpResult* overload, nothing at all then). So one solver object must not run two
+/// solves at once; copies have work storage of their own.
 class ActiveSetQp {
  public:
+  ActiveSetQp();
+  ~ActiveSetQp();
+  ActiveSetQp(const ActiveSetQp& other);
+  ActiveSetQp& operator=(const ActiveSetQp& other);
+  ActiveSetQp(ActiveSetQp&& other) noexcept;
+  ActiveSetQp& operator=(ActiveSetQp&& other) noexcept;
+
   /// Factors H. @returns false (and the solver cannot be used) when H is not symmetric positive
   /// definite.
   bool Setup(const Eigen::MatrixXd& H);
@@ -90,18 +101,30 @@ class ActiveSetQp {
   bool SetConstraints(const Eigen::MatrixXd& A);
   QpResult Solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const Start* start = nullptr,
                  const QpOptions& options = {}) const;
+  /// The same, into *out, whose storage is reused: in the steady state of a controller (the same
+  /// sizes, and `start` the previous result's x, active and factor) a solve allocates nothing
+  /// while its working set stays the same.
+  void Solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, const Start* start, const QpOptions& options,
+             QpResult* out) const;
 
  private:
-  QpResult Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& A, const Eigen::MatrixXd& At,
-               const Eigen::VectorXd& b, const Start* start, const QpOptions& options) const;
+  struct Workspace;
+  struct WorkspaceDeleter {
+    void operator()(Workspace* w) const;
+  };
+  void Run(const Eigen::VectorXd& g, const Eigen::MatrixXd& At, const Eigen::MatrixXd& Ab, const Eigen::VectorXd& anorm,
+           bool fixed_a, const Eigen::VectorXd& b, const Start* start, const QpOptions& options, QpResult* out) const;
 
   Eigen::MatrixXd H_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd L_;   ///< H = L Lᵀ
+  Eigen::MatrixXd Li_;  ///< L⁻¹ (lower triangular), for ḡ = L⁻¹ g and x = L⁻ᵀ w as products
   Eigen::MatrixXd A_;   ///< SetConstraints's A
   Eigen::MatrixXd At_;  ///< L⁻¹ Aᵀ: A's rows in w, as columns
+  Eigen::MatrixXd Ab_;  ///< Ā = A L⁻ᵀ = At_ᵀ, column-major for the product Ā w
   Eigen::VectorXd anorm_;        ///< the norms of At_'s columns
   std::uint64_t generation_{0};  ///< of SetConstraints: a factor of another A is not used
+  std::unique_ptr<Workspace, WorkspaceDeleter> work_;  ///< Solve's work storage (see the class)
 };
 
 class InteriorPointQp {

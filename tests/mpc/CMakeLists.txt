@@ -16,3 +16,7 @@ gradeflow_test(mpc_controller_test
 gradeflow_test(mpc_dcs_block_test
   SOURCES dcs_block_test.cc
   LIBS gradeflow_mpc)
+# An MPC sample allocates nothing in its steady state (malloc counted; skipped under sanitizers).
+gradeflow_test(mpc_sample_alloc_test
+  SOURCES sample_alloc_test.cc
+  LIBS gradeflow_mpc)

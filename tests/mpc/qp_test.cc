@@ -100,6 +100,52 @@ TEST(Qp, AWarmStartFromTheLastSolutionTakesFewerIterations) {
   EXPECT_LT(warm, cold / 2) << "warm " << warm << ", cold " << cold;
 }
 
+/// A chain of samples (g drifting, A fixed by SetConstraints) hot-started from each result, as
+/// the controller runs it: solved into one reused result and by the returning Solve, in two
+/// solvers, the answers are the same; so are a copy's, which does not take the original's
+/// factors. The factors handed out are two, in turn, while the working set changes.
+TEST(Qp, AHotStartChainIntoOneResultMatchesTheReturningSolveAndACopy) {
+  std::mt19937 gen(5);
+  std::normal_distribution<double> N(0, 1);
+  int with_factor = 0, reused = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    Qp q = RandomQp(gen, 10, 40);
+    if (trial % 5 == 0) q.b(3) = std::numeric_limits<double>::infinity();  // a row that bounds nothing
+    ActiveSetQp a, b;
+    ASSERT_TRUE(a.Setup(q.H) && a.SetConstraints(q.A));
+    ASSERT_TRUE(b.Setup(q.H) && b.SetConstraints(q.A));
+    QpResult into, returned;
+    ActiveSetQp::Start sa, sb;
+    const WorkingSetFactor* last = nullptr;
+    for (int k = 0; k < 30; ++k) {
+      for (int i = 0; i < q.g.size(); ++i) q.g(i) += 0.3 * N(gen);
+      a.Solve(q.g, q.b, k > 0 ? &sa : nullptr, {}, &into);
+      returned = b.Solve(q.g, q.b, k > 0 ? &sb : nullptr);
+      ASSERT_EQ(into.status, QpStatus::kOptimal) << into.message;
+      ASSERT_EQ(returned.status, QpStatus::kOptimal) << returned.message;
+      EXPECT_LE((into.x - returned.x).lpNorm<Eigen::Infinity>(), 1e-9 * (1 + into.x.lpNorm<Eigen::Infinity>()));
+      EXPECT_EQ(into.active, returned.active);
+      EXPECT_LE(into.residual, 1e-8 * (1 + q.b.cwiseAbs().cwiseMin(1e300).maxCoeff() + q.g.lpNorm<Eigen::Infinity>()));
+      if (into.factor) {
+        ++with_factor;
+        EXPECT_EQ(into.factor->rows.size(), into.active.size());
+        if (into.factor.get() == last) ++reused;
+        last = into.factor.get();
+      }
+      // A copy made now solves the next QP alike, from the same start (the original's factor
+      // is not its own: it factors the start's rows itself).
+      const ActiveSetQp copy = a;
+      const QpResult c = copy.Solve(q.g, q.b, k > 0 ? &sa : nullptr);
+      ASSERT_EQ(c.status, QpStatus::kOptimal);
+      EXPECT_LE((c.x - into.x).lpNorm<Eigen::Infinity>(), 1e-8 * (1 + into.x.lpNorm<Eigen::Infinity>()));
+      sa = {into.x, into.active, into.factor};
+      sb = {returned.x, returned.active, returned.factor};
+    }
+  }
+  EXPECT_GT(with_factor, 200);
+  EXPECT_GT(reused, 0) << "an unchanged working set should hand on its factor";
+}
+
 TEST(Qp, AnInfeasibleStartGoesThroughTheFeasibilityPhase) {
   std::mt19937 gen(11);
   std::normal_distribution<double> N(0, 1);
