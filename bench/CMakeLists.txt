@@ -9,6 +9,8 @@ gradeflow_target(gen_chart)
 
 if(GRADEFLOW_BENCH)
   find_package(benchmark REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(MODBUS_BENCH REQUIRED IMPORTED_TARGET libmodbus)
   add_executable(runtime_bench runtime_bench.cc)
   target_link_libraries(runtime_bench PRIVATE gradeflow_chartgen gradeflow_engine benchmark::benchmark)
   gradeflow_target(runtime_bench)
@@ -33,6 +35,10 @@ if(GRADEFLOW_BENCH)
   target_link_libraries(mpc_qp_replay PRIVATE gradeflow_mpc)
   gradeflow_target(mpc_qp_replay)
   gradeflow_target(mpc_bench)
+  # Field I/O over Modbus TCP (docs/io.md "Speed"): poll cycle and write latency.
+  add_executable(io_bench io_bench.cc)
+  target_link_libraries(io_bench PRIVATE gradeflow_io PkgConfig::MODBUS_BENCH)
+  gradeflow_target(io_bench)
 endif()
 
 # Web server load generator (bench/web_load.sh; docs/api.md "Performance").

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -15,6 +16,8 @@
 #include "charts/xml.h"
 #include "base/text.h"
 #include "cli/headless.h"
+#include "io/modbus_client.h"
+#include "io/modbus_map.h"
 #include "cli/interop.h"
 #include "cli/mpc_cli.h"
 #include "cli/optimize_cli.h"
@@ -98,6 +101,8 @@ struct RunArgs {
   std::string save_state;
   double speedup{0};
   cli::PlantArgs plant;  ///< --plant ...: run the chart against a simulated plant and its DCS
+  std::string io;        ///< --io modbus: run the chart against a device (docs/io.md)
+  std::string io_map;    ///< --map FILE: the device's map
 };
 
 int Run(const RunArgs& a) {
@@ -105,7 +110,27 @@ int Run(const RunArgs& a) {
   charts::TagCatalog catalog;
   cli::PlantSetup plant;
   const bool with_plant = !a.plant.plant.empty();
-  if (with_plant) {
+  const bool with_io = !a.io.empty();
+  io::ModbusMap io_map;
+  if (with_io) {
+    // The chart's tags are the map's points, and the client's status (docs/io.md).
+    std::vector<std::string> errors;
+    if (a.io != "modbus") {
+      std::cerr << "gradeflow run: --io " << a.io << ": the only field I/O is \"modbus\" (Modbus TCP)\n";
+      return cli::kExitUsage;
+    }
+    if (a.io_map.empty()) {
+      std::cerr << "gradeflow run: --io modbus needs --map FILE (the device and its registers)\n";
+      return cli::kExitUsage;
+    }
+    if (!io::LoadModbusMap(a.io_map, io::MapRole::kClient, &io_map, &errors) ||
+        !io::DeclareTags(io_map, &table, &errors)) {
+      for (const auto& e : errors) std::cerr << "gradeflow run: " << e << "\n";
+      return cli::kExitInvalidInput;
+    }
+    io::DeclareStatusTags(&table);
+    catalog = table.Catalog();
+  } else if (with_plant) {
     // The chart's tags are the plant's and the DCS's tag table (docs/plants.md "Tags").
     std::vector<std::string> errors;
     if (!cli::BuildPlant(a.plant, true, &table, &plant, &errors)) {
@@ -124,14 +149,14 @@ int Run(const RunArgs& a) {
   }
   std::vector<charts::Problem> problems;
   charts::ChartBuilder::Options opt;
-  opt.catalog = a.tags.empty() && !with_plant ? nullptr : &catalog;
+  opt.catalog = a.tags.empty() && !with_plant && !with_io ? nullptr : &catalog;
   auto chart = charts::LoadChartFile(a.chart, opt, &problems);
   PrintProblems(problems, !a.json);
   if (!chart) {
     std::cerr << a.chart << ": " << CountErrors(problems) << " error(s)\n";
     return cli::kExitInvalidInput;
   }
-  if (a.tags.empty() && !with_plant)
+  if (a.tags.empty() && !with_plant && !with_io)
     for (const auto& t : chart->tags()) table.Declare({t.name, charts::ValueType::kReal, "", "", {}, {}, 0});
 
   for (const auto& s : a.sets) {
@@ -168,6 +193,7 @@ int Run(const RunArgs& a) {
   ho.mode = *charts::ParseMode(a.mode);
   ho.trend_every = a.every;
   ho.speedup = a.speedup;
+  if (with_io && ho.speedup == 0) ho.speedup = 1;  // a device keeps the wall clock's time
   if (!a.script.empty()) {
     std::vector<std::string> errors;
     if (!cli::LoadScript(a.script, &ho.script, &errors)) {
@@ -221,6 +247,16 @@ int Run(const RunArgs& a) {
   if (with_plant) {
     process.emplace(plant.sim.get());
     sinks.process = &*process;
+  }
+  std::unique_ptr<io::ModbusClient> io_client;
+  std::optional<io::FieldProcess> io_process;
+  if (with_io) {
+    io_client = std::make_unique<io::ModbusClient>(io_map);
+    io_client->Start();
+    io_process.emplace(io_client.get(), &table, [&](double t, const std::string& what) {
+      std::cerr << std::setw(10) << FormatFixed(t, 3) << " s  io: " << what << "\n";
+    });
+    sinks.process = &*io_process;
   }
   auto result = cli::RunHeadless(instance.get(), ho, sinks);
 
@@ -330,6 +366,10 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     auto* run_plant = cli::AddPlantOptions(run, &ra.plant, true);
     run_plant->excludes(run->get_option("--tags"));
+    auto* run_io = run->add_option("--io", ra.io, "Field I/O instead of a simulated plant: modbus (docs/io.md)")
+                       ->check(CLI::IsMember({"modbus"}));
+    run_io->excludes(run_plant)->excludes(run->get_option("--tags"));
+    run->add_option("--map", ra.io_map, "With --io: the device and its registers (JSON, docs/io.md)")->needs(run_io);
   }
 
   cli::PlantArgs pa;
@@ -362,6 +402,10 @@ int main(int argc, char** argv) {
     simulate->add_option("--every", ss.every, "Trend sampling period (s, default 1)")
         ->check(CLI::PositiveNumber)->needs(sim_trend);
     simulate->add_flag("--json", ss.json, "Print a JSON summary");
+    auto* listen = simulate->add_option("--modbus-listen", ss.modbus_listen,
+                                        "Serve the plant as a Modbus TCP device on ADDR:PORT (docs/io.md)");
+    simulate->add_option("--map", ss.modbus_map, "With --modbus-listen: the tags it exposes (JSON)")->needs(listen);
+    listen->needs(simulate->get_option("--map"));
   }
 
   cli::OptimizeArgs oa;

@@ -1,15 +1,18 @@
 #include "cli/plant_cli.h"
 
-#include <iomanip>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "base/text.h"
 #include "cli/headless.h"
+#include "io/modbus_map.h"
+#include "io/modbus_server.h"
 #include "mpc/dcs_block.h"
 #include "plants/registry.h"
 
@@ -358,6 +361,41 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
     }
     WriteTrendHeader(trend, table);
   }
+  std::unique_ptr<io::ModbusServer> device;
+  double speedup = s.speedup;
+  if (!s.modbus_listen.empty()) {
+    // The plant as a Modbus TCP device (docs/io.md): paced by the wall clock (real time unless
+    // --speedup), requests answered between the scans.
+    const auto colon = s.modbus_listen.rfind(':');
+    int port = -1;
+    if (colon != std::string::npos) {
+      const std::string p = s.modbus_listen.substr(colon + 1);
+      auto r = std::from_chars(p.data(), p.data() + p.size(), port);
+      if (p.empty() || r.ec != std::errc() || r.ptr != p.data() + p.size() || port < 0 || port > 65535) port = -1;
+    }
+    if (port < 0) {
+      err << "gradeflow simulate: --modbus-listen " << s.modbus_listen << ": expected ADDRESS:PORT (e.g. 127.0.0.1:1502)\n";
+      return kExitUsage;
+    }
+    io::ModbusMap map;
+    std::vector<std::string> map_errors;
+    if (!io::LoadModbusMap(s.modbus_map, io::MapRole::kServer, &map, &map_errors)) {
+      for (const auto& e : map_errors) err << "gradeflow simulate: " << e << "\n";
+      return kExitInvalidInput;
+    }
+    std::string listen_error;
+    device = io::ModbusServer::Listen(s.modbus_listen.substr(0, colon), port, std::move(map), &table, "modbus",
+                                      &listen_error);
+    if (!device) {
+      err << "gradeflow simulate: " << listen_error << "\n";
+      return kExitInvalidInput;
+    }
+    device->set_on_refusal([&err](const std::string& what) { err << "gradeflow simulate: refused a Modbus write: " << what << "\n"; });
+    if (speedup == 0) speedup = 1;
+    err << "gradeflow simulate: Modbus TCP device on " << s.modbus_listen.substr(0, colon) << ":" << device->port()
+        << ", speedup " << FormatSignificant(speedup, 6) << "\n";
+    err.flush();
+  }
   const double every = s.every.value_or(1.0);
   const double until = *s.until;
   const double h = s.period, half = h / 2;
@@ -378,16 +416,20 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
         err << std::setw(10) << FormatFixed(now, 3) << " s  refused set: " << msg << "\n";
     }
     sim.Control();
+    if (device) device->Publish();
     if (trend.is_open() && now + half >= static_cast<double>(next_sample) * every) {
       WriteTrendRow(trend, now, table);
       last_sample = now;
       while (static_cast<double>(next_sample) * every <= now + half) ++next_sample;
     }
     if (now >= until - half) break;
-    if (s.speedup > 0) {
-      std::this_thread::sleep_until(
-          wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                      std::chrono::duration<double>(static_cast<double>(k + 1) * h / s.speedup)));
+    if (speedup > 0) {
+      const auto next = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(static_cast<double>(k + 1) * h / speedup));
+      if (device)
+        device->Serve(next, now);  // (what a client writes is in the tags before the next Control)
+      else
+        std::this_thread::sleep_until(next);
     }
     const auto st = sim.Advance(static_cast<double>(k + 1) * h);
     if (!st.ok) {

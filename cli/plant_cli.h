@@ -46,6 +46,8 @@ struct SimulateArgs {
   std::string trend;
   std::optional<double> every;
   bool json{false};
+  std::string modbus_listen;  ///< ADDR:PORT: serve the plant as a Modbus TCP device
+  std::string modbus_map;     ///< the tags it exposes
 };
 
 /// `gradeflow simulate --plant NAME ... --until T`: the plant and its DCS without a chart.

@@ -23,10 +23,12 @@ PACKAGES=(
   libsqlite3-dev                    # store: durable records (audit trail, runs, journal) in SQLite (WAL)
   libsodium-dev                     # store: Argon2id password hashes, HMAC-SHA-256 audit chain, random tokens
   libssl-dev                        # web: optional TLS (Boost.Asio SSL over OpenSSL)
+  libmodbus-dev                     # io: field I/O over Modbus TCP (client and server)
   openssl                           # tests: a self-signed certificate for the HTTPS/WSS test
   # tools
   libxml2-utils                     # xmllint: schema checks (tests/schema/check_examples.sh)
   python3
+  python3-pymodbus                  # tests: a Modbus TCP device to test the client against (tests/io/)
   python3-scipy python3-numpy       # benchmark only: bench/optimize_bench.sh runs the scipy reference beside gradeflow
   chromium                          # browser tests (playwright-core drives Debian's Chromium)
 )

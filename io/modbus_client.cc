@@ -1,0 +1,368 @@
+#include "io/modbus_client.h"
+
+#include <modbus.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "base/text.h"
+
+namespace gradeflow::io {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+template <std::size_t N>
+void CopyText(std::array<char, N>* to, const std::string& s) {
+  const std::size_t n = std::min(s.size(), N - 1);
+  std::memcpy(to->data(), s.data(), n);
+  (*to)[n] = '\0';
+}
+
+/// A Modbus exception from the device (it answered, and said no), rather than a failure of
+/// the connection or of the reply's framing.
+bool IsDeviceException(int err) {
+  return err > MODBUS_ENOBASE && err < MODBUS_ENOBASE + MODBUS_EXCEPTION_MAX;
+}
+
+std::string ErrorText(int err) { return modbus_strerror(err); }
+
+}  // namespace
+
+struct ModbusClient::Shared {
+  mutable std::mutex mu;
+  std::condition_variable cv;
+  bool stop{false};
+  std::vector<PointState> points;
+  std::vector<Clock::time_point> read_at;  ///< the last good read of each point
+  std::vector<std::array<std::uint16_t, 2>> pending;  ///< the registers of write_seq
+  Status status;
+  std::uint64_t seq{0};
+  bool wake{false};
+};
+
+ModbusClient::ModbusClient(ModbusMap map) : map_(std::move(map)), s_(std::make_unique<Shared>()) {
+  s_->points.resize(map_.points.size());
+  s_->read_at.assign(map_.points.size(), Clock::time_point{});
+  s_->pending.resize(map_.points.size());
+}
+
+ModbusClient::~ModbusClient() { Stop(); }
+
+void ModbusClient::Start() {
+  if (thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    s_->stop = false;
+  }
+  thread_ = std::thread([this] { Run(); });
+}
+
+void ModbusClient::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    s_->stop = true;
+  }
+  s_->cv.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void ModbusClient::Take(std::vector<PointState>* points, Status* status) const {
+  const auto now = Clock::now();
+  std::lock_guard<std::mutex> lock(s_->mu);
+  points->resize(s_->points.size());
+  for (std::size_t i = 0; i < s_->points.size(); ++i) {
+    (*points)[i] = s_->points[i];
+    (*points)[i].age = s_->read_at[i] == Clock::time_point{} ? 1e300 : Seconds(now - s_->read_at[i]);
+  }
+  *status = s_->status;
+}
+
+std::uint64_t ModbusClient::Write(int i, const std::array<std::uint16_t, 2>& regs) {
+  std::uint64_t seq = 0;
+  {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    seq = ++s_->seq;
+    s_->points[static_cast<std::size_t>(i)].write_seq = seq;
+    s_->pending[static_cast<std::size_t>(i)] = regs;
+    s_->wake = true;
+  }
+  s_->cv.notify_all();
+  return seq;
+}
+
+void ModbusClient::Run() {
+  const Device& dev = map_.device;
+  modbus_t* ctx = modbus_new_tcp(dev.host.c_str(), dev.port);
+  if (!ctx) {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    CopyText(&s_->status.last_error, "cannot make a Modbus TCP context for " + dev.host + ":" + std::to_string(dev.port));
+    return;
+  }
+  modbus_set_slave(ctx, dev.unit);
+  const auto timeout_us = static_cast<std::uint32_t>(std::lround(dev.timeout * 1e6));
+  modbus_set_response_timeout(ctx, timeout_us / 1000000, timeout_us % 1000000);
+  const std::string where = dev.host + ":" + std::to_string(dev.port);
+
+  bool connected = false;
+  double backoff = dev.reconnect_min;
+  std::vector<Clock::time_point> due(map_.groups.size(), Clock::now());
+  std::vector<std::uint16_t> regs(125);
+  std::vector<std::uint8_t> bits(2000);
+  // What the thread works on, outside the lock.
+  struct Job {
+    int point;
+    std::uint64_t seq;
+    std::array<std::uint16_t, 2> regs;
+  };
+  std::vector<Job> jobs;
+  jobs.reserve(map_.points.size());
+
+  // Marks the read points (all, or one request's) bad, with the reason.
+  auto fail_reads = [&](const std::vector<int>* only, const std::string& why) {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    if (only) {
+      for (int i : *only) s_->points[static_cast<std::size_t>(i)].quality = tags::Quality::kBad;
+    } else {
+      for (std::size_t i = 0; i < map_.points.size(); ++i)
+        if (Reads(map_.points[i].access)) s_->points[i].quality = tags::Quality::kBad;
+    }
+    ++s_->status.failed_polls;
+    CopyText(&s_->status.last_error, why);
+  };
+  auto disconnect = [&](const std::string& why) {
+    modbus_close(ctx);
+    connected = false;
+    fail_reads(nullptr, why);
+    std::lock_guard<std::mutex> lock(s_->mu);
+    s_->status.connected = false;
+  };
+  auto stopping = [&] {
+    std::lock_guard<std::mutex> lock(s_->mu);
+    return s_->stop;
+  };
+
+  while (!stopping()) {
+    if (!connected) {
+      if (modbus_connect(ctx) == -1) {
+        fail_reads(nullptr, "cannot connect to " + where + ": " + ErrorText(errno));
+        std::unique_lock<std::mutex> lock(s_->mu);
+        s_->cv.wait_for(lock, std::chrono::duration<double>(backoff), [&] { return s_->stop; });
+        backoff = std::min(2 * backoff, dev.reconnect_max);
+        continue;
+      }
+      connected = true;
+      backoff = dev.reconnect_min;
+      std::fill(due.begin(), due.end(), Clock::now());
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->status.connected = true;
+      ++s_->status.connects;
+      s_->status.last_error[0] = '\0';
+    }
+
+    // Writes first: what an operator or a chart changed goes out before the next poll.
+    jobs.clear();
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->wake = false;
+      for (std::size_t i = 0; i < map_.points.size(); ++i) {
+        const PointState& p = s_->points[i];
+        if (p.write_seq > p.written_seq) jobs.push_back({static_cast<int>(i), p.write_seq, s_->pending[i]});
+      }
+    }
+    for (const Job& job : jobs) {
+      if (!connected) break;
+      const Point& p = map_.points[static_cast<std::size_t>(job.point)];
+      int rc = 0;
+      if (p.table == Table::kCoil)
+        rc = modbus_write_bit(ctx, p.address, job.regs[0] != 0 ? 1 : 0);
+      else if (Width(p.encoding) == 1)
+        rc = modbus_write_register(ctx, p.address, job.regs[0]);
+      else
+        rc = modbus_write_registers(ctx, p.address, 2, job.regs.data());
+      if (rc == -1) {
+        const int err = errno;
+        if (!IsDeviceException(err)) {
+          disconnect("writing " + p.tag + " (" + TableName(p.table) + " " + std::to_string(p.address) +
+                     "): " + ErrorText(err));
+          break;  // (kept: written after the reconnect)
+        }
+        std::lock_guard<std::mutex> lock(s_->mu);
+        PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
+        ps.written_seq = std::max(ps.written_seq, job.seq);
+        ps.refused_seq = job.seq;
+        CopyText(&ps.refusal, std::string("the device refused the write: ") + ErrorText(err));
+        ++s_->status.refused_writes;
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(s_->mu);
+      PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
+      ps.written_seq = std::max(ps.written_seq, job.seq);
+      ++s_->status.writes;
+    }
+    if (!connected) continue;
+
+    // Polls of the groups that are due.
+    const auto now = Clock::now();
+    for (std::size_t g = 0; g < map_.groups.size() && connected; ++g) {
+      if (now < due[g]) continue;
+      const Group& group = map_.groups[g];
+      due[g] += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(group.period));
+      if (due[g] < now) due[g] = now;  // (late: no burst of catch-up polls)
+      for (const ReadBlock& b : group.reads) {
+        int rc = 0;
+        switch (b.table) {
+          case Table::kCoil: rc = modbus_read_bits(ctx, b.address, b.count, bits.data()); break;
+          case Table::kDiscreteInput: rc = modbus_read_input_bits(ctx, b.address, b.count, bits.data()); break;
+          case Table::kHoldingRegister: rc = modbus_read_registers(ctx, b.address, b.count, regs.data()); break;
+          case Table::kInputRegister: rc = modbus_read_input_registers(ctx, b.address, b.count, regs.data()); break;
+        }
+        if (rc == -1) {
+          const int err = errno;
+          const std::string why = std::string("reading ") + TableName(b.table) + " " + std::to_string(b.address) + "–" +
+                                  std::to_string(b.address + b.count - 1) + " from " + where + ": " + ErrorText(err);
+          if (IsDeviceException(err)) {
+            fail_reads(&b.points, why);
+            continue;
+          }
+          disconnect(why);
+          break;
+        }
+        const auto at = Clock::now();
+        std::lock_guard<std::mutex> lock(s_->mu);
+        ++s_->status.polls;
+        for (int i : b.points) {
+          const Point& p = map_.points[static_cast<std::size_t>(i)];
+          PointState& ps = s_->points[static_cast<std::size_t>(i)];
+          if (ps.write_seq > ps.written_seq) continue;  // a write on its way: its value, not the old one
+          const int off = p.address - b.address;
+          ps.value = IsBitTable(p.table) ? DecodeBit(bits[static_cast<std::size_t>(off)])
+                                         : DecodeRegisters(p, regs.data() + off);
+          ps.quality = tags::Quality::kGood;
+          s_->read_at[static_cast<std::size_t>(i)] = at;
+        }
+      }
+    }
+    if (!connected) continue;
+
+    // Until the next group is due, or a write is queued.
+    auto next = *std::min_element(due.begin(), due.end());
+    std::unique_lock<std::mutex> lock(s_->mu);
+    s_->cv.wait_until(lock, next, [&] { return s_->stop || s_->wake; });
+  }
+  modbus_close(ctx);
+  modbus_free(ctx);
+}
+
+// ---- The process -------------------------------------------------------------------------------
+
+void DeclareStatusTags(tags::TagTable* table) {
+  const std::size_t c = table->Declare({"io.connected", ValueType::kBool, "", "the Modbus device is connected", {}, {}, 0});
+  table->SetReadOnly(c, "is the state of the device connection");
+  const std::size_t f = table->Declare({"io.failed_polls", ValueType::kInt, "", "Modbus requests that failed", {}, {}, 0});
+  table->SetReadOnly(f, "is counted by the Modbus client");
+  const std::size_t r = table->Declare({"io.refused_writes", ValueType::kInt, "", "writes the device refused", {}, {}, 0});
+  table->SetReadOnly(r, "is counted by the Modbus client");
+}
+
+FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
+                           std::function<void(double, const std::string&)> report)
+    : client_(client), table_(table), report_(std::move(report)) {
+  const auto& pts = client_->map().points;
+  tag_.resize(pts.size());
+  sent_.resize(pts.size());
+  reported_refusal_.assign(pts.size(), 0);
+  pending_since_down_.assign(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const auto t = table_->Find(pts[i].tag);
+    if (!t) throw std::invalid_argument("FieldProcess: the table has no tag " + pts[i].tag + " of the map");
+    tag_[i] = *t;
+    sent_[i] = table_->value(*t);
+  }
+  const auto c = table_->Find("io.connected"), f = table_->Find("io.failed_polls"), r = table_->Find("io.refused_writes");
+  have_status_tags_ = c && f && r;
+  if (have_status_tags_) connected_tag_ = *c, failed_tag_ = *f, refused_tag_ = *r;
+  points_.reserve(pts.size());
+}
+
+bool FieldProcess::Advance(double t, const char** /*message*/) {
+  now_ = t;
+  client_->Take(&points_, &status_);
+  const auto& pts = client_->map().points;
+  const auto& groups = client_->map().groups;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Point& p = pts[i];
+    const ModbusClient::PointState& s = points_[i];
+    if (s.refused_seq > reported_refusal_[i]) {
+      reported_refusal_[i] = s.refused_seq;
+      table_->SetQuality(tag_[i], tags::Quality::kBad);
+      if (report_) report_(t, "write of " + p.tag + " refused: " + s.refusal.data());
+    }
+    if (pending_since_down_[i] != 0 && s.written_seq >= pending_since_down_[i]) {
+      if (report_ && s.refused_seq < pending_since_down_[i])
+        report_(t, "write of " + p.tag + " = " + FormatSignificant(sent_[i], 10) + " confirmed after the reconnect");
+      pending_since_down_[i] = 0;
+    }
+    if (!Reads(p.access)) continue;
+    if (s.write_seq > s.written_seq) continue;  // our write is on its way: keep the tag as written
+    tags::Quality q = s.quality;
+    const double period = groups[static_cast<std::size_t>(p.group)].period;
+    if (q == tags::Quality::kGood && s.age > 3 * period + client_->map().device.timeout) q = tags::Quality::kStale;
+    if (q != tags::Quality::kBad) {
+      if (first_ || table_->value(tag_[i]) != s.value || table_->quality(tag_[i]) != tags::Quality::kGood)
+        table_->Write(tag_[i], s.value, t, "io");
+      sent_[i] = table_->value(tag_[i]);  // (a read-back is not a change to write)
+    }
+    table_->SetQuality(tag_[i], q);
+  }
+  if (status_.connected != last_status_.connected || first_) {
+    if (report_ && !first_)
+      report_(t, status_.connected ? "Modbus device " + client_->map().device.host + ":" +
+                                         std::to_string(client_->map().device.port) + " connected"
+                                   : std::string("Modbus device lost: ") + status_.last_error.data());
+  }
+  if (have_status_tags_) {
+    table_->Write(connected_tag_, status_.connected ? 1 : 0, t, "io");
+    table_->Write(failed_tag_, static_cast<double>(status_.failed_polls), t, "io");
+    table_->Write(refused_tag_, static_cast<double>(status_.refused_writes), t, "io");
+  }
+  last_status_ = status_;
+  first_ = false;
+  return true;
+}
+
+void FieldProcess::Control() {
+  const auto& pts = client_->map().points;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Point& p = pts[i];
+    if (!Writes(p.access)) continue;
+    const double v = table_->value(tag_[i]);
+    if (v == sent_[i]) continue;
+    sent_[i] = v;
+    std::array<std::uint16_t, 2> regs{};
+    std::string why;
+    bool ok = false;
+    if (IsBitTable(p.table)) {
+      std::uint8_t bit = 0;
+      ok = EncodeBit(p, v, &bit, &why);
+      regs[0] = bit;
+    } else {
+      ok = EncodeRegisters(p, v, regs.data(), &why);
+    }
+    if (!ok) {
+      table_->SetQuality(tag_[i], tags::Quality::kBad);
+      if (report_) report_(now_, "write of " + p.tag + " not sent: " + why);
+      continue;
+    }
+    const std::uint64_t seq = client_->Write(static_cast<int>(i), regs);
+    if (!status_.connected) pending_since_down_[i] = seq;
+  }
+}
+
+}  // namespace gradeflow::io

@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// Field I/O over Modbus TCP, the server side (docs/io.md): tags of a tag table exposed as a
+/// Modbus device. `gradeflow simulate --modbus-listen` makes the simulated plant and its DCS
+/// such a device, so that a chart reaches it over Modbus as it would a PLC.
+///
+/// Reads are answered from an image of the mapped tags, refreshed by Publish(). A write (function
+/// codes 5, 6, 15, 16) is checked whole before anything of it is applied: every register or bit
+/// it touches belongs to a point the map marks writable, a 32-bit point is written whole, and
+/// every value goes through the tag table's checked write (bounds, ownership, locks) as
+/// `writer`. A write that fails any check is answered with a Modbus exception (illegal data
+/// address or value) and changes nothing. A request that does not parse closes its connection.
+/// Not thread-safe: one thread calls Publish and Serve (the simulation's).
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/modbus_map.h"
+#include "tags/tag_table.h"
+
+namespace gradeflow::io {
+
+class ModbusServer {
+ public:
+  struct Stats {
+    std::uint64_t requests{0}, writes{0}, refused{0}, connections{0}, dropped{0};
+  };
+
+  /// Listens on address:port (numeric IPv4; "127.0.0.1" by default at the command line).
+  /// @returns null with the reason in *error (the map's tags missing, the port taken).
+  static std::unique_ptr<ModbusServer> Listen(const std::string& address, int port, ModbusMap map,
+                                              tags::TagTable* table, std::string writer, std::string* error);
+  ~ModbusServer();
+  ModbusServer(const ModbusServer&) = delete;
+  ModbusServer& operator=(const ModbusServer&) = delete;
+
+  /// The mapped tags into the image that reads are answered from.
+  void Publish();
+  /// Answers requests until `deadline`; `now` stamps the tags written.
+  void Serve(std::chrono::steady_clock::time_point deadline, double now);
+
+  int port() const { return port_; }
+  const Stats& stats() const { return stats_; }
+  /// Called for each refused write, with the reason (may be empty).
+  void set_on_refusal(std::function<void(const std::string&)> f) { on_refusal_ = std::move(f); }
+
+ private:
+  ModbusServer() = default;
+  bool HandleWrite(const std::uint8_t* req, int length, double now, int* exception);
+
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  ModbusMap map_;
+  tags::TagTable* table_{nullptr};
+  std::string writer_;
+  std::vector<std::size_t> tag_;  ///< per point
+  int port_{0};
+  Stats stats_;
+  std::function<void(const std::string&)> on_refusal_;
+};
+
+}  // namespace gradeflow::io
