@@ -1,6 +1,7 @@
 #include "io/modbus_server.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <modbus.h>
 #include <netinet/in.h>
 #include <sys/select.h>
@@ -20,7 +21,7 @@ namespace gradeflow::io {
 
 namespace {
 
-constexpr std::size_t kMaxConnections = 16;
+constexpr std::size_t kMaxConnections = 32;
 
 int Table4(Table t) { return static_cast<int>(t); }
 
@@ -89,11 +90,12 @@ std::unique_ptr<ModbusServer> ModbusServer::Listen(const std::string& address, i
   modbus_set_indication_timeout(im.ctx, 0, 200000);
   modbus_set_byte_timeout(im.ctx, 0, 50000);   // (and between the bytes of one request)
   modbus_set_response_timeout(im.ctx, 0, 50000);
-  im.listen_fd = modbus_tcp_listen(im.ctx, 8);
+  im.listen_fd = modbus_tcp_listen(im.ctx, 256);
   if (im.listen_fd < 0) {
     *error = "cannot listen on " + address + ":" + std::to_string(port) + ": " + modbus_strerror(errno);
     return nullptr;
   }
+  ::fcntl(im.listen_fd, F_SETFL, ::fcntl(im.listen_fd, F_GETFL) | O_NONBLOCK);
   sockaddr_in sa{};
   socklen_t len = sizeof sa;
   if (::getsockname(im.listen_fd, reinterpret_cast<sockaddr*>(&sa), &len) == 0) s->port_ = ntohs(sa.sin_port);
@@ -258,9 +260,12 @@ void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double 
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return;  // the deadline (or an error of select: try again next time)
     if (FD_ISSET(im.listen_fd, &rd)) {
-      int lfd = im.listen_fd;
-      const int fd = modbus_tcp_accept(im.ctx, &lfd);
-      if (fd >= 0) {
+      // Every connection waiting, so that the backlog never fills (a client's SYN would then
+      // wait for its retransmission, a second later). Not modbus_tcp_accept: on a failed accept
+      // it closes the listening socket.
+      for (;;) {
+        const int fd = ::accept4(im.listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
+        if (fd < 0) break;  // (EAGAIN: none left; anything else: try again at the next select)
         if (im.clients.size() >= kMaxConnections) {
           ::close(fd);
           ++stats_.dropped;
@@ -292,15 +297,35 @@ void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double 
         case MODBUS_FC_READ_COILS:
         case MODBUS_FC_READ_DISCRETE_INPUTS:
         case MODBUS_FC_READ_HOLDING_REGISTERS:
-        case MODBUS_FC_READ_INPUT_REGISTERS:
-          modbus_reply(im.ctx, query, rc, im.mapping);
+        case MODBUS_FC_READ_INPUT_REGISTERS: {
+          // Checked here rather than by modbus_reply, which answers a bad quantity or address
+          // only after sleeping its response timeout (to flush the line): that would hold the
+          // simulation.
+          const Table table = fc == MODBUS_FC_READ_COILS               ? Table::kCoil
+                              : fc == MODBUS_FC_READ_DISCRETE_INPUTS    ? Table::kDiscreteInput
+                              : fc == MODBUS_FC_READ_HOLDING_REGISTERS ? Table::kHoldingRegister
+                                                                        : Table::kInputRegister;
+          const int address = rc >= h + 5 ? (query[h + 1] << 8) | query[h + 2] : -1;
+          const int count = rc >= h + 5 ? (query[h + 3] << 8) | query[h + 4] : -1;
+          const int max = IsBitTable(table) ? MODBUS_MAX_READ_BITS : MODBUS_MAX_READ_REGISTERS;
+          const int t = Table4(table);
+          if (count < 1 || count > max) {
+            ++stats_.refused;
+            modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+          } else if (address < im.start[t] || address + count > im.start[t] + im.count[t]) {
+            ++stats_.refused;
+            modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+          } else {
+            modbus_reply(im.ctx, query, rc, im.mapping);
+          }
           break;
+        }
         case MODBUS_FC_WRITE_SINGLE_COIL:
         case MODBUS_FC_WRITE_SINGLE_REGISTER:
         case MODBUS_FC_WRITE_MULTIPLE_COILS:
         case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: {
           int exception = 0;
-          if (HandleWrite(query, rc, now, &exception)) {
+          if (HandleWrite(query, rc, now, &exception)) {  // (every value and address checked: no flush)
             ++stats_.writes;
             modbus_reply(im.ctx, query, rc, im.mapping);
           } else {

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <bit>
 #include <cerrno>
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -148,7 +149,8 @@ TEST(ModbusServer, MalformedRequestsNeitherStopItNorTouchATag) {
   ASSERT_TRUE(f.server);
   std::mt19937 gen(9);
   std::uniform_int_distribution<int> byte(0, 255), len(1, 300);
-  for (int k = 0; k < 60; ++k) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 120; ++k) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in sa{};
     sa.sin_family = AF_INET;
@@ -167,9 +169,24 @@ TEST(ModbusServer, MalformedRequestsNeitherStopItNorTouchATag) {
     if (k % 2) ::shutdown(fd, SHUT_WR);
     ::close(fd);
   }
-  modbus_t* c = Connect(f.server->port());
+  // The server still answers. (A burst of connections beyond its limit is dropped, as a
+  // client may be in it: it connects again, as a SCADA does.)
+  modbus_t* c = nullptr;
   std::uint16_t r[6];
-  ASSERT_EQ(modbus_read_registers(c, 0, 6, r), 6) << "the server still answers";
+  int got = -1;
+  for (int attempt = 0; attempt < 20 && got != 6; ++attempt) {
+    if (c) {
+      modbus_close(c);
+      modbus_free(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    c = Connect(f.server->port());
+    got = modbus_read_registers(c, 0, 6, r);
+  }
+  ASSERT_EQ(got, 6) << "the server does not answer any more";
+  // Nothing of it waited out a timeout: 120 connections in well under 120 · 50 ms (libmodbus's
+  // flush after a bad request, or a client's SYN retransmitted from a full backlog).
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   EXPECT_FLOAT_EQ(modbus_get_float_abcd(r), 7.0f);
   modbus_close(c);
   modbus_free(c);
