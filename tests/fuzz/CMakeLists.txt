@@ -38,3 +38,6 @@ gradeflow_fuzzer(fuzz_ws gradeflow_web)
 foreach(t fuzz_request fuzz_ws)
   target_compile_definitions(${t} PRIVATE GRADEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The Modbus TCP server (io/modbus_server.h): raw bytes on a connection.
+gradeflow_fuzzer(fuzz_modbus gradeflow_io)

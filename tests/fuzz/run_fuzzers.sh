@@ -14,7 +14,7 @@
 # (-fsanitize=fuzzer-no-link gives the libraries coverage instrumentation without a second main;
 # the fuzz targets themselves link with -fsanitize=fuzzer,address,undefined.)
 #
-# TARGETs default to fuzz_loader, fuzz_expression, fuzz_request and fuzz_ws, run GRADEFLOW_JOBS
+# TARGETs default to fuzz_loader, fuzz_expression, fuzz_request, fuzz_ws and fuzz_modbus, run GRADEFLOW_JOBS
 # (default 2) at a time. Each runs SECONDS s
 # (-max_total_time) with -timeout=10 -rss_limit_mb=2048 -detect_leaks=1, on a copy of
 # tests/fuzz/corpus/<name> (the seed corpus is not modified), with tests/fuzz/<name>.dict.
@@ -35,7 +35,7 @@ build="$(cd "$1" && pwd)" || exit 2
 seconds="$2"
 shift 2
 targets=("$@")
-((${#targets[@]})) || targets=(fuzz_loader fuzz_expression fuzz_request fuzz_ws)
+((${#targets[@]})) || targets=(fuzz_loader fuzz_expression fuzz_request fuzz_ws fuzz_modbus)
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:symbolize=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:print_stacktrace=1}"
