@@ -9,7 +9,6 @@
 // Build: tests/fuzz/CMakeLists.txt (GRADEFLOW_FUZZ=ON); run: tests/fuzz/run_fuzzers.sh.
 
 #include <arpa/inet.h>
-#include <modbus.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
