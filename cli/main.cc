@@ -259,6 +259,13 @@ int Run(const RunArgs& a) {
     sinks.process = &*io_process;
   }
   auto result = cli::RunHeadless(instance.get(), ho, sinks);
+  if (io_client) {
+    // The last scan's writes go out before the connection closes; what the device never got
+    // is said.
+    io_client->Stop();
+    for (const auto& tag : io_client->Unconfirmed())
+      std::cerr << "gradeflow run: io: the write of " << tag << " was not confirmed by the device before the end\n";
+  }
 
   if (!a.save_state.empty()) {
     std::ofstream st(a.save_state);

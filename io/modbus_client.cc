@@ -99,22 +99,27 @@ std::uint64_t ModbusClient::Write(int i, const std::array<std::uint16_t, 2>& reg
 
 void ModbusClient::Run() {
   const Device& dev = map_.device;
-  modbus_t* ctx = modbus_new_tcp(dev.host.c_str(), dev.port);
+  const std::string port_text = std::to_string(dev.port);
+  // (_pi: the host may be a name, resolved by getaddrinfo at each connect.)
+  modbus_t* ctx = modbus_new_tcp_pi(dev.host.c_str(), port_text.c_str());
   if (!ctx) {
     std::lock_guard<std::mutex> lock(s_->mu);
-    CopyText(&s_->status.last_error, "cannot make a Modbus TCP context for " + dev.host + ":" + std::to_string(dev.port));
+    CopyText(&s_->status.last_error, "cannot make a Modbus TCP context for " + dev.host + ":" + port_text);
+    s_->status.gave_up = true;
     return;
   }
   modbus_set_slave(ctx, dev.unit);
   const auto timeout_us = static_cast<std::uint32_t>(std::lround(dev.timeout * 1e6));
   modbus_set_response_timeout(ctx, timeout_us / 1000000, timeout_us % 1000000);
-  const std::string where = dev.host + ":" + std::to_string(dev.port);
+  const std::string where = dev.host + ":" + port_text;
 
   bool connected = false;
   double backoff = dev.reconnect_min;
+  bool backoff_due = false;  ///< the last connection failed before any request succeeded on it
   std::vector<Clock::time_point> due(map_.groups.size(), Clock::now());
   std::vector<std::uint16_t> regs(125);
   std::vector<std::uint8_t> bits(2000);
+  std::vector<int> link_failures(map_.points.size(), 0);  ///< of each point's pending write
   // What the thread works on, outside the lock.
   struct Job {
     int point;
@@ -143,30 +148,16 @@ void ModbusClient::Run() {
     std::lock_guard<std::mutex> lock(s_->mu);
     s_->status.connected = false;
   };
+  auto succeeded = [&] {  // a request went through: the link is good
+    backoff = dev.reconnect_min;
+    backoff_due = false;
+  };
   auto stopping = [&] {
     std::lock_guard<std::mutex> lock(s_->mu);
     return s_->stop;
   };
-
-  while (!stopping()) {
-    if (!connected) {
-      if (modbus_connect(ctx) == -1) {
-        fail_reads(nullptr, "cannot connect to " + where + ": " + ErrorText(errno));
-        std::unique_lock<std::mutex> lock(s_->mu);
-        s_->cv.wait_for(lock, std::chrono::duration<double>(backoff), [&] { return s_->stop; });
-        backoff = std::min(2 * backoff, dev.reconnect_max);
-        continue;
-      }
-      connected = true;
-      backoff = dev.reconnect_min;
-      std::fill(due.begin(), due.end(), Clock::now());
-      std::lock_guard<std::mutex> lock(s_->mu);
-      s_->status.connected = true;
-      ++s_->status.connects;
-      s_->status.last_error[0] = '\0';
-    }
-
-    // Writes first: what an operator or a chart changed goes out before the next poll.
+  // The queued writes, sent. @returns false when the connection was lost.
+  auto send_writes = [&] {
     jobs.clear();
     {
       std::lock_guard<std::mutex> lock(s_->mu);
@@ -177,7 +168,6 @@ void ModbusClient::Run() {
       }
     }
     for (const Job& job : jobs) {
-      if (!connected) break;
       const Point& p = map_.points[static_cast<std::size_t>(job.point)];
       int rc = 0;
       if (p.table == Table::kCoil)
@@ -186,27 +176,81 @@ void ModbusClient::Run() {
         rc = modbus_write_register(ctx, p.address, job.regs[0]);
       else
         rc = modbus_write_registers(ctx, p.address, 2, job.regs.data());
-      if (rc == -1) {
-        const int err = errno;
-        if (!IsDeviceException(err)) {
-          disconnect("writing " + p.tag + " (" + TableName(p.table) + " " + std::to_string(p.address) +
-                     "): " + ErrorText(err));
-          break;  // (kept: written after the reconnect)
+      const int err = rc == -1 ? errno : 0;
+      // Acknowledge (05): accepted, to be carried out. Busy (06) and the gateway's path or
+      // target (0A, 0B): try again later, the connection is fine.
+      if (err == EMBXSBUSY || err == EMBXGPATH || err == EMBXGTAR) {
+        succeeded();
+        continue;
+      }
+      if (rc == -1 && !IsDeviceException(err)) {
+        const std::string why = "writing " + p.tag + " (" + TableName(p.table) + " " + std::to_string(p.address) +
+                                "): " + ErrorText(err);
+        auto& n = link_failures[static_cast<std::size_t>(job.point)];
+        if (++n >= 3) {
+          // A write that breaks the connection every time it is sent: given up, so that the
+          // polls go on (reported as a refusal).
+          n = 0;
+          std::lock_guard<std::mutex> lock(s_->mu);
+          PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
+          ps.written_seq = std::max(ps.written_seq, job.seq);
+          ps.refused_seq = job.seq;
+          CopyText(&ps.refusal, "given up after 3 attempts, each losing the connection: " + ErrorText(err));
+          ++s_->status.refused_writes;
         }
-        std::lock_guard<std::mutex> lock(s_->mu);
-        PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
-        ps.written_seq = std::max(ps.written_seq, job.seq);
+        disconnect(why);
+        return false;  // (kept: written after the reconnect)
+      }
+      succeeded();
+      link_failures[static_cast<std::size_t>(job.point)] = 0;
+      std::lock_guard<std::mutex> lock(s_->mu);
+      PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
+      ps.written_seq = std::max(ps.written_seq, job.seq);
+      if (rc == -1 && err != EMBXACK) {
         ps.refused_seq = job.seq;
         CopyText(&ps.refusal, std::string("the device refused the write: ") + ErrorText(err));
         ++s_->status.refused_writes;
         continue;
       }
-      std::lock_guard<std::mutex> lock(s_->mu);
-      PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
-      ps.written_seq = std::max(ps.written_seq, job.seq);
       ++s_->status.writes;
+      if (job.seq == ps.write_seq) {
+        // The tag keeps what was written until a poll says otherwise (not the reading from
+        // before the write).
+        ps.value = IsBitTable(p.table) ? DecodeBit(static_cast<std::uint8_t>(job.regs[0])) : DecodeRegisters(p, job.regs.data());
+      }
     }
-    if (!connected) continue;
+    return true;
+  };
+
+  while (!stopping()) {
+    if (!connected) {
+      if (backoff_due) {
+        // The last connection was lost before anything went through on it (a device that
+        // accepts and drops at once): wait before the next attempt too.
+        std::unique_lock<std::mutex> lock(s_->mu);
+        s_->cv.wait_for(lock, std::chrono::duration<double>(backoff), [&] { return s_->stop; });
+        backoff = std::min(2 * backoff, dev.reconnect_max);
+        if (s_->stop) break;
+      }
+      if (modbus_connect(ctx) == -1) {
+        fail_reads(nullptr, "cannot connect to " + where + ": " + ErrorText(errno));
+        std::unique_lock<std::mutex> lock(s_->mu);
+        s_->cv.wait_for(lock, std::chrono::duration<double>(backoff), [&] { return s_->stop; });
+        backoff = std::min(2 * backoff, dev.reconnect_max);
+        backoff_due = false;
+        continue;
+      }
+      connected = true;
+      backoff_due = true;  // (until a request succeeds)
+      std::fill(due.begin(), due.end(), Clock::now());
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->status.connected = true;
+      ++s_->status.connects;
+      s_->status.last_error[0] = '\0';
+    }
+
+    // Writes first: what an operator or a chart changed goes out before the next poll.
+    if (!send_writes()) continue;
 
     // Polls of the groups that are due.
     const auto now = Clock::now();
@@ -228,12 +272,14 @@ void ModbusClient::Run() {
           const std::string why = std::string("reading ") + TableName(b.table) + " " + std::to_string(b.address) + "–" +
                                   std::to_string(b.address + b.count - 1) + " from " + where + ": " + ErrorText(err);
           if (IsDeviceException(err)) {
+            succeeded();
             fail_reads(&b.points, why);
             continue;
           }
           disconnect(why);
           break;
         }
+        succeeded();
         const auto at = Clock::now();
         std::lock_guard<std::mutex> lock(s_->mu);
         ++s_->status.polls;
@@ -244,7 +290,8 @@ void ModbusClient::Run() {
           const int off = p.address - b.address;
           ps.value = IsBitTable(p.table) ? DecodeBit(bits[static_cast<std::size_t>(off)])
                                          : DecodeRegisters(p, regs.data() + off);
-          ps.quality = tags::Quality::kGood;
+          // (A register that is not a number, a NaN float, is no reading.)
+          ps.quality = std::isfinite(ps.value) ? tags::Quality::kGood : tags::Quality::kBad;
           s_->read_at[static_cast<std::size_t>(i)] = at;
         }
       }
@@ -256,8 +303,19 @@ void ModbusClient::Run() {
     std::unique_lock<std::mutex> lock(s_->mu);
     s_->cv.wait_until(lock, next, [&] { return s_->stop || s_->wake; });
   }
+  // What was queued last (the last scan's writes) goes out before the thread ends, if the
+  // device is there; what is left is ModbusClient::Unconfirmed()'s.
+  if (connected) send_writes();
   modbus_close(ctx);
   modbus_free(ctx);
+}
+
+std::vector<std::string> ModbusClient::Unconfirmed() const {
+  std::vector<std::string> out;
+  std::lock_guard<std::mutex> lock(s_->mu);
+  for (std::size_t i = 0; i < s_->points.size(); ++i)
+    if (s_->points[i].write_seq > s_->points[i].written_seq) out.push_back(map_.points[i].tag);
+  return out;
 }
 
 // ---- The process -------------------------------------------------------------------------------
@@ -271,6 +329,11 @@ void DeclareStatusTags(tags::TagTable* table) {
   table->SetReadOnly(r, "is counted by the Modbus client");
 }
 
+namespace {
+/// The same value (NaN is NaN): a change is what there is to write.
+bool Same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+}  // namespace
+
 FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
                            std::function<void(double, const std::string&)> report)
     : client_(client), table_(table), report_(std::move(report)) {
@@ -279,11 +342,14 @@ FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
   sent_.resize(pts.size());
   reported_refusal_.assign(pts.size(), 0);
   pending_since_down_.assign(pts.size(), 0);
+  confirmed_.assign(pts.size(), 0);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const auto t = table_->Find(pts[i].tag);
     if (!t) throw std::invalid_argument("FieldProcess: the table has no tag " + pts[i].tag + " of the map");
     tag_[i] = *t;
-    sent_[i] = table_->value(*t);
+    // A written point's tag that someone has written already (`run --set`) is sent at the first
+    // scan; one nobody wrote is not (the device keeps what it has).
+    sent_[i] = Writes(pts[i].access) && !table_->owner(*t).empty() ? std::nan("") : table_->value(*t);
   }
   const auto c = table_->Find("io.connected"), f = table_->Find("io.failed_polls"), r = table_->Find("io.refused_writes");
   have_status_tags_ = c && f && r;
@@ -309,23 +375,43 @@ bool FieldProcess::Advance(double t, const char** /*message*/) {
         report_(t, "write of " + p.tag + " = " + FormatSignificant(sent_[i], 10) + " confirmed after the reconnect");
       pending_since_down_[i] = 0;
     }
-    if (!Reads(p.access)) continue;
-    if (s.write_seq > s.written_seq) continue;  // our write is on its way: keep the tag as written
+    if (!Reads(p.access)) {
+      // A written point's tag is good once the device has confirmed what it holds.
+      if (s.written_seq > confirmed_[i] && s.written_seq == s.write_seq && s.refused_seq < s.written_seq) {
+        confirmed_[i] = s.written_seq;
+        table_->SetQuality(tag_[i], tags::Quality::kGood);
+      }
+      continue;
+    }
     tags::Quality q = s.quality;
     const double period = groups[static_cast<std::size_t>(p.group)].period;
     if (q == tags::Quality::kGood && s.age > 3 * period + client_->map().device.timeout) q = tags::Quality::kStale;
+    if (s.write_seq > s.written_seq) {
+      // Our write is on its way: the tag keeps the value written; only a lost device shows.
+      if (!status_.connected) table_->SetQuality(tag_[i], tags::Quality::kBad);
+      continue;
+    }
     if (q != tags::Quality::kBad) {
-      if (first_ || table_->value(tag_[i]) != s.value || table_->quality(tag_[i]) != tags::Quality::kGood)
+      if (first_ || !Same(table_->value(tag_[i]), s.value) || table_->quality(tag_[i]) != tags::Quality::kGood)
         table_->Write(tag_[i], s.value, t, "io");
       sent_[i] = table_->value(tag_[i]);  // (a read-back is not a change to write)
     }
     table_->SetQuality(tag_[i], q);
   }
-  if (status_.connected != last_status_.connected || first_) {
-    if (report_ && !first_)
-      report_(t, status_.connected ? "Modbus device " + client_->map().device.host + ":" +
-                                         std::to_string(client_->map().device.port) + " connected"
-                                   : std::string("Modbus device lost: ") + status_.last_error.data());
+  if (report_) {
+    const auto& dev = client_->map().device;
+    const std::string where = dev.host + ":" + std::to_string(dev.port);
+    if (status_.connected && !last_status_.connected) {
+      if (!first_ || status_.connects > 0) report_(t, "Modbus device " + where + " connected");
+      reported_failure_ = false;
+    } else if (!status_.connected && last_status_.connected && !first_) {
+      report_(t, std::string("Modbus device lost: ") + status_.last_error.data());
+      reported_failure_ = true;
+    } else if (!status_.connected && !reported_failure_ && status_.last_error[0] != '\0') {
+      // (the first failure before any connection: once, not at every attempt)
+      report_(t, std::string("Modbus device ") + where + " not reachable: " + status_.last_error.data());
+      reported_failure_ = true;
+    }
   }
   if (have_status_tags_) {
     table_->Write(connected_tag_, status_.connected ? 1 : 0, t, "io");
@@ -343,7 +429,7 @@ void FieldProcess::Control() {
     const Point& p = pts[i];
     if (!Writes(p.access)) continue;
     const double v = table_->value(tag_[i]);
-    if (v == sent_[i]) continue;
+    if (Same(v, sent_[i])) continue;
     sent_[i] = v;
     std::array<std::uint16_t, 2> regs{};
     std::string why;

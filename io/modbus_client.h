@@ -50,6 +50,7 @@ class ModbusClient {
     bool connected{false};
     std::uint64_t connects{0}, polls{0}, failed_polls{0}, writes{0}, refused_writes{0};
     std::array<char, 160> last_error{};  ///< the last failure, "" when none since the last connect
+    bool gave_up{false};  ///< the connection cannot be made at all (the thread ended)
   };
 
   explicit ModbusClient(ModbusMap map);
@@ -59,8 +60,11 @@ class ModbusClient {
 
   /// Starts the thread (it connects at once).
   void Start();
-  /// Stops and joins it (waits at most one response timeout).
+  /// Stops and joins it: writes still queued are sent first if the device is connected (each
+  /// request waits at most a response timeout).
   void Stop();
+  /// The tags of the writes not confirmed (after Stop: those the device never got).
+  std::vector<std::string> Unconfirmed() const;
 
   const ModbusMap& map() const { return map_; }
 
@@ -100,11 +104,13 @@ class FieldProcess final : public live::Process {
   std::vector<double> sent_;            ///< per point: the value last queued or read back
   std::vector<std::uint64_t> reported_refusal_;
   std::vector<std::uint64_t> pending_since_down_;  ///< a write waiting across a connection loss
+  std::vector<std::uint64_t> confirmed_;           ///< written points: the last confirmation seen
   std::vector<ModbusClient::PointState> points_;
   ModbusClient::Status status_, last_status_;
   std::size_t connected_tag_, failed_tag_, refused_tag_;
   bool have_status_tags_{false};
   bool first_{true};
+  bool reported_failure_{false};
   double now_{0};
 };
 

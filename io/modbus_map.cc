@@ -21,9 +21,10 @@ using nlohmann::json;
 
 constexpr int kMaxRegistersPerRead = 125;  // Modbus: function codes 3 and 4
 constexpr int kMaxBitsPerRead = 2000;      // function codes 1 and 2
-/// Points of one table and group closer than this many registers (bits) share a request.
-constexpr int kMergeGapRegisters = 8;
-constexpr int kMergeGapBits = 64;
+/// Points of one table and group share a request when they are adjacent (no gap: many PLCs
+/// refuse a read that covers an address they do not have).
+constexpr int kMergeGapRegisters = 0;
+constexpr int kMergeGapBits = 0;
 
 std::string Num(double v) { return FormatSignificant(v, 10); }
 
@@ -255,8 +256,8 @@ bool ParseModbusMap(const nlohmann::json& j, MapRole role, const std::string& fi
       if (j.at("device").contains("reconnect_ms")) {
         const json& r = j.at("device").at("reconnect_ms");
         if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number() || r[0].get<double>() <= 0 ||
-            r[1].get<double>() < r[0].get<double>()) {
-          d.Error("\"reconnect_ms\" must be [first, longest] back-off in ms, 0 < first <= longest");
+            r[1].get<double>() < r[0].get<double>() || r[1].get<double>() > 600000) {
+          d.Error("\"reconnect_ms\" must be [first, longest] back-off in ms, 0 < first <= longest <= 600000");
         } else {
           map.device.reconnect_min = r[0].get<double>() / 1000.0;
           map.device.reconnect_max = r[1].get<double>() / 1000.0;
@@ -475,7 +476,11 @@ bool EncodeRegisters(const Point& p, double value, std::uint16_t* regs, std::str
       u32 = static_cast<std::uint32_t>(
           static_cast<std::int32_t>(std::clamp(std::llround(raw), -2147483648LL, 2147483647LL)));
       break;
-    case Encoding::kFloat32: u32 = std::bit_cast<std::uint32_t>(static_cast<float>(raw)); break;
+    case Encoding::kFloat32: {
+      const double fmax = static_cast<double>(std::numeric_limits<float>::max());
+      u32 = std::bit_cast<std::uint32_t>(static_cast<float>(std::clamp(raw, -fmax, fmax)));
+      break;
+    }
   }
   const auto hi16 = static_cast<std::uint16_t>(u32 >> 16), lo16 = static_cast<std::uint16_t>(u32 & 0xffffu);
   regs[0] = p.order == WordOrder::kHighFirst ? hi16 : lo16;

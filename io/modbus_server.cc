@@ -28,16 +28,24 @@ int Table4(Table t) { return static_cast<int>(t); }
 }  // namespace
 
 struct ModbusServer::Impl {
+  /// A connection and what it has sent of a request so far. Requests are framed here (by the
+  /// MBAP header's length) rather than by modbus_receive, whose byte timeout starts again with
+  /// every byte: a client sending one byte at a time would hold the server for seconds.
+  struct Client {
+    int fd{-1};
+    std::vector<std::uint8_t> buf;
+    std::chrono::steady_clock::time_point since{};  ///< when the first byte of buf arrived
+  };
   modbus_t* ctx{nullptr};
   modbus_mapping_t* mapping{nullptr};
   int listen_fd{-1};
-  std::vector<int> clients;
+  std::vector<Client> clients;
   int start[4]{0, 0, 0, 0}, count[4]{0, 0, 0, 0};
   /// (table, address) → point and the register's index within it.
   std::map<std::pair<int, int>, std::pair<int, int>> owner;
 
   ~Impl() {
-    for (int fd : clients) ::close(fd);
+    for (const Client& c : clients) ::close(c.fd);
     if (listen_fd >= 0) ::close(listen_fd);
     if (mapping) modbus_mapping_free(mapping);
     if (ctx) modbus_free(ctx);
@@ -86,9 +94,7 @@ std::unique_ptr<ModbusServer> ModbusServer::Listen(const std::string& address, i
     *error = "cannot listen on " + address + ":" + std::to_string(port) + ": " + modbus_strerror(errno);
     return nullptr;
   }
-  // A request that stalls half-way holds the simulation at most this long.
-  modbus_set_indication_timeout(im.ctx, 0, 200000);
-  modbus_set_byte_timeout(im.ctx, 0, 50000);   // (and between the bytes of one request)
+  // (Requests are framed by Serve itself, not by modbus_receive: no receive timeouts apply.)
   modbus_set_response_timeout(im.ctx, 0, 50000);
   im.listen_fd = modbus_tcp_listen(im.ctx, 256);
   if (im.listen_fd < 0) {
@@ -241,106 +247,165 @@ bool ModbusServer::HandleWrite(const std::uint8_t* req, int length, double now, 
   return true;
 }
 
+namespace {
+
+/// The length a request of function `fc` must have (the MBAP header's length field: unit id
+/// and PDU), given its first bytes; 0 when any length will do (a function not offered: it is
+/// answered "illegal function" whatever follows), -1 when it cannot be known yet.
+int RequiredMbapLength(const std::uint8_t* f, std::size_t n) {
+  if (n < 8) return -1;
+  switch (f[7]) {
+    case MODBUS_FC_READ_COILS:
+    case MODBUS_FC_READ_DISCRETE_INPUTS:
+    case MODBUS_FC_READ_HOLDING_REGISTERS:
+    case MODBUS_FC_READ_INPUT_REGISTERS:
+    case MODBUS_FC_WRITE_SINGLE_COIL:
+    case MODBUS_FC_WRITE_SINGLE_REGISTER: return 6;
+    case MODBUS_FC_WRITE_MULTIPLE_COILS:
+    case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: return n < 13 ? -1 : 7 + f[12];
+    default: return 0;
+  }
+}
+
+constexpr auto kRequestTime = std::chrono::seconds(2);  ///< a request must arrive whole within this
+
+}  // namespace
+
 void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double now) {
   Impl& im = *impl_;
-  std::uint8_t query[MODBUS_TCP_MAX_ADU_LENGTH];
-  for (;;) {
-    const auto left = deadline - std::chrono::steady_clock::now();
+  for (bool first = true;; first = false) {
+    const auto t = std::chrono::steady_clock::now();
+    if (!first && t >= deadline) return;  // (busy clients do not keep it past its deadline)
     fd_set rd;
     FD_ZERO(&rd);
     FD_SET(im.listen_fd, &rd);
     int maxfd = im.listen_fd;
-    for (int fd : im.clients) {
-      FD_SET(fd, &rd);
-      maxfd = std::max(maxfd, fd);
+    for (const auto& c : im.clients) {
+      FD_SET(c.fd, &rd);
+      maxfd = std::max(maxfd, c.fd);
     }
-    const auto us = std::max<long long>(0, std::chrono::duration_cast<std::chrono::microseconds>(left).count());
+    const auto us = std::max<long long>(0, std::chrono::duration_cast<std::chrono::microseconds>(deadline - t).count());
     timeval tv{static_cast<time_t>(us / 1000000), static_cast<suseconds_t>(us % 1000000)};
     const int n = ::select(maxfd + 1, &rd, nullptr, nullptr, &tv);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return;  // the deadline (or an error of select: try again next time)
+    if (n < 0) return;  // (an error of select: try again next time)
     if (FD_ISSET(im.listen_fd, &rd)) {
       // Every connection waiting, so that the backlog never fills (a client's SYN would then
       // wait for its retransmission, a second later). Not modbus_tcp_accept: on a failed accept
-      // it closes the listening socket.
+      // it closes the listening socket. Non-blocking, so that a client that does not read its
+      // answers cannot block the server in a send (the connection is closed instead).
       for (;;) {
-        const int fd = ::accept4(im.listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
+        const int fd = ::accept4(im.listen_fd, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
         if (fd < 0) break;  // (EAGAIN: none left; anything else: try again at the next select)
-        if (im.clients.size() >= kMaxConnections) {
+        if (im.clients.size() >= kMaxConnections || fd >= FD_SETSIZE) {
           ::close(fd);
           ++stats_.dropped;
         } else {
-          im.clients.push_back(fd);
+          im.clients.push_back({fd, {}, {}});
           ++stats_.connections;
         }
       }
     }
     for (std::size_t c = 0; c < im.clients.size();) {
-      const int fd = im.clients[c];
-      if (!FD_ISSET(fd, &rd)) {
-        ++c;
-        continue;
+      Impl::Client& cl = im.clients[c];
+      bool close = false;
+      if (FD_ISSET(cl.fd, &rd)) {
+        std::uint8_t chunk[MODBUS_TCP_MAX_ADU_LENGTH];
+        const ssize_t got = ::recv(cl.fd, chunk, sizeof chunk, 0);
+        if (got <= 0) {
+          close = got == 0 || (errno != EAGAIN && errno != EINTR);
+        } else {
+          if (cl.buf.empty()) cl.since = std::chrono::steady_clock::now();
+          cl.buf.insert(cl.buf.end(), chunk, chunk + got);
+        }
       }
-      modbus_set_socket(im.ctx, fd);
-      const int rc = modbus_receive(im.ctx, query);
-      if (rc == -1) {  // closed by the client, or a request that does not parse
-        ::close(fd);
+      // Every whole request in the buffer.
+      while (!close && cl.buf.size() >= 7) {
+        const std::uint8_t* f = cl.buf.data();
+        const int mbap = (f[4] << 8) | f[5];
+        if (f[2] != 0 || f[3] != 0 || mbap < 2 || mbap > MODBUS_TCP_MAX_ADU_LENGTH - 6) {
+          close = true;  // not Modbus TCP (protocol id 0, a length that fits an ADU)
+          break;
+        }
+        const std::size_t whole = 6 + static_cast<std::size_t>(mbap);
+        if (cl.buf.size() < whole) break;
+        const int want = RequiredMbapLength(f, cl.buf.size());
+        if (want > 0 && want != mbap) {
+          close = true;  // a length that does not fit its function: it does not parse
+          break;
+        }
+        modbus_set_socket(im.ctx, cl.fd);
+        if (!Answer(cl.buf.data(), static_cast<int>(whole), now)) {
+          close = true;  // (the answer could not be sent: a client that does not read them)
+          break;
+        }
+        cl.buf.erase(cl.buf.begin(), cl.buf.begin() + static_cast<std::ptrdiff_t>(whole));
+        if (!cl.buf.empty()) cl.since = std::chrono::steady_clock::now();
+      }
+      if (!close && !cl.buf.empty() && std::chrono::steady_clock::now() - cl.since > kRequestTime) close = true;
+      if (close) {
+        ::close(cl.fd);
         im.clients.erase(im.clients.begin() + static_cast<std::ptrdiff_t>(c));
         continue;
       }
       ++c;
-      if (rc == 0) continue;  // (for another unit)
-      ++stats_.requests;
-      const int h = modbus_get_header_length(im.ctx);
-      const int fc = query[h];
-      switch (fc) {
-        case MODBUS_FC_READ_COILS:
-        case MODBUS_FC_READ_DISCRETE_INPUTS:
-        case MODBUS_FC_READ_HOLDING_REGISTERS:
-        case MODBUS_FC_READ_INPUT_REGISTERS: {
-          // Checked here rather than by modbus_reply, which answers a bad quantity or address
-          // only after sleeping its response timeout (to flush the line): that would hold the
-          // simulation.
-          const Table table = fc == MODBUS_FC_READ_COILS               ? Table::kCoil
-                              : fc == MODBUS_FC_READ_DISCRETE_INPUTS    ? Table::kDiscreteInput
-                              : fc == MODBUS_FC_READ_HOLDING_REGISTERS ? Table::kHoldingRegister
-                                                                        : Table::kInputRegister;
-          const int address = rc >= h + 5 ? (query[h + 1] << 8) | query[h + 2] : -1;
-          const int count = rc >= h + 5 ? (query[h + 3] << 8) | query[h + 4] : -1;
-          const int max = IsBitTable(table) ? MODBUS_MAX_READ_BITS : MODBUS_MAX_READ_REGISTERS;
-          const int t = Table4(table);
-          if (count < 1 || count > max) {
-            ++stats_.refused;
-            modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
-          } else if (address < im.start[t] || address + count > im.start[t] + im.count[t]) {
-            ++stats_.refused;
-            modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
-          } else {
-            modbus_reply(im.ctx, query, rc, im.mapping);
-          }
-          break;
-        }
-        case MODBUS_FC_WRITE_SINGLE_COIL:
-        case MODBUS_FC_WRITE_SINGLE_REGISTER:
-        case MODBUS_FC_WRITE_MULTIPLE_COILS:
-        case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: {
-          int exception = 0;
-          if (HandleWrite(query, rc, now, &exception)) {  // (every value and address checked: no flush)
-            ++stats_.writes;
-            modbus_reply(im.ctx, query, rc, im.mapping);
-          } else {
-            ++stats_.refused;
-            modbus_reply_exception(im.ctx, query, static_cast<unsigned>(exception));
-          }
-          break;
-        }
-        default:  // (e.g. write-and-read, mask write, diagnostics: not offered)
-          ++stats_.refused;
-          modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_FUNCTION);
-          break;
-      }
     }
   }
+}
+
+bool ModbusServer::Answer(const std::uint8_t* query, int rc, double now) {
+  Impl& im = *impl_;
+  ++stats_.requests;
+  const int h = modbus_get_header_length(im.ctx);
+  const int fc = query[h];
+  int sent = 0;
+  switch (fc) {
+    case MODBUS_FC_READ_COILS:
+    case MODBUS_FC_READ_DISCRETE_INPUTS:
+    case MODBUS_FC_READ_HOLDING_REGISTERS:
+    case MODBUS_FC_READ_INPUT_REGISTERS: {
+      // Checked here rather than by modbus_reply, which answers a bad quantity or address
+      // only after sleeping its response timeout (to flush the line): that would hold the
+      // simulation.
+      const Table table = fc == MODBUS_FC_READ_COILS               ? Table::kCoil
+                          : fc == MODBUS_FC_READ_DISCRETE_INPUTS    ? Table::kDiscreteInput
+                          : fc == MODBUS_FC_READ_HOLDING_REGISTERS ? Table::kHoldingRegister
+                                                                    : Table::kInputRegister;
+      const int address = (query[h + 1] << 8) | query[h + 2];
+      const int count = (query[h + 3] << 8) | query[h + 4];
+      const int max = IsBitTable(table) ? MODBUS_MAX_READ_BITS : MODBUS_MAX_READ_REGISTERS;
+      const int t = Table4(table);
+      if (count < 1 || count > max) {
+        ++stats_.refused;
+        sent = modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+      } else if (address < im.start[t] || address + count > im.start[t] + im.count[t]) {
+        ++stats_.refused;
+        sent = modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+      } else {
+        sent = modbus_reply(im.ctx, query, rc, im.mapping);
+      }
+      break;
+    }
+    case MODBUS_FC_WRITE_SINGLE_COIL:
+    case MODBUS_FC_WRITE_SINGLE_REGISTER:
+    case MODBUS_FC_WRITE_MULTIPLE_COILS:
+    case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: {
+      int exception = 0;
+      if (HandleWrite(query, rc, now, &exception)) {  // (every value and address checked: no flush)
+        ++stats_.writes;
+        sent = modbus_reply(im.ctx, query, rc, im.mapping);
+      } else {
+        ++stats_.refused;
+        sent = modbus_reply_exception(im.ctx, query, static_cast<unsigned>(exception));
+      }
+      break;
+    }
+    default:  // (e.g. write-and-read, mask write, diagnostics: not offered)
+      ++stats_.refused;
+      sent = modbus_reply_exception(im.ctx, query, MODBUS_EXCEPTION_ILLEGAL_FUNCTION);
+      break;
+  }
+  return sent >= 0;
 }
 
 }  // namespace gradeflow::io

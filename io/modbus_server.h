@@ -9,7 +9,10 @@
 /// it touches belongs to a point the map marks writable, a 32-bit point is written whole, and
 /// every value goes through the tag table's checked write (bounds, ownership, locks) as
 /// `writer`. A write that fails any check is answered with a Modbus exception (illegal data
-/// address or value) and changes nothing. A request that does not parse closes its connection.
+/// address or value) and changes nothing. A request that does not parse (not Modbus TCP, a
+/// length that does not fit its function), that does not arrive whole within 2 s, or whose
+/// answer cannot be sent (a client that does not read them) closes its connection. Serve
+/// returns at its deadline however busy the clients are.
 /// Not thread-safe: one thread calls Publish and Serve (the simulation's).
 
 #include <array>
@@ -52,6 +55,8 @@ class ModbusServer {
  private:
   ModbusServer() = default;
   bool HandleWrite(const std::uint8_t* req, int length, double now, int* exception);
+  /// Answers one whole request. @returns false when the answer could not be sent.
+  bool Answer(const std::uint8_t* req, int length, double now);
 
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -113,7 +113,8 @@ json Map(int port) {
                pt("di", "discrete", 0, "bool"),
                pt("w_f", "holding", 10, "float32", {{"access", "write"}, {"min", 0}, {"max", 10}}),
                pt("w_i16", "holding", 12, "int16", {{"access", "write"}, {"scale", 0.01}}),
-               pt("w_coil", "coil", 1, "bool", {{"access", "write"}})}}},
+               pt("w_coil", "coil", 1, "bool", {{"access", "write"}}), pt("nan_f", "holding", 14, "float32"),
+               pt("rw", "holding", 16, "uint16", {{"access", "read-write"}})}}},
             {{"name", "missing"}, {"period_ms", 100}, {"points", {pt("beyond", "input", 500, "uint16")}}}}}};
 }
 
@@ -185,6 +186,22 @@ TEST(ModbusClient, AgainstPymodbusEveryEncodingFailuresAndAReturn) {
     return w.find("hr 10 16536 0") != std::string::npos && w.find("hr 12 65386") != std::string::npos &&
            w.find("co 1 1") != std::string::npos;
   }, 5)) << ReadFile(log);
+  // A written point's tag is good once the device has confirmed it; a NaN read is bad.
+  ASSERT_TRUE(l.Until([&] { return l.q("w_f") == tags::Quality::kGood; }, 2)) << "bad before any write, good after";
+  EXPECT_EQ(l.q("nan_f"), tags::Quality::kBad);
+  EXPECT_EQ(l.q("f_hi"), tags::Quality::kGood);
+  // A read-write point: written, it keeps the written value (not the reading from before).
+  EXPECT_EQ(l.v("rw"), 3);
+  l.table.Write(*l.table.Find("rw"), 5, l.t, "chart:test");  // (as a chart writes: between Advance and Control)
+  l.process->Control();
+  bool flipped = false;
+  ASSERT_TRUE(l.Until([&] {
+    flipped |= l.v("rw") != 5;
+    return ReadFile(log).find("hr 16 5") != std::string::npos;
+  }, 5));
+  l.Until([&] { flipped |= l.v("rw") != 5; return false; }, 0.3);
+  EXPECT_FALSE(flipped) << "the tag went back to the old reading";
+  EXPECT_EQ(l.q("rw"), tags::Quality::kGood);
   // Out of the point's bounds: not sent, the tag bad, reported.
   l.table.Write(*l.table.Find("w_f"), 11, l.t, "chart:test");
   l.Until([] { return false; }, 0.3);
@@ -219,7 +236,12 @@ TEST(ModbusClient, AgainstPymodbusEveryEncodingFailuresAndAReturn) {
     not_sent |= r.find("write of w_f not sent: w_f: 11 is outside [0, 10]") != std::string::npos;
   }
   EXPECT_TRUE(lost && back && late && not_sent) << ::testing::PrintToString(l.reports);
+  // The last scan's write is sent before the client stops.
+  l.table.Write(*l.table.Find("w_i16"), 2, l.t, "chart:test");  // 200
+  l.process->Control();
   l.client->Stop();
+  EXPECT_TRUE(l.client->Unconfirmed().empty());
+  EXPECT_NE(ReadFile(log).find("hr 12 200"), std::string::npos) << ReadFile(log);
 }
 
 }  // namespace

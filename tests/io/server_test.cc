@@ -55,6 +55,7 @@ struct Fixture {
     std::string why;
     server = ModbusServer::Listen("127.0.0.1", 0, map, &table, "modbus", &why);
     EXPECT_TRUE(server) << why;
+    if (!server) return;
     server->set_on_refusal([this](const std::string& w) { refusals.push_back(w); });
     thread = std::thread([this] {
       double now = 0;
@@ -66,7 +67,7 @@ struct Fixture {
   }
   ~Fixture() {
     stop = true;
-    thread.join();
+    if (thread.joinable()) thread.join();
   }
 };
 
@@ -196,6 +197,69 @@ TEST(ModbusServer, MalformedRequestsNeitherStopItNorTouchATag) {
   EXPECT_EQ(f.table.value(*f.table.Find("sp")), 7) << "no garbage became a write";
   EXPECT_EQ(f.table.value(*f.table.Find("run")), 0);
   EXPECT_EQ(f.table.value(*f.table.Find("count")), 42);
+}
+
+int RawConnect(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(static_cast<std::uint16_t>(port));
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa), 0);
+  return fd;
+}
+
+/// How long a well-formed read takes on a connection of its own.
+double ReadSeconds(int port) {
+  const auto t0 = std::chrono::steady_clock::now();
+  modbus_t* c = Connect(port);
+  std::uint16_t r[2];
+  EXPECT_EQ(modbus_read_registers(c, 0, 2, r), 2) << modbus_strerror(errno);
+  modbus_close(c);
+  modbus_free(c);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A request sent one byte at a time, and a client that sends requests without reading the
+// answers: neither holds up the others (the server frames requests itself and never blocks in
+// a send).
+TEST(ModbusServer, ASlowClientAndOneThatDoesNotReadHoldNobodyUp) {
+  Fixture f;
+  ASSERT_TRUE(f.server);
+  const int slow = RawConnect(f.server->port());
+  const std::uint8_t req[] = {0, 1, 0, 0, 0, 6, 1, 3, 0, 0, 0, 2};
+  std::thread dribble([&] {
+    for (std::uint8_t b : req) {
+      (void)!::send(slow, &b, 1, MSG_NOSIGNAL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  EXPECT_LT(ReadSeconds(f.server->port()), 0.3) << "held up by the slow client";
+  dribble.join();
+  std::uint8_t ans[64];
+  timeval tv{2, 0};
+  ::setsockopt(slow, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  EXPECT_GE(::recv(slow, ans, sizeof ans, 0), 13) << "the slow request is answered when it is whole";
+  ::close(slow);
+
+  const int greedy = RawConnect(f.server->port());
+  std::vector<std::uint8_t> many;
+  for (int k = 0; k < 4000; ++k) many.insert(many.end(), req, req + sizeof req);
+  std::thread flood([&] {
+    std::size_t off = 0;
+    timeval stv{3, 0};
+    ::setsockopt(greedy, SOL_SOCKET, SO_SNDTIMEO, &stv, sizeof stv);
+    while (off < many.size()) {
+      const ssize_t n = ::send(greedy, many.data() + off, many.size() - off, MSG_NOSIGNAL);
+      if (n <= 0) break;  // (the server closed it, or stopped reading it)
+      off += static_cast<std::size_t>(n);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_LT(ReadSeconds(f.server->port()), 0.5) << "held up by a client that does not read its answers";
+  flood.join();
+  ::close(greedy);
 }
 
 }  // namespace
