@@ -83,6 +83,30 @@ assert len(io) > 50, len(io)
 assert io == sim, next(((i, a, b) for i, (a, b) in enumerate(zip(io, sim)) if a != b), (len(io), len(sim)))
 '
 
+# ---- a tag set before the run reaches the device -----------------------------------------------
+"$bin" simulate --plant quadtank --grade A --until 60 --speedup 20 --modbus-listen 127.0.0.1:0 --map "$device_map" \
+  --trend device.csv --every 1 >device2.out 2>device2.err &
+device=$!
+port=""
+for _ in $(seq 1 100); do
+  port="$(sed -n 's/.*Modbus TCP device on 127.0.0.1:\([0-9]*\).*/\1/p' device2.err)"
+  [[ -n "$port" ]] && break
+  sleep 0.05
+done
+python3 - "$src/examples/io/quadtank-client.json" "$port" >client2.json <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1])); m["device"]["port"] = int(sys.argv[2]); print(json.dumps(m))
+PY
+run "--set over Modbus" 0 run "$chart" --io modbus --map client2.json --no-start --set LC1.sp=8.5 --speedup 20 --until 20 --quiet
+hasnt "every write confirmed" err "was not confirmed"
+wait "$device" 2>/dev/null
+py "the device has the value set before the run" '
+import csv
+rows = list(csv.DictReader(open("device.csv")))
+assert float(rows[-1]["LC1.sp"]) == 8.5, rows[-1]["LC1.sp"]
+assert float(rows[0]["LC1.sp"]) == 7, rows[0]["LC1.sp"]
+'
+
 # ---- no device: the tags are bad and the chart waits -------------------------------------------
 python3 - "$src/examples/io/quadtank-client.json" >nodevice.json <<'PY'
 import json, socket, sys
