@@ -36,21 +36,28 @@ has "an unknown tag" err "the plant has no tag nope"
 run "simulate: a bad address" 2 simulate --plant quadtank --until 1 --modbus-listen localhost --map "$device_map"
 has "names the option" err "expected ADDRESS:PORT"
 
-# ---- A-B through Modbus against the simulated plant ------------------------------------------
-"$bin" simulate --plant quadtank --grade A --until 400 --speedup 20 --modbus-listen 127.0.0.1:0 --map "$device_map" \
-  >device.out 2>device.err &
-device=$!
-port=""
-for _ in $(seq 1 100); do
-  port="$(sed -n 's/.*Modbus TCP device on 127.0.0.1:\([0-9]*\).*/\1/p' device.err)"
-  [[ -n "$port" ]] && break
-  sleep 0.05
-done
-if [[ -n "$port" ]]; then ok "the device listens (port $port)"; else bad "the device did not start"; fi
-python3 - "$src/examples/io/quadtank-client.json" "$port" >client.json <<'PY'
+# The simulated plant as a device, in the background (its pid in $device), and a client map
+# for it in CLIENT_MAP: start_device NAME UNTIL CLIENT_MAP [simulate options...].
+start_device() {
+  local name="$1" until="$2" map="$3" port=""
+  shift 3
+  "$bin" simulate --plant quadtank --grade A --until "$until" --speedup 20 --modbus-listen 127.0.0.1:0 \
+    --map "$device_map" "$@" >"$name.out" 2>"$name.err" &
+  device=$!
+  for _ in $(seq 1 100); do
+    port="$(sed -n 's/.*Modbus TCP device on 127.0.0.1:\([0-9]*\).*/\1/p' "$name.err")"
+    [[ -n "$port" ]] && break
+    sleep 0.05
+  done
+  if [[ -n "$port" ]]; then ok "$name listens (port $port)"; else bad "$name did not start"; fi
+  python3 - "$src/examples/io/quadtank-client.json" "$port" >"$map" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1])); m["device"]["port"] = int(sys.argv[2]); print(json.dumps(m))
 PY
+}
+
+# ---- A-B through Modbus against the simulated plant ------------------------------------------
+start_device device 400 client.json
 run "A-B over Modbus" 0 run "$chart" --io modbus --map client.json --speedup 20 --until 100 --events io.jsonl \
   --trend io.csv --every 1 --quiet
 kill "$device" 2>/dev/null
@@ -84,19 +91,7 @@ assert io == sim, next(((i, a, b) for i, (a, b) in enumerate(zip(io, sim)) if a 
 '
 
 # ---- a tag set before the run reaches the device -----------------------------------------------
-"$bin" simulate --plant quadtank --grade A --until 60 --speedup 20 --modbus-listen 127.0.0.1:0 --map "$device_map" \
-  --trend device.csv --every 1 >device2.out 2>device2.err &
-device=$!
-port=""
-for _ in $(seq 1 100); do
-  port="$(sed -n 's/.*Modbus TCP device on 127.0.0.1:\([0-9]*\).*/\1/p' device2.err)"
-  [[ -n "$port" ]] && break
-  sleep 0.05
-done
-python3 - "$src/examples/io/quadtank-client.json" "$port" >client2.json <<'PY'
-import json, sys
-m = json.load(open(sys.argv[1])); m["device"]["port"] = int(sys.argv[2]); print(json.dumps(m))
-PY
+start_device device2 60 client2.json --trend device.csv --every 1
 run "--set over Modbus" 0 run "$chart" --io modbus --map client2.json --no-start --set LC1.sp=8.5 --speedup 20 --until 20 --quiet
 hasnt "every write confirmed" err "was not confirmed"
 wait "$device" 2>/dev/null
