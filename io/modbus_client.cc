@@ -355,6 +355,8 @@ FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
   have_status_tags_ = c && f && r;
   if (have_status_tags_) connected_tag_ = *c, failed_tag_ = *f, refused_tag_ = *r;
   points_.reserve(pts.size());
+  const auto& dev = client_->map().device;
+  where_ = dev.host + ":" + std::to_string(dev.port);
 }
 
 bool FieldProcess::Advance(double t, const char** /*message*/) {
@@ -399,8 +401,7 @@ bool FieldProcess::Advance(double t, const char** /*message*/) {
     table_->SetQuality(tag_[i], q);
   }
   if (report_) {
-    const auto& dev = client_->map().device;
-    const std::string where = dev.host + ":" + std::to_string(dev.port);
+    const std::string& where = where_;
     if (status_.connected && !last_status_.connected) {
       if (!first_ || status_.connects > 0) report_(t, "Modbus device " + where + " connected");
       reported_failure_ = false;

@@ -111,6 +111,7 @@ class FieldProcess final : public live::Process {
   bool have_status_tags_{false};
   bool first_{true};
   bool reported_failure_{false};
+  std::string where_;  ///< "host:port", for the reports (made once: Advance runs every scan)
   double now_{0};
 };
 
