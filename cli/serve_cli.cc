@@ -7,6 +7,7 @@
 
 #include "cli/headless.h"
 #include "host/host.h"
+#include "io/modbus_map.h"
 #include "store/recorder.h"
 #include "store/store.h"
 #include "web/server.h"
@@ -59,6 +60,11 @@ CLI::App* AddServeCommand(CLI::App* app, ServeArgs* a) {
   s->add_option("--request-timeout", a->request_timeout,
                 "Seconds a new connection has to send its first request")
       ->check(CLI::Range(1, 3600))->capture_default_str();
+  auto* io = s->add_option("--io", a->io,
+                           "Field I/O: the plant is a device (modbus: Modbus TCP, docs/io.md); --plant "
+                           "then names its model (grades, loops)");
+  s->add_option("--map", a->io_map, "With --io: the device and its registers (JSON, docs/io.md)")->needs(io);
+  io->needs(s->get_option("--map"));
   s->add_flag("--discard-journal", a->discard_journal,
               "Discard a recovery journal that does not fit (recorded in the audit trail)");
   return s;
@@ -89,6 +95,19 @@ int ServeCommand(const ServeArgs& a) {
     recorder = std::make_unique<store::Recorder>(records.get());
   }
   host::HostOptions ho;
+  if (!a.io.empty()) {
+    if (a.io != "modbus") {
+      std::cerr << "gradeflow serve: --io " << a.io << ": the only field I/O is \"modbus\" (Modbus TCP)\n";
+      return kExitUsage;
+    }
+    io::ModbusMap map;
+    std::vector<std::string> errors;
+    if (!io::LoadModbusMap(a.io_map, io::MapRole::kClient, &map, &errors)) {
+      for (const auto& e : errors) std::cerr << "gradeflow serve: " << e << "\n";
+      return kExitInvalidInput;
+    }
+    ho.field = std::move(map);
+  }
   ho.store = records.get();
   ho.recorder = recorder.get();
   ho.plant = a.plant;
@@ -146,7 +165,8 @@ int ServeCommand(const ServeArgs& a) {
     return kExitInvalidInput;
   }
   const host::PlantView& pv = h->plant_view();
-  std::cout << "gradeflow serve: " << pv.plant << " (" << pv.config << ") at grade " << pv.start_grade
+  std::cout << "gradeflow serve: " << pv.plant << " (" << pv.config << ") "
+            << (h->field_device().empty() ? "at grade " + pv.start_grade : "on the device " + h->field_device())
             << ", " << h->library().charts().size() << " chart(s), speed " << a.speed
             << (a.tls_cert.empty() ? "; http://" : "; https://") << a.bind << ":" << server.port() << "/"
             << (records ? "; access control on (log in)"

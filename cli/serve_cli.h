@@ -34,6 +34,8 @@ struct ServeArgs {
   std::size_t max_connections{1024};     ///< --max-connections
   std::size_t max_connections_per_address{64};  ///< --max-connections-per-address
   int request_timeout{10};               ///< --request-timeout: s for a connection's first request
+  std::string io;                  ///< --io modbus: the plant is a device (docs/io.md)
+  std::string io_map;              ///< --map FILE: the device's map
 };
 
 /// Adds the `serve` subcommand. @returns it.

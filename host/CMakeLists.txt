@@ -4,6 +4,6 @@ add_library(gradeflow_host alarms.cc block_view.cc event_log.cc host.cc journal.
 target_include_directories(gradeflow_host PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gradeflow_host
-  PUBLIC gradeflow_engine gradeflow_live gradeflow_plants gradeflow_mpc gradeflow_store nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC gradeflow_engine gradeflow_live gradeflow_plants gradeflow_mpc gradeflow_store gradeflow_io nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE gradeflow_library)
 gradeflow_target(gradeflow_host)

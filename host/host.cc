@@ -16,6 +16,7 @@
 #include "engine/json.h"
 #include "host/block_view.h"
 #include "host/journal.h"
+#include "io/modbus_client.h"
 #include "mpc/dcs_block.h"
 
 namespace gradeflow::host {
@@ -172,15 +173,24 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
     return nullptr;
   }
   std::unique_ptr<Host> h(new Host(options));
-  if (!BuildPlant(options.plant, true, &h->table_, &h->setup_, errors)) return nullptr;
-  for (const auto& w : h->setup_.warnings) errors->push_back(w);
-  h->process_ = std::make_unique<live::SimulatedProcess>(h->setup_.sim.get());
+  if (!options.field) {
+    if (!BuildPlant(options.plant, true, &h->table_, &h->setup_, errors)) return nullptr;
+    for (const auto& w : h->setup_.warnings) errors->push_back(w);
+    h->process_ = std::make_unique<live::SimulatedProcess>(h->setup_.sim.get());
+    const plants::Dcs& dcs = h->setup_.sim->dcs();
+    for (std::size_t k = 0; k < dcs.num_loops(); ++k) {
+      h->loop_tags_.push_back({dcs.tags(k).sp, dcs.tags(k).measured, dcs.tags(k).alarm});
+      h->loop_lo_.push_back(dcs.out_min(k));
+      h->loop_hi_.push_back(dcs.out_max(k));
+    }
+    for (std::size_t i = 0; i < h->table_.size(); ++i)
+      h->tag_role_.push_back(RoleOf(h->table_.info(i).name, *h->setup_.sim));
+  } else if (!h->CreateField(errors)) {
+    return nullptr;
+  }
   h->stepper_ = std::make_unique<live::Stepper>(options.period, h->process_.get(), 0);
   h->catalog_ = h->table_.Catalog();
-  for (std::size_t i = 0; i < h->table_.size(); ++i) {
-    h->tag_info_.push_back(h->table_.info(i));
-    h->tag_role_.push_back(RoleOf(h->table_.info(i).name, *h->setup_.sim));
-  }
+  for (std::size_t i = 0; i < h->table_.size(); ++i) h->tag_info_.push_back(h->table_.info(i));
   h->trend_ = std::make_unique<TrendBuffer>(h->table_.size(), options.trend_capacity);
   const plants::Plant& p = *h->setup_.nominal;
   PlantView& pv = h->plant_view_;
@@ -193,7 +203,7 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
   pv.states = p.states();
   pv.inputs = p.inputs();
   pv.outputs = p.outputs();
-  h->journal_plant_ = {pv.plant, pv.config, pv.dcs, pv.start_grade};
+  h->journal_plant_ = {pv.plant, pv.config, pv.dcs, pv.start_grade, h->field_device_};
   try {
     h->grades_ = p.SolveGrades();
   } catch (const std::exception& e) {
@@ -237,8 +247,96 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
   return h;
 }
 
-double Host::loop_out_min(std::size_t k) const { return setup_.sim->dcs().out_min(k); }
-double Host::loop_out_max(std::size_t k) const { return setup_.sim->dcs().out_max(k); }
+bool Host::CreateField(std::vector<std::string>* errors) {
+  const io::ModbusMap& map = *options_.field;
+  const PlantArgs& a = options_.plant;
+  if (!a.grade.empty() || !a.mismatch.empty() || !a.disturb.empty() || !a.noise.empty()) {
+    errors->push_back("with field I/O the plant is the device: --grade, --mismatch, --disturb and "
+                      "--noise apply to a simulated plant only");
+    return false;
+  }
+  // The model (grades, the DCS configuration): built on a table of its own, never run.
+  tags::TagTable model_table;
+  if (!BuildPlant(a, false, &model_table, &setup_, errors)) return false;
+  setup_.sim.reset();
+  if (!io::DeclareTags(map, &table_, errors)) return false;
+  io::DeclareStatusTags(&table_);
+  connected_tag_ = *table_.Find("io.connected");
+  field_device_ = "modbus " + map.device.host + ":" + std::to_string(map.device.port);
+
+  // The DCS's loops the device carries (its tags L.sp, L.pv, L.out, L.mode are in the map);
+  // its controller blocks (an MPC) would run in the device: not shown here.
+  plants::DcsConfig& dcs = setup_.dcs;
+  std::vector<plants::LoopConfig> kept;
+  for (const auto& l : dcs.loops) {
+    std::vector<std::string> missing;
+    for (const char* f : {"sp", "pv", "out", "mode"})
+      if (!table_.Find(l.name + "." + f)) missing.push_back(l.name + "." + f);
+    if (!missing.empty()) {
+      setup_.warnings.push_back("warning: loop " + l.name + " of DCS '" + dcs.name + "' is not shown: the map has no " +
+                                JoinNames(missing));
+      continue;
+    }
+    LoopTags lt;
+    lt.sp = *table_.Find(l.name + ".sp");
+    lt.pv = *table_.Find(l.name + ".pv");
+    lt.alarm = table_.Find(l.name + ".alarm");
+    loop_tags_.push_back(lt);
+    // The output's limits: the map's bounds of L.out, else the loop's, else the input's.
+    const tags::TagInfo& out = table_.info(*table_.Find(l.name + ".out"));
+    double lo = l.out_min, hi = l.out_max;
+    if (const int j = setup_.nominal->FindInput(l.output); j >= 0) {
+      if (std::isnan(lo)) lo = setup_.nominal->inputs()[static_cast<std::size_t>(j)].min;
+      if (std::isnan(hi)) hi = setup_.nominal->inputs()[static_cast<std::size_t>(j)].max;
+    }
+    loop_lo_.push_back(out.min ? *out.min : lo);
+    loop_hi_.push_back(out.max ? *out.max : hi);
+    kept.push_back(l);
+  }
+  dcs.loops = std::move(kept);
+  for (const auto& b : dcs.blocks)
+    setup_.warnings.push_back("warning: controller block " + b.name + " of DCS '" + dcs.name +
+                              "' is not shown: with field I/O it runs in the device");
+  dcs.blocks.clear();
+  for (const auto& w : setup_.warnings) errors->push_back(w);
+
+  // The plant's states, for the grade the plant is at.
+  for (const auto& q : setup_.nominal->states()) {
+    const auto i = table_.Find(q.name);
+    if (!i) {
+      state_tags_.clear();
+      errors->push_back("warning: the map has no tag " + q.name + " (a state of " + setup_.nominal->name() +
+                        "): the plant's grade is not known, so charts that start from a grade are refused");
+      break;
+    }
+    state_tags_.push_back(*i);
+  }
+  for (std::size_t i = 0; i < table_.size(); ++i) {
+    const std::string& name = table_.info(i).name;
+    const io::Point* point = nullptr;
+    for (const auto& p : map.points)
+      if (p.tag == name) point = &p;
+    write_only_.push_back(point && !io::Reads(point->access));
+    if (!point) tag_role_.push_back("gradeflow (the connection to the device)");
+    else if (!io::Writes(point->access)) tag_role_.push_back("device (read over Modbus)");
+    else tag_role_.push_back(std::string("chart or operator (written to the device") +
+                             (io::Reads(point->access) ? ", which may change it too)" : ")"));
+  }
+  bad_since_.assign(table_.size(), kNotBad);
+  field_client_ = std::make_unique<io::ModbusClient>(map);
+  process_ = std::make_unique<io::FieldProcess>(field_client_.get(), &table_, [this](double t, const std::string& what) {
+    Run* run = CurrentRun();
+    AddEvent(Json{{"t", t}, {"type", "io"}, {"device", field_device_}, {"message", what}}, run ? run->id : "");
+  });
+  return true;
+}
+
+void Host::StartField() {
+  if (field_client_ && !field_started_) {
+    field_client_->Start();
+    field_started_ = true;
+  }
+}
 
 std::optional<std::size_t> Host::FindTag(const std::string& name) const {
   for (std::size_t i = 0; i < tag_info_.size(); ++i)
@@ -256,6 +354,7 @@ void Host::Start() {
     if (next_scan_ > 0) SampleTrend();
   }
   stepped_ = true;
+  StartField();
   EvaluateAlarms();
   Publish();
   if (journal_writer_) journal_writer_->Start();
@@ -265,6 +364,7 @@ void Host::Start() {
 void Host::RunScans(std::int64_t n) {
   if (thread_.joinable()) throw std::logic_error("Host::RunScans: the loop thread is running");
   if (options_.recorder) throw std::logic_error("Host::RunScans: not with a recorder");
+  StartField();
   if (!stepped_) {
     stepped_ = true;
     next_trend_ = now_;
@@ -280,6 +380,18 @@ void Host::Stop() {
   if (!thread_.joinable()) return;
   stop_ = true;
   thread_.join();
+  if (field_client_) {
+    // The last scan's writes go out before the connection closes; what the device never got
+    // is said in the event log.
+    field_client_->Stop();
+    field_started_ = false;
+    for (const auto& tag : field_client_->Unconfirmed()) {
+      Run* run = CurrentRun();
+      AddEvent(Json{{"t", now_}, {"type", "io"}, {"device", field_device_},
+                    {"message", "the write of " + tag + " was not confirmed by the device before the server stopped"}},
+               run ? run->id : "");
+    }
+  }
   // A clean stop saves the journal as the loop left it, so that a restart continues exactly.
   if (options_.recorder) {
     journal_due_ = true;
@@ -756,7 +868,17 @@ void Host::UpdateJournal() {
       j.scan = scan_;
       j.time = now_;
       j.plant_error = plant_error_;
-      j.sim = setup_.sim->Save();
+      if (setup_.sim) {
+        j.sim = setup_.sim->Save();
+      } else {
+        j.field_tags.resize(table_.size());
+        for (std::size_t i = 0; i < table_.size(); ++i) {
+          plants::SavedTag& t = j.field_tags[i];
+          t.name = table_.info(i).name;
+          t.writer = table_.owner(i);
+          t.claimant = table_.claimant(i);
+        }
+      }
       for (auto& r : runs_) {
         if (Terminal(r->instance->state().run_state)) continue;
         j.runs.push_back({r->id, r->chart_id, r->chart_hash, r->mode, r->user, r->from_grade,
@@ -787,7 +909,7 @@ void Host::WriteJournal(const JournalWriter::Capture& c) {
   std::vector<std::string> columns;
   columns.reserve(tag_info_.size());
   for (const auto& info : tag_info_) columns.push_back(info.name);
-  Record(store::JournalRecord{JournalToJson(c.journal, *setup_.sim, columns)});
+  Record(store::JournalRecord{JournalToJson(c.journal, setup_.sim.get(), columns)});
 }
 
 std::vector<Json> Host::EventsSince(std::uint64_t since, std::size_t limit, const std::string& run,
@@ -817,9 +939,23 @@ void Host::EvaluateAlarms() {
     alarms_.Raise(AlarmCondition{key, kind, source, priority, message, run, engine_alarm}, now_,
                   &alarm_events_);
   };
+  // With field I/O, a tag's bad quality is an alarm once it has lasted a second of wall-clock
+  // time (an on-delay: the first poll after a connect is not an alarm flood), while the device
+  // is connected (when it is not, the one connection alarm stands for its tags), and for a
+  // written-only tag once something was written to it (before, its value is unknown, not bad).
+  const bool field_connected = !setup_.sim && table_.value(connected_tag_) != 0;
+  const double on_delay = options_.speed * 1.0;
   for (std::size_t i = 0; i < table_.size(); ++i) {
     const auto& name = table_.info(i).name;
-    if (table_.quality(i) == tags::Quality::kBad)
+    bool bad = table_.quality(i) == tags::Quality::kBad;
+    if (!setup_.sim) {
+      // (counted while connected: a reconnect's first poll is not an alarm either)
+      if (!bad || !field_connected) bad_since_[i] = kNotBad;
+      else if (bad_since_[i] == kNotBad) bad_since_[i] = now_;
+      bad = bad_since_[i] != kNotBad && now_ - bad_since_[i] >= on_delay &&
+            !(write_only_[i] && table_.owner(i).empty());
+    }
+    if (bad)
       condition("bad-quality:" + name, "bad-quality", name, "high",
                 "tag " + name + " has bad quality", "", 0);
     const bool overflow = name.size() > 9 && name.compare(name.size() - 9, 9, "_overflow") == 0;
@@ -827,23 +963,36 @@ void Host::EvaluateAlarms() {
       condition("overflow:" + name, "overflow", name, "high",
                 "tank " + name.substr(0, name.size() - 9) + " overflows", "", 0);
   }
-  const auto& dcs = setup_.sim->dcs();
   Run* run = CurrentRun();
   const bool running = run && run->instance->state().run_state == RunState::kRunning;
   const std::string owner = run ? run->instance->options().name : std::string();
-  for (std::size_t k = 0; k < dcs.num_blocks(); ++k) {
-    const plants::DcsBlock& b = dcs.block(k);
-    if (table_.value(b.alarm_tag()) != 0)
-      condition("block:" + b.name(), "controller", b.name(), "high", b.alarm_message(), "", 0);
+  // With field I/O, the device's connection is an alarm once it has been down for a second
+  // of wall-clock time (the connect at start is not an alarm).
+  if (setup_.sim) {
+    const auto& dcs = setup_.sim->dcs();
+    for (std::size_t k = 0; k < dcs.num_blocks(); ++k) {
+      const plants::DcsBlock& b = dcs.block(k);
+      if (table_.value(b.alarm_tag()) != 0)
+        condition("block:" + b.name(), "controller", b.name(), "high", b.alarm_message(), "", 0);
+    }
+  } else if (table_.value(connected_tag_) != 0) {
+    disconnected_since_ = kNotBad;
+  } else if (disconnected_since_ == kNotBad) {
+    disconnected_since_ = now_;  // (raised after the on-delay, below)
   }
-  for (std::size_t k = 0; k < dcs.num_loops(); ++k) {
-    const auto& lt = dcs.tags(k);
-    const auto& l = dcs.config().loops[k];
-    if (table_.value(lt.alarm) != 0)
+  if (!setup_.sim && disconnected_since_ != kNotBad && now_ - disconnected_since_ >= options_.speed * 1.0) {
+    condition("io:connection", "io", field_device_, "high",
+              "no connection to the device (" + field_device_ + "): its tags are bad, conditions that read them hold",
+              "", 0);
+  }
+  for (std::size_t k = 0; k < loop_tags_.size(); ++k) {
+    const LoopTags& lt = loop_tags_[k];
+    const auto& l = setup_.dcs.loops[k];
+    if (lt.alarm && table_.value(*lt.alarm) != 0)
       condition("loop:" + l.name, "loop", l.name, "medium",
                 l.name + ": |sp - pv| exceeds the loop's deviation limit", "", 0);
     if (running && table_.claimant(lt.sp) == owner) {
-      const double sp = table_.value(lt.sp), pv = table_.value(lt.measured);
+      const double sp = table_.value(lt.sp), pv = table_.value(lt.pv);
       if (std::abs(pv - sp) > options_.deviation_band)
         condition("deviation:" + l.pv, "deviation", l.pv, "high",
                   l.pv + " = " + FormatFixed(pv, 2) + " is " + FormatFixed(std::abs(pv - sp), 2) +
@@ -977,7 +1126,18 @@ void Host::RefreshView(Run& run) {
 }
 
 std::string Host::CurrentGrade() const {
-  const auto& x = setup_.sim->state();
+  Eigen::VectorXd x;
+  if (setup_.sim) {
+    x = setup_.sim->state();
+  } else {
+    // The device's measurements, when all are good.
+    if (state_tags_.empty()) return "";
+    x.resize(static_cast<Eigen::Index>(state_tags_.size()));
+    for (std::size_t i = 0; i < state_tags_.size(); ++i) {
+      if (table_.quality(state_tags_[i]) == tags::Quality::kBad) return "";
+      x(static_cast<Eigen::Index>(i)) = table_.value(state_tags_[i]);
+    }
+  }
   for (const auto& g : grades_) {
     if (g.x.size() != x.size()) continue;
     if ((g.x - x).cwiseAbs().maxCoeff() <= 0.1) return g.name;
@@ -1021,6 +1181,18 @@ void Host::Publish() {
   }
   snap->current_grade = CurrentGrade();
   snap->plant_error = plant_error_;
+  if (field_client_) {
+    const io::ModbusClient::Status st = field_client_->status();
+    Snapshot::Field& f = snap->field;
+    f.device = field_device_;
+    f.connected = st.connected;
+    f.connects = st.connects;
+    f.polls = st.polls;
+    f.failed_polls = st.failed_polls;
+    f.writes = st.writes;
+    f.refused_writes = st.refused_writes;
+    f.last_error = st.last_error.data();
+  }
   snap->event_seq = events_.last_seq();
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -1045,7 +1217,7 @@ std::string ShortHash(const std::string& h) { return h.substr(0, 12) + "\u2026";
 
 bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std::string* why) {
   try {
-    Journal j = JournalFromJson(doc, journal_plant_, options_.period, *setup_.sim);
+    Journal j = JournalFromJson(doc, journal_plant_, options_.period, setup_.sim.get());
     // Every run, checked against the library and built before anything changes.
     std::vector<std::unique_ptr<Run>> runs;
     for (JournalRun& jr : j.runs) {
@@ -1091,8 +1263,19 @@ bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std:
     std::vector<Alarm> alarms = std::move(j.alarms);
     const plants::SimulatorState& sim = j.sim;
 
-    // The plant last: it checks everything before it changes anything.
-    setup_.sim->Restore(sim);
+    // The plant last: it checks everything before it changes anything. With field I/O the
+    // device has the values: the tags' writers and owners only (the runs' claims).
+    if (setup_.sim) {
+      setup_.sim->Restore(sim);
+    } else {
+      std::vector<std::pair<std::size_t, const plants::SavedTag*>> tags;
+      for (const plants::SavedTag& t : j.field_tags) {
+        const auto i = table_.Find(t.name);
+        if (!i) throw std::invalid_argument("journal.field.tags: this map has no tag " + t.name);
+        tags.emplace_back(*i, &t);
+      }
+      for (const auto& [i, t] : tags) table_.Claim(i, t->claimant);
+    }
 
     // Commit.
     runs_ = std::move(runs);

@@ -69,10 +69,15 @@
 #include "host/plant_setup.h"
 #include "host/trend_buffer.h"
 #include "host/views.h"
+#include "io/modbus_map.h"
 #include "live/stepper.h"
 #include "store/recorder.h"
 #include "store/store.h"
 #include "tags/tag_table.h"
+
+namespace gradeflow::io {
+class ModbusClient;
+}
 
 namespace gradeflow::host {
 
@@ -80,6 +85,13 @@ using Json = nlohmann::ordered_json;
 
 struct HostOptions {
   PlantArgs plant;             ///< the plant, its configuration, DCS and start grade
+  /// Field I/O (`serve --io modbus --map FILE`, docs/io.md): the plant is a device over Modbus
+  /// TCP instead of the simulation. The tag table is then the map's points and the client's
+  /// status tags; `plant` still names the model (its grades, and the DCS configuration whose
+  /// loops the device carries: a loop is shown when the map has its sp, pv, out and mode);
+  /// the start grade, mismatch, disturbances and noise do not apply. The journal then holds
+  /// the runs, alarms and the tags' owners, not the plant (the device keeps its own state).
+  std::optional<io::ModbusMap> field;
   double period{0.01};         ///< base scan period (s of plant time)
   double speed{1};             ///< plant seconds per wall-clock second
   std::size_t queue_capacity{256};
@@ -139,6 +151,14 @@ struct Snapshot {
   std::size_t queue_length{0};
   std::string current_grade;   ///< the grade the plant is at; empty: between grades
   std::string plant_error;     ///< non-empty when the simulation failed
+  /// With field I/O: the device ("modbus 127.0.0.1:1502"), whether it is connected, and the
+  /// client's counts (docs/io.md). Empty device: the plant is simulated.
+  struct Field {
+    std::string device;
+    bool connected{false};
+    std::uint64_t connects{0}, polls{0}, failed_polls{0}, writes{0}, refused_writes{0};
+    std::string last_error;
+  } field;
 };
 
 /// A request to the control loop.
@@ -231,8 +251,10 @@ class Host {
   const std::vector<BlockView>& block_views() const { return block_views_; }
   const plants::DcsConfig& dcs() const { return setup_.dcs; }
   /// Loop output limits.
-  double loop_out_min(std::size_t k) const;
-  double loop_out_max(std::size_t k) const;
+  double loop_out_min(std::size_t k) const { return loop_lo_[k]; }
+  double loop_out_max(std::size_t k) const { return loop_hi_[k]; }
+  /// With field I/O: the device the plant is reached at ("modbus HOST:PORT"); empty otherwise.
+  const std::string& field_device() const { return field_device_; }
   const HostOptions& options() const { return options_; }
   bool realtime_active() const { return realtime_active_.load(); }
 
@@ -287,8 +309,32 @@ class Host {
   JournalPlant journal_plant_;  ///< what this server's journal fits
   std::vector<plants::Grade> grades_;
 
+  /// Per DCS loop (dcs().loops): its set point and measurement tags, its alarm tag if any.
+  struct LoopTags {
+    std::size_t sp{0}, pv{0};
+    std::optional<std::size_t> alarm;
+  };
+  std::vector<LoopTags> loop_tags_;
+  std::vector<double> loop_lo_, loop_hi_;
+  /// Field I/O: the plant's states' tags (for the current grade; empty when the map lacks one)
+  /// and io.connected.
+  std::vector<std::size_t> state_tags_;
+  std::size_t connected_tag_{0};
+  std::vector<bool> write_only_;  ///< per tag: a point the device is only written
+  static constexpr double kNotBad = -1e300;
+  std::vector<double> bad_since_;  ///< per tag: plant time its quality turned bad, kNotBad when good
+  double disconnected_since_{kNotBad};  ///< plant time the device's connection went down
+  std::string field_device_;
+  std::unique_ptr<io::ModbusClient> field_client_;
+  bool field_started_{false};
+
+  /// Create() with field I/O: the map's tags, the model, the loops the device carries.
+  bool CreateField(std::vector<std::string>* errors);
+  /// Starts the field client's thread (Start, RunScans).
+  void StartField();
+
   // Loop state (loop thread only, after Start).
-  std::unique_ptr<live::SimulatedProcess> process_;
+  std::unique_ptr<live::Process> process_;
   std::unique_ptr<live::Stepper> stepper_;  ///< the scan, shared with `gradeflow run`
   bool stepped_{false};                     ///< Start() or RunScans() has begun (took the first trend sample)
   std::vector<std::unique_ptr<Run>> runs_;

@@ -399,7 +399,7 @@ JournalRun RunFromJson(const Json& rj, const std::string& wk) {
 
 }  // namespace
 
-Json JournalToJson(const Journal& c, const plants::Simulator& sim,
+Json JournalToJson(const Journal& c, const plants::Simulator* sim,
                    const std::vector<std::string>& trend_columns) {
   Json j;
   j["format"] = kJournalFormat;
@@ -407,17 +407,25 @@ Json JournalToJson(const Journal& c, const plants::Simulator& sim,
   j["saved"] = c.saved;
   j["plant"] = {{"plant", c.plant.plant}, {"config", c.plant.config}, {"dcs", c.plant.dcs},
                 {"start_grade", c.plant.start_grade}};
+  if (!c.plant.device.empty()) j["plant"]["device"] = c.plant.device;
   j["period"] = c.period;
   j["scan"] = c.scan;
   j["time"] = c.time;
   j["plant_error"] = c.plant_error;
-  j["simulator"] = SimulatorStateToJson(c.sim, sim);
+  const std::vector<plants::SavedTag>& saved_tags = sim ? c.sim.tags : c.field_tags;
+  if (sim) {
+    j["simulator"] = SimulatorStateToJson(c.sim, *sim);
+  } else {
+    Json tj = Json::array();
+    for (const auto& t : c.field_tags) tj.push_back({{"name", t.name}, {"writer", t.writer}, {"owner", t.claimant}});
+    j["field"] = {{"device", c.plant.device}, {"tags", std::move(tj)}};
+  }
   Json columns = Json::array();
   for (const auto& name : trend_columns) columns.push_back(name);
   Json runs = Json::array();
   for (const auto& r : c.runs) {
     Json claims = Json::array();
-    for (const auto& t : c.sim.tags)
+    for (const auto& t : saved_tags)
       if (t.claimant == r.owner) claims.push_back(t.name);
     Json rj;
     rj["id"] = r.id;
@@ -448,7 +456,7 @@ Json JournalToJson(const Journal& c, const plants::Simulator& sim,
 }
 
 Journal JournalFromJson(const Json& j, const JournalPlant& server, double server_period,
-                        const plants::Simulator& simulator) {
+                        const plants::Simulator* simulator) {
   const std::string w = "journal";
   if (!j.is_object() || !j.contains("format") || j["format"] != kJournalFormat)
     throw std::invalid_argument("it is not a gradeflow recovery journal");
@@ -471,6 +479,12 @@ Journal JournalFromJson(const Json& j, const JournalPlant& server, double server
   fits("config", out.plant.config, server.config);
   out.plant.dcs = JournalGetString(pj, "dcs", w + ".plant");
   fits("dcs", out.plant.dcs, server.dcs);
+  out.plant.device = pj.contains("device") ? JournalGetString(pj, "device", w + ".plant") : "";
+  if (out.plant.device != server.device)
+    throw std::invalid_argument(
+        "it was saved by a server " +
+        (out.plant.device.empty() ? std::string("simulating the plant") : "on the device " + out.plant.device) +
+        ", this server " + (server.device.empty() ? std::string("simulates the plant") : "runs on the device " + server.device));
   out.period = JournalGetNumber(j, "period", w);
   if (out.period != server_period)
     throw std::invalid_argument("it was saved with a base scan period of " + FormatSignificant(out.period, 6) +
@@ -478,24 +492,39 @@ Journal JournalFromJson(const Json& j, const JournalPlant& server, double server
   out.scan = JournalGetInt(j, "scan", w);
   out.time = JournalGetNumber(j, "time", w);
   out.saved = JournalGetNumber(j, "saved", w);
-  out.sim = SimulatorStateFromJson(Field(j, "simulator", w), simulator);
-  const plants::SimulatorState& sim = out.sim;
-  // What the journal says of the plant must be a state the plant can be in.
   if (!std::isfinite(out.time) || out.time < 0)
     throw std::invalid_argument("journal.time: " + FormatSignificant(out.time, 6) +
                                 " is not a plant time (finite, >= 0)");
   if (out.scan < 0) throw std::invalid_argument("journal.scan: " + std::to_string(out.scan) + " is negative");
-  if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
-      sim.integrator.time < 0)
-    throw std::invalid_argument("journal.simulator.time: not a plant time (finite, >= 0)");
-  const auto& qs = simulator.plant().states();
-  for (std::size_t i = 0; i < qs.size() && i < sim.integrator.x.size(); ++i) {
-    const double x = sim.integrator.x[i];
-    const double tol = 1e-6 * std::max(1.0, std::abs(x));
-    if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
-      throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
-                                  FormatSignificant(x, 6) + " " + qs[i].unit + " is outside the plant's bounds [" +
-                                  FormatSignificant(qs[i].min, 6) + ", " + FormatSignificant(qs[i].max, 6) + "]");
+  if (simulator) {
+    out.sim = SimulatorStateFromJson(Field(j, "simulator", w), *simulator);
+    const plants::SimulatorState& sim = out.sim;
+    // What the journal says of the plant must be a state the plant can be in.
+    if (!std::isfinite(sim.time) || sim.time < 0 || !std::isfinite(sim.integrator.time) ||
+        sim.integrator.time < 0)
+      throw std::invalid_argument("journal.simulator.time: not a plant time (finite, >= 0)");
+    const auto& qs = simulator->plant().states();
+    for (std::size_t i = 0; i < qs.size() && i < sim.integrator.x.size(); ++i) {
+      const double x = sim.integrator.x[i];
+      const double tol = 1e-6 * std::max(1.0, std::abs(x));
+      if (!std::isfinite(x) || x < qs[i].min - tol || x > qs[i].max + tol)
+        throw std::invalid_argument("journal.simulator.integrator.x." + qs[i].name + ": " +
+                                    FormatSignificant(x, 6) + " " + qs[i].unit + " is outside the plant's bounds [" +
+                                    FormatSignificant(qs[i].min, 6) + ", " + FormatSignificant(qs[i].max, 6) + "]");
+    }
+  } else {
+    const std::string wf = w + ".field";
+    const Json& f = Field(j, "field", w);
+    const Json& ts = Field(f, "tags", wf);
+    if (!ts.is_array()) Bad(wf + ".tags", "is not an array");
+    for (std::size_t k = 0; k < ts.size(); ++k) {
+      const std::string wk = wf + ".tags[" + std::to_string(k) + "]";
+      plants::SavedTag t;
+      t.name = JournalGetString(ts[k], "name", wk);
+      t.writer = JournalGetString(ts[k], "writer", wk);
+      t.claimant = JournalGetString(ts[k], "owner", wk);
+      out.field_tags.push_back(std::move(t));
+    }
   }
   const Json& rs = Field(j, "runs", w);
   if (!rs.is_array()) throw std::invalid_argument("journal.runs: is not an array");

@@ -33,6 +33,8 @@ inline constexpr int kJournalVersion = 1;
 /// written for the reader).
 struct JournalPlant {
   std::string plant, config, dcs, start_grade;
+  /// With field I/O, the device ("modbus 127.0.0.1:1502"); empty for the simulated plant.
+  std::string device;
 };
 
 /// One unfinished run.
@@ -56,7 +58,10 @@ struct Journal {
   std::int64_t scan{0};
   double time{0};
   std::string plant_error;
-  plants::SimulatorState sim;
+  plants::SimulatorState sim;  ///< the simulated plant
+  /// With field I/O, instead of `sim`: every tag's writer and owner (the device has the
+  /// values). The claims of the restored runs are these owners.
+  std::vector<plants::SavedTag> field_tags;
   std::vector<JournalRun> runs;
   std::vector<Alarm> alarms;
   std::int64_t next_alarm{1};
@@ -65,13 +70,15 @@ struct Journal {
 };
 
 /// The journal document. `sim` (a simulator built like the one saved; only its description is
-/// read, so any thread may call this) names the quantities; `trend_columns` are the tag table's
-/// names, written with each run for the reader of its trend.
-nlohmann::ordered_json JournalToJson(const Journal& journal, const plants::Simulator& sim,
+/// read, so any thread may call this) names the quantities; null with field I/O (then
+/// "field": the device and the tags' writers and owners, instead of "simulator");
+/// `trend_columns` are the tag table's names, written with each run for the reader of its trend.
+nlohmann::ordered_json JournalToJson(const Journal& journal, const plants::Simulator* sim,
                                      const std::vector<std::string>& trend_columns);
 
 /// Reads a journal document for a server on `plant` scanning every `period` s, with a
-/// simulator built like `sim`. Checked in this order: the format and version; that it fits the
+/// simulator built like `sim` (null with field I/O: the journal must be one of a server on the
+/// same device). Checked in this order: the format and version; that it fits the
 /// server (plant, configuration, DCS, scan period: "it was saved for config 'x', this server
 /// runs config 'y'"); then every field, and that the plant's state is one it can be in (finite
 /// plant times, states within their bounds), the runs' instance states, the alarms and the
@@ -79,7 +86,7 @@ nlohmann::ordered_json JournalToJson(const Journal& journal, const plants::Simul
 /// @throws std::invalid_argument saying what does not fit, or naming the field
 ///   ("journal.runs[0].state: ...") that is missing or malformed.
 Journal JournalFromJson(const nlohmann::ordered_json& journal, const JournalPlant& plant,
-                        double period, const plants::Simulator& sim);
+                        double period, const plants::Simulator* sim);
 
 /// The simulation's state, with states, inputs, loops and tags by name.
 nlohmann::ordered_json SimulatorStateToJson(const plants::SimulatorState& s,

@@ -84,6 +84,11 @@ void ModbusClient::Take(std::vector<PointState>* points, Status* status) const {
   *status = s_->status;
 }
 
+ModbusClient::Status ModbusClient::status() const {
+  std::lock_guard<std::mutex> lock(s_->mu);
+  return s_->status;
+}
+
 std::uint64_t ModbusClient::Write(int i, const std::array<std::uint16_t, 2>& regs) {
   std::uint64_t seq = 0;
   {
@@ -120,6 +125,7 @@ void ModbusClient::Run() {
   std::vector<std::uint16_t> regs(125);
   std::vector<std::uint8_t> bits(2000);
   std::vector<int> link_failures(map_.points.size(), 0);  ///< of each point's pending write
+  bool lost_on_write = false;  ///< the last connection was lost on a write: poll first after the reconnect
   // What the thread works on, outside the lock.
   struct Job {
     int point;
@@ -187,9 +193,13 @@ void ModbusClient::Run() {
         const std::string why = "writing " + p.tag + " (" + TableName(p.table) + " " + std::to_string(p.address) +
                                 "): " + ErrorText(err);
         auto& n = link_failures[static_cast<std::size_t>(job.point)];
-        if (++n >= 3) {
-          // A write that breaks the connection every time it is sent: given up, so that the
-          // polls go on (reported as a refusal).
+        // Counted only when the device answered on this connection before (a poll went
+        // through): a device that answers nothing (stopped, a cable pulled) loses no write.
+        if (!backoff_due) ++n;
+        lost_on_write = true;
+        if (n >= 3) {
+          // A write that breaks the connection every time it is sent to a device that answers
+          // otherwise: given up, so that the polls go on (reported as a refusal).
           n = 0;
           std::lock_guard<std::mutex> lock(s_->mu);
           PointState& ps = s_->points[static_cast<std::size_t>(job.point)];
@@ -249,8 +259,11 @@ void ModbusClient::Run() {
       s_->status.last_error[0] = '\0';
     }
 
-    // Writes first: what an operator or a chart changed goes out before the next poll.
-    if (!send_writes()) continue;
+    // Writes first: what an operator or a chart changed goes out before the next poll. After a
+    // connection lost on a write, the polls go first: whether the device answers at all tells
+    // a device that is away from a write that breaks the connection.
+    const bool poll_first = lost_on_write && backoff_due;
+    if (!poll_first && !send_writes()) continue;
 
     // Polls of the groups that are due.
     const auto now = Clock::now();
@@ -297,6 +310,10 @@ void ModbusClient::Run() {
       }
     }
     if (!connected) continue;
+    if (poll_first) {
+      lost_on_write = false;
+      if (!send_writes()) continue;
+    }
 
     // Until the next group is due, or a write is queued.
     auto next = *std::min_element(due.begin(), due.end());
@@ -343,13 +360,15 @@ FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
   reported_refusal_.assign(pts.size(), 0);
   pending_since_down_.assign(pts.size(), 0);
   confirmed_.assign(pts.size(), 0);
+  initial_.assign(pts.size(), 0);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const auto t = table_->Find(pts[i].tag);
     if (!t) throw std::invalid_argument("FieldProcess: the table has no tag " + pts[i].tag + " of the map");
     tag_[i] = *t;
     // A written point's tag that someone has written already (`run --set`) is sent at the first
     // scan; one nobody wrote is not (the device keeps what it has).
-    sent_[i] = Writes(pts[i].access) && !table_->owner(*t).empty() ? std::nan("") : table_->value(*t);
+    sent_[i] = table_->value(*t);
+    initial_[i] = Writes(pts[i].access) && !table_->owner(*t).empty();
   }
   const auto c = table_->Find("io.connected"), f = table_->Find("io.failed_polls"), r = table_->Find("io.refused_writes");
   have_status_tags_ = c && f && r;
@@ -388,8 +407,8 @@ bool FieldProcess::Advance(double t, const char** /*message*/) {
     tags::Quality q = s.quality;
     const double period = groups[static_cast<std::size_t>(p.group)].period;
     if (q == tags::Quality::kGood && s.age > 3 * period + client_->map().device.timeout) q = tags::Quality::kStale;
-    if (s.write_seq > s.written_seq) {
-      // Our write is on its way: the tag keeps the value written; only a lost device shows.
+    if (s.write_seq > s.written_seq || initial_[i]) {
+      // Our write is on its way (or is the first, sent at this scan's end): the tag keeps the value written; only a lost device shows.
       if (!status_.connected) table_->SetQuality(tag_[i], tags::Quality::kBad);
       continue;
     }
@@ -430,7 +449,8 @@ void FieldProcess::Control() {
     const Point& p = pts[i];
     if (!Writes(p.access)) continue;
     const double v = table_->value(tag_[i]);
-    if (Same(v, sent_[i])) continue;
+    if (Same(v, sent_[i]) && !initial_[i]) continue;
+    initial_[i] = 0;
     sent_[i] = v;
     std::array<std::uint16_t, 2> regs{};
     std::string why;

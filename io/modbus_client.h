@@ -71,6 +71,8 @@ class ModbusClient {
   /// Copies the latest state of every point and the status (no allocation once `points` has
   /// the map's size).
   void Take(std::vector<PointState>* points, Status* status) const;
+  /// The status alone.
+  Status status() const;
   /// Queues a write of point i's registers (or bit: regs[0]); a write queued before it for the
   /// same point and not yet sent is replaced. @returns its sequence number.
   std::uint64_t Write(int i, const std::array<std::uint16_t, 2>& regs);
@@ -102,6 +104,9 @@ class FieldProcess final : public live::Process {
   std::function<void(double, const std::string&)> report_;
   std::vector<std::size_t> tag_;        ///< per point
   std::vector<double> sent_;            ///< per point: the value last queued or read back
+  /// Per written point: a value written before the run (`run --set`), to be sent at the first
+  /// scan (a read-write point's first reading does not replace it).
+  std::vector<char> initial_;
   std::vector<std::uint64_t> reported_refusal_;
   std::vector<std::uint64_t> pending_since_down_;  ///< a write waiting across a connection loss
   std::vector<std::uint64_t> confirmed_;           ///< written points: the last confirmation seen

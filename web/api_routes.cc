@@ -66,10 +66,27 @@ Json TagJson(const host::Host& h, const host::Snapshot& s, std::size_t i) {
   return j;
 }
 
+/// With field I/O, the device and the client's counts (docs/io.md); null for a simulated plant.
+Json FieldJson(const host::Snapshot& s) {
+  const host::Snapshot::Field& f = s.field;
+  if (f.device.empty()) return nullptr;
+  return Json{{"device", f.device}, {"connected", f.connected}, {"connects", f.connects},
+              {"polls", f.polls}, {"failed_polls", f.failed_polls}, {"writes", f.writes},
+              {"refused_writes", f.refused_writes},
+              {"last_error", f.last_error.empty() ? Json(nullptr) : Json(f.last_error)}};
+}
+
 Json LoopJson(const host::Host& h, const host::Snapshot& s, std::size_t k) {
   const auto& l = h.dcs().loops[k];
-  auto val = [&](const std::string& f) { return s.tags[*h.FindTag(l.name + "." + f)].value; };
-  auto own = [&](const std::string& f) { return s.tags[*h.FindTag(l.name + "." + f)].owner; };
+  // (With field I/O a loop may lack ff and alarm: 0 and nobody.)
+  auto val = [&](const std::string& f) {
+    const auto i = h.FindTag(l.name + "." + f);
+    return i ? s.tags[*i].value : 0.0;
+  };
+  auto own = [&](const std::string& f) {
+    const auto i = h.FindTag(l.name + "." + f);
+    return i ? s.tags[*i].owner : std::string();
+  };
   Json j;
   j["name"] = l.name;
   j["description"] = l.description;
@@ -326,6 +343,7 @@ struct ApiRoutes {
     j["current_grade"] = GradeJson(snap->current_grade);
     j["plant_error"] = snap->plant_error.empty() ? Json(nullptr) : Json(snap->plant_error);
     j["loop"] = LoopStats(*snap, h);
+    j["field"] = FieldJson(*snap);
     c.Answer(JsonResponse(200, j));
   }
   static void FullSnapshot(RouteCall& c) {
@@ -426,7 +444,9 @@ struct ApiRoutes {
       double v = 0;
       if (!b.Number(f, &v, &err)) return c.Answer(err);
       if (!b.Has(f)) continue;
-      const auto& info = h.tag_info()[*h.FindTag(L + "." + f)];
+      const auto fi = h.FindTag(L + "." + f);
+      if (!fi) return c.Answer(Api::Error(400, "field '" + std::string(f) + "': loop " + L + " has no " + f + " on this plant's device", f));
+      const auto& info = h.tag_info()[*fi];
       if ((info.min && v < *info.min) || (info.max && v > *info.max))
         return c.Answer(Api::Error(400, "field '" + std::string(f) + "': " + Json(v).dump() + " is outside the limits of " + info.name, f));
       if (std::string(f) == "out") out = v;

@@ -32,7 +32,7 @@ struct Quadtank {
     EXPECT_TRUE(BuildPlant(args, true, &table, &setup, &errors)) << (errors.empty() ? "" : errors[0]);
   }
   JournalPlant Plant() const {
-    return {setup.nominal->name(), setup.nominal->config(), setup.dcs.name, setup.grade.name};
+    return {setup.nominal->name(), setup.nominal->config(), setup.dcs.name, setup.grade.name, ""};
   }
   std::vector<std::string> Columns() const {
     std::vector<std::string> c;
@@ -90,7 +90,7 @@ Journal Sample(const Quadtank& q) {
 
 std::string Refusal(const Json& doc, const Quadtank& q, double period = 0.01) {
   try {
-    JournalFromJson(doc, q.Plant(), period, *q.setup.sim);
+    JournalFromJson(doc, q.Plant(), period, q.setup.sim.get());
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -100,11 +100,11 @@ std::string Refusal(const Json& doc, const Quadtank& q, double period = 0.01) {
 TEST(Journal, WhatIsWrittenReadsBackTheSame) {
   Quadtank q;
   const Journal j = Sample(q);
-  const Json doc = JournalToJson(j, *q.setup.sim, q.Columns());
+  const Json doc = JournalToJson(j, q.setup.sim.get(), q.Columns());
   EXPECT_EQ(doc["format"], kJournalFormat);
   EXPECT_EQ(doc["runs"][0]["claims"].size(), 0u) << "no tag is claimed in the saved table";
   EXPECT_EQ(doc["runs"][0]["trend_columns"].size(), q.table.size());
-  const Journal back = JournalFromJson(doc, q.Plant(), 0.01, *q.setup.sim);
+  const Journal back = JournalFromJson(doc, q.Plant(), 0.01, q.setup.sim.get());
   EXPECT_EQ(back.saved, j.saved);
   EXPECT_EQ(back.scan, j.scan);
   EXPECT_EQ(back.time, j.time);
@@ -129,12 +129,12 @@ TEST(Journal, WhatIsWrittenReadsBackTheSame) {
   EXPECT_EQ(back.next_alarm, 8);
   EXPECT_EQ(back.event_seq, 4242u);
   EXPECT_EQ(back.next_run, 4);
-  EXPECT_EQ(JournalToJson(back, *q.setup.sim, q.Columns()), doc) << "a second round trip changes nothing";
+  EXPECT_EQ(JournalToJson(back, q.setup.sim.get(), q.Columns()), doc) << "a second round trip changes nothing";
 }
 
 TEST(Journal, AJournalOfAnotherServerIsRefusedSayingWhatDiffers) {
   Quadtank q;
-  const Json doc = JournalToJson(Sample(q), *q.setup.sim, q.Columns());
+  const Json doc = JournalToJson(Sample(q), q.setup.sim.get(), q.Columns());
   Json other = doc;
   other["plant"]["config"] = "thesis-ch4";
   EXPECT_EQ(Refusal(other, q), "it was saved for config 'thesis-ch4', this server runs config '" +
@@ -150,9 +150,54 @@ TEST(Journal, AJournalOfAnotherServerIsRefusedSayingWhatDiffers) {
   EXPECT_EQ(Refusal(Json::array(), q), "it is not a gradeflow recovery journal");
 }
 
+TEST(Journal, WithFieldIOTheTagsOwnersAreKeptNotThePlantAndOnlyTheSameDeviceReadsIt) {
+  Quadtank q;
+  Journal j = Sample(q);
+  j.sim = {};
+  j.plant.device = "modbus 127.0.0.1:1502";
+  j.field_tags = {{"LC1.sp", 0, 0, tags::Quality::kGood, "chart:r3", "chart:r3"},
+                  {"x1", 0, 0, tags::Quality::kGood, "", ""}};
+  const Json doc = JournalToJson(j, nullptr, q.Columns());
+  EXPECT_FALSE(doc.contains("simulator"));
+  EXPECT_EQ(doc["plant"]["device"], "modbus 127.0.0.1:1502");
+  EXPECT_EQ(doc["field"]["tags"].size(), 2u);
+  EXPECT_EQ(doc["runs"][0]["claims"], Json::array({"LC1.sp"}));
+  JournalPlant server = j.plant;
+  const Journal back = JournalFromJson(doc, server, 0.01, nullptr);
+  ASSERT_EQ(back.field_tags.size(), 2u);
+  EXPECT_EQ(back.field_tags[0].name, "LC1.sp");
+  EXPECT_EQ(back.field_tags[0].claimant, "chart:r3");
+  EXPECT_EQ(back.field_tags[0].writer, "chart:r3");
+  EXPECT_EQ(back.field_tags[1].claimant, "");
+  ASSERT_EQ(back.runs.size(), 1u);
+  EXPECT_EQ(JournalToJson(back, nullptr, q.Columns()), doc) << "a second round trip changes nothing";
+
+  auto refusal = [&](const Json& d, const JournalPlant& p, const plants::Simulator* sim) {
+    try {
+      JournalFromJson(d, p, 0.01, sim);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  server.device = "modbus 10.0.0.5:502";
+  EXPECT_EQ(refusal(doc, server, nullptr),
+            "it was saved by a server on the device modbus 127.0.0.1:1502, this server runs on the device "
+            "modbus 10.0.0.5:502");
+  EXPECT_EQ(refusal(doc, q.Plant(), q.setup.sim.get()),
+            "it was saved by a server on the device modbus 127.0.0.1:1502, this server simulates the plant");
+  const Json simulated = JournalToJson(Sample(q), q.setup.sim.get(), q.Columns());
+  server.device = "modbus 127.0.0.1:1502";
+  EXPECT_EQ(refusal(simulated, server, nullptr),
+            "it was saved by a server simulating the plant, this server runs on the device modbus 127.0.0.1:1502");
+  Json broken = doc;
+  broken["field"]["tags"][1].erase("owner");
+  EXPECT_EQ(refusal(broken, server, nullptr), "journal: journal.field.tags[1].owner: missing");
+}
+
 TEST(Journal, AMalformedFieldIsNamed) {
   Quadtank q;
-  const Json doc = JournalToJson(Sample(q), *q.setup.sim, q.Columns());
+  const Json doc = JournalToJson(Sample(q), q.setup.sim.get(), q.Columns());
   struct Case {
     std::function<void(Json&)> change;
     std::string says;

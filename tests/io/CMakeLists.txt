@@ -16,3 +16,7 @@ gradeflow_test(io_client_test SOURCES client_test.cc LIBS gradeflow_io)
 add_test(NAME io_cli_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
 set_tests_properties(io_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
+# The live server with the plant behind Modbus TCP (serve --io modbus), over REST.
+add_test(NAME io_serve_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io_serve_test.sh $<TARGET_FILE:gradeflow> ${PROJECT_SOURCE_DIR})
+set_tests_properties(io_serve_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
