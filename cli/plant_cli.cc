@@ -366,14 +366,9 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
   if (!s.modbus_listen.empty()) {
     // The plant as a Modbus TCP device (docs/io.md): paced by the wall clock (real time unless
     // --speedup), requests answered between the scans.
-    const auto colon = s.modbus_listen.rfind(':');
+    std::string address;
     int port = -1;
-    if (colon != std::string::npos) {
-      const std::string p = s.modbus_listen.substr(colon + 1);
-      auto r = std::from_chars(p.data(), p.data() + p.size(), port);
-      if (p.empty() || r.ec != std::errc() || r.ptr != p.data() + p.size() || port < 0 || port > 65535) port = -1;
-    }
-    if (port < 0) {
+    if (!io::ParseListenAddress(s.modbus_listen, &address, &port)) {
       err << "gradeflow simulate: --modbus-listen " << s.modbus_listen << ": expected ADDRESS:PORT (e.g. 127.0.0.1:1502)\n";
       return kExitUsage;
     }
@@ -384,7 +379,7 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
       return kExitInvalidInput;
     }
     std::string listen_error;
-    device = io::ModbusServer::Listen(s.modbus_listen.substr(0, colon), port, std::move(map), &table, "modbus",
+    device = io::ModbusServer::Listen(address, port, std::move(map), &table, "modbus",
                                       &listen_error);
     if (!device) {
       err << "gradeflow simulate: " << listen_error << "\n";
@@ -392,7 +387,7 @@ int SimulateCommand(const PlantArgs& a, const SimulateArgs& s, std::ostream& out
     }
     device->set_on_refusal([&err](const std::string& what) { err << "gradeflow simulate: refused a Modbus write: " << what << "\n"; });
     if (speedup == 0) speedup = 1;
-    err << "gradeflow simulate: Modbus TCP device on " << s.modbus_listen.substr(0, colon) << ":" << device->port()
+    err << "gradeflow simulate: Modbus TCP device on " << address << ":" << device->port()
         << ", speedup " << FormatSignificant(speedup, 6) << "\n";
     err.flush();
   }

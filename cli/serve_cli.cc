@@ -10,6 +10,7 @@
 #include "io/modbus_map.h"
 #include "store/recorder.h"
 #include "store/store.h"
+#include "web/modbus_gateway.h"
 #include "web/server.h"
 
 namespace gradeflow::cli {
@@ -65,6 +66,12 @@ CLI::App* AddServeCommand(CLI::App* app, ServeArgs* a) {
                            "then names its model (grades, loops)");
   s->add_option("--map", a->io_map, "With --io: the device and its registers (JSON, docs/io.md)")->needs(io);
   io->needs(s->get_option("--map"));
+  auto* listen = s->add_option("--modbus-listen", a->modbus_listen,
+                               "A Modbus TCP server for a SCADA on ADDRESS:PORT (e.g. 127.0.0.1:1502; docs/io.md)");
+  s->add_option("--modbus-map", a->modbus_map,
+                "With --modbus-listen: the tags and run state it exposes, and whom writes are made as (JSON)")
+      ->needs(listen);
+  listen->needs(s->get_option("--modbus-map"));
   s->add_flag("--discard-journal", a->discard_journal,
               "Discard a recovery journal that does not fit (recorded in the audit trail)");
   return s;
@@ -156,7 +163,39 @@ int ServeCommand(const ServeArgs& a) {
     std::cerr << "gradeflow serve: " << static_dir << ": no such folder; no browser files are served\n";
   so.api.static_dir = static_dir;
 
+  std::string listen_address;
+  int listen_port = 0;
+  io::ModbusMap scada_map;
+  if (!a.modbus_listen.empty()) {
+    if (!io::ParseListenAddress(a.modbus_listen, &listen_address, &listen_port)) {
+      std::cerr << "gradeflow serve: --modbus-listen " << a.modbus_listen << ": expected ADDRESS:PORT (e.g. 127.0.0.1:1502)\n";
+      return kExitUsage;
+    }
+    std::vector<std::string> map_errors;
+    if (!io::LoadModbusMap(a.modbus_map, io::MapRole::kServer, &scada_map, &map_errors)) {
+      for (const auto& e : map_errors) std::cerr << "gradeflow serve: " << e << "\n";
+      return kExitInvalidInput;
+    }
+  }
+
   h->Start();
+  std::unique_ptr<web::ModbusGateway> gateway;
+  if (!a.modbus_listen.empty()) {
+    web::ModbusGateway::Options go;
+    go.address = listen_address;
+    go.port = listen_port;
+    go.map = std::move(scada_map);
+    go.store = records.get();
+    go.recorder = recorder.get();
+    std::vector<std::string> gateway_errors;
+    gateway = web::ModbusGateway::Start(h.get(), std::move(go), &gateway_errors);
+    if (!gateway) {
+      for (const auto& e : gateway_errors) std::cerr << "gradeflow serve: --modbus-map " << a.modbus_map << ": " << e << "\n";
+      h->Stop();
+      return kExitInvalidInput;
+    }
+    std::cerr << "gradeflow serve: Modbus TCP server for SCADA on " << listen_address << ":" << gateway->port() << "\n";
+  }
   web::Server server(h.get(), so);
   std::string why;
   if (!server.Start(&why)) {
@@ -176,6 +215,7 @@ int ServeCommand(const ServeArgs& a) {
   sigwait(&sigs, &sig);
   std::cout << "gradeflow serve: stopping (signal " << sig << ")" << std::endl;
   server.Stop();
+  gateway.reset();  // (its last writes are answered before the loop stops)
   h->Stop();
   if (recorder && !recorder->Flush())
     std::cerr << "gradeflow serve: the last records were not written: " << recorder->last_error() << "\n";

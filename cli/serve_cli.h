@@ -36,6 +36,8 @@ struct ServeArgs {
   int request_timeout{10};               ///< --request-timeout: s for a connection's first request
   std::string io;                  ///< --io modbus: the plant is a device (docs/io.md)
   std::string io_map;              ///< --map FILE: the device's map
+  std::string modbus_listen;       ///< --modbus-listen ADDR:PORT: a Modbus TCP server for a SCADA
+  std::string modbus_map;          ///< --modbus-map FILE: what it exposes (a server map, docs/io.md)
 };
 
 /// Adds the `serve` subcommand. @returns it.

@@ -190,7 +190,10 @@ std::unique_ptr<Host> Host::Create(const HostOptions& options, std::vector<std::
   }
   h->stepper_ = std::make_unique<live::Stepper>(options.period, h->process_.get(), 0);
   h->catalog_ = h->table_.Catalog();
-  for (std::size_t i = 0; i < h->table_.size(); ++i) h->tag_info_.push_back(h->table_.info(i));
+  for (std::size_t i = 0; i < h->table_.size(); ++i) {
+    h->tag_info_.push_back(h->table_.info(i));
+    h->tag_read_only_.push_back(h->table_.read_only(i));
+  }
   h->trend_ = std::make_unique<TrendBuffer>(h->table_.size(), options.trend_capacity);
   const plants::Plant& p = *h->setup_.nominal;
   PlantView& pv = h->plant_view_;
@@ -326,7 +329,8 @@ bool Host::CreateField(std::vector<std::string>* errors) {
   field_client_ = std::make_unique<io::ModbusClient>(map);
   process_ = std::make_unique<io::FieldProcess>(field_client_.get(), &table_, [this](double t, const std::string& what) {
     Run* run = CurrentRun();
-    AddEvent(Json{{"t", t}, {"type", "io"}, {"device", field_device_}, {"message", what}}, run ? run->id : "");
+    const bool live = run && !Terminal(run->instance->state().run_state);
+    AddEvent(Json{{"t", t}, {"type", "io"}, {"device", field_device_}, {"message", what}}, live ? run->id : "");
   });
   return true;
 }
@@ -376,22 +380,30 @@ void Host::RunScans(std::int64_t n) {
   Publish();
 }
 
-void Host::Stop() {
-  if (!thread_.joinable()) return;
-  stop_ = true;
-  thread_.join();
-  if (field_client_) {
+void Host::StopField() {
+  if (field_started_) {
     // The last scan's writes go out before the connection closes; what the device never got
     // is said in the event log.
     field_client_->Stop();
     field_started_ = false;
     for (const auto& tag : field_client_->Unconfirmed()) {
       Run* run = CurrentRun();
+      const bool live = run && !Terminal(run->instance->state().run_state);
       AddEvent(Json{{"t", now_}, {"type", "io"}, {"device", field_device_},
                     {"message", "the write of " + tag + " was not confirmed by the device before the server stopped"}},
-               run ? run->id : "");
+               live ? run->id : "");
     }
   }
+}
+
+void Host::Stop() {
+  if (!thread_.joinable()) {
+    StopField();  // (after RunScans)
+    return;
+  }
+  stop_ = true;
+  thread_.join();
+  StopField();
   // A clean stop saves the journal as the loop left it, so that a restart continues exactly.
   if (options_.recorder) {
     journal_due_ = true;
@@ -875,6 +887,7 @@ void Host::UpdateJournal() {
         for (std::size_t i = 0; i < table_.size(); ++i) {
           plants::SavedTag& t = j.field_tags[i];
           t.name = table_.info(i).name;
+          t.value = table_.value(i);
           t.writer = table_.owner(i);
           t.claimant = table_.claimant(i);
         }
@@ -1274,7 +1287,12 @@ bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std:
         if (!i) throw std::invalid_argument("journal.field.tags: this map has no tag " + t.name);
         tags.emplace_back(*i, &t);
       }
-      for (const auto& [i, t] : tags) table_.Claim(i, t->claimant);
+      for (const auto& [i, t] : tags) {
+        table_.Claim(i, t->claimant);
+        // A point the device is only written cannot be read back: its value is the journal's
+        // (written to the device again at the first scan, the same value).
+        if (write_only_[i] && !t->writer.empty()) table_.Write(i, t->value, j.time, t->writer);
+      }
     }
 
     // Commit.

@@ -245,6 +245,8 @@ class Host {
   std::optional<std::size_t> FindTag(const std::string& name) const;
   /// Who writes a tag, in words ("plant", "dcs", "chart or operator").
   const std::string& tag_writer_role(std::size_t i) const { return tag_role_[i]; }
+  /// Why a tag is read-only ("is measured by the plant"); empty when it can be written.
+  const std::string& tag_read_only(std::size_t i) const { return tag_read_only_[i]; }
   const PlantView& plant_view() const { return plant_view_; }
   const std::vector<GradeView>& grade_views() const { return grade_views_; }
   /// The DCS's controller blocks (its MPCs), in configuration order.
@@ -303,6 +305,7 @@ class Host {
   LibrarySource library_;
   std::vector<tags::TagInfo> tag_info_;
   std::vector<std::string> tag_role_;
+  std::vector<std::string> tag_read_only_;
   PlantView plant_view_;
   std::vector<GradeView> grade_views_;
   std::vector<BlockView> block_views_;
@@ -332,6 +335,8 @@ class Host {
   bool CreateField(std::vector<std::string>* errors);
   /// Starts the field client's thread (Start, RunScans).
   void StartField();
+  /// Stops it: what is queued is sent first; a write the device never confirmed is an event.
+  void StopField();
 
   // Loop state (loop thread only, after Start).
   std::unique_ptr<live::Process> process_;

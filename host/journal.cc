@@ -417,7 +417,8 @@ Json JournalToJson(const Journal& c, const plants::Simulator* sim,
     j["simulator"] = SimulatorStateToJson(c.sim, *sim);
   } else {
     Json tj = Json::array();
-    for (const auto& t : c.field_tags) tj.push_back({{"name", t.name}, {"writer", t.writer}, {"owner", t.claimant}});
+    for (const auto& t : c.field_tags)
+      tj.push_back({{"name", t.name}, {"value", JournalNumber(t.value)}, {"writer", t.writer}, {"owner", t.claimant}});
     j["field"] = {{"device", c.plant.device}, {"tags", std::move(tj)}};
   }
   Json columns = Json::array();
@@ -521,6 +522,7 @@ Journal JournalFromJson(const Json& j, const JournalPlant& server, double server
       const std::string wk = wf + ".tags[" + std::to_string(k) + "]";
       plants::SavedTag t;
       t.name = JournalGetString(ts[k], "name", wk);
+      t.value = JournalGetNumber(ts[k], "value", wk);
       t.writer = JournalGetString(ts[k], "writer", wk);
       t.claimant = JournalGetString(ts[k], "owner", wk);
       out.field_tags.push_back(std::move(t));

@@ -59,8 +59,10 @@ struct Journal {
   double time{0};
   std::string plant_error;
   plants::SimulatorState sim;  ///< the simulated plant
-  /// With field I/O, instead of `sim`: every tag's writer and owner (the device has the
-  /// values). The claims of the restored runs are these owners.
+  /// With field I/O, instead of `sim`: every tag's value, writer and owner. The device has the
+  /// values of what it is read for; the values of the points it is only written (which
+  /// cannot be read back) are restored from here. The claims of the restored runs are these
+  /// owners.
   std::vector<plants::SavedTag> field_tags;
   std::vector<JournalRun> runs;
   std::vector<Alarm> alarms;

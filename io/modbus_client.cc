@@ -156,7 +156,15 @@ void ModbusClient::Run() {
   };
   auto succeeded = [&] {  // a request went through: the link is good
     backoff = dev.reconnect_min;
-    backoff_due = false;
+    if (backoff_due) {
+      // Connected is what answers: a device that accepts connections but answers nothing (a
+      // hung PLC whose network stack still works) is not connected.
+      backoff_due = false;
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->status.connected = true;
+      ++s_->status.connects;
+      s_->status.last_error[0] = '\0';
+    }
   };
   auto stopping = [&] {
     std::lock_guard<std::mutex> lock(s_->mu);
@@ -251,12 +259,8 @@ void ModbusClient::Run() {
         continue;
       }
       connected = true;
-      backoff_due = true;  // (until a request succeeds)
+      backoff_due = true;  // (until a request succeeds: then the status says connected)
       std::fill(due.begin(), due.end(), Clock::now());
-      std::lock_guard<std::mutex> lock(s_->mu);
-      s_->status.connected = true;
-      ++s_->status.connects;
-      s_->status.last_error[0] = '\0';
     }
 
     // Writes first: what an operator or a chart changed goes out before the next poll. After a
@@ -325,6 +329,8 @@ void ModbusClient::Run() {
   if (connected) send_writes();
   modbus_close(ctx);
   modbus_free(ctx);
+  std::lock_guard<std::mutex> lock(s_->mu);
+  s_->status.connected = false;
 }
 
 std::vector<std::string> ModbusClient::Unconfirmed() const {
@@ -349,6 +355,18 @@ void DeclareStatusTags(tags::TagTable* table) {
 namespace {
 /// The same value (NaN is NaN): a change is what there is to write.
 bool Same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+/// The same on the device: the same registers (or bit) in the point's encoding. A chart's
+/// 3.0246848 and the float32 the device gives back for it are one value, not a change.
+bool SameOnDevice(const Point& p, double a, double b) {
+  if (Same(a, b)) return true;
+  std::string why;
+  if (IsBitTable(p.table)) {
+    std::uint8_t x = 0, y = 0;
+    return EncodeBit(p, a, &x, &why) && EncodeBit(p, b, &y, &why) && x == y;
+  }
+  std::uint16_t x[2] = {0, 0}, y[2] = {0, 0};
+  return EncodeRegisters(p, a, x, &why) && EncodeRegisters(p, b, y, &why) && x[0] == y[0] && x[1] == y[1];
+}
 }  // namespace
 
 FieldProcess::FieldProcess(ModbusClient* client, tags::TagTable* table,
@@ -413,8 +431,12 @@ bool FieldProcess::Advance(double t, const char** /*message*/) {
       continue;
     }
     if (q != tags::Quality::kBad) {
-      if (first_ || !Same(table_->value(tag_[i]), s.value) || table_->quality(tag_[i]) != tags::Quality::kGood)
-        table_->Write(tag_[i], s.value, t, "io");
+      // (A written point's read-back that is what was written, as the device encodes it, keeps
+      // the writer's exact value.)
+      const double have = table_->value(tag_[i]);
+      const bool same = Writes(p.access) ? SameOnDevice(p, have, s.value) : Same(have, s.value);
+      if (first_ || !same || table_->quality(tag_[i]) != tags::Quality::kGood)
+        table_->Write(tag_[i], same && !first_ ? have : s.value, t, "io");
       sent_[i] = table_->value(tag_[i]);  // (a read-back is not a change to write)
     }
     table_->SetQuality(tag_[i], q);
@@ -449,7 +471,7 @@ void FieldProcess::Control() {
     const Point& p = pts[i];
     if (!Writes(p.access)) continue;
     const double v = table_->value(tag_[i]);
-    if (Same(v, sent_[i]) && !initial_[i]) continue;
+    if (SameOnDevice(p, v, sent_[i]) && !initial_[i]) continue;
     initial_[i] = 0;
     sent_[i] = v;
     std::array<std::uint16_t, 2> regs{};

@@ -47,7 +47,7 @@ class ModbusClient {
     std::array<char, 120> refusal{};  ///< why (the Modbus exception), for refused_seq
   };
   struct Status {
-    bool connected{false};
+    bool connected{false};  ///< a request went through on the present connection
     std::uint64_t connects{0}, polls{0}, failed_polls{0}, writes{0}, refused_writes{0};
     std::array<char, 160> last_error{};  ///< the last failure, "" when none since the last connect
     bool gave_up{false};  ///< the connection cannot be made at all (the thread ended)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -123,6 +124,8 @@ void ParsePoint(const json& pj, const std::string& where, MapRole role, ModbusMa
              "min", "max"});
   p.where = tag_where;
   p.tag = f.String("tag", "", true);
+  if (role == MapRole::kClient && (p.tag.rfind("io.", 0) == 0 || p.tag.rfind("gradeflow.", 0) == 0))
+    f.Error("tag " + p.tag + ": the names io.* and gradeflow.* are gradeflow's own (its connection and run state)");
   const std::string table = f.String("table", "", true);
   if (auto t = ParseTable(table)) {
     p.table = *t;
@@ -298,7 +301,18 @@ bool ParseModbusMap(const nlohmann::json& j, MapRole role, const std::string& fi
       }
     }
   } else {
-    top.Unknown({"points", "description"});
+    top.Unknown({"points", "description", "acts_as"});
+    if (j.contains("acts_as")) {
+      Fields a(j.at("acts_as"), file + ": acts_as", errors);
+      if (!j.at("acts_as").is_object()) {
+        a.Error("must be an object: {\"user\": NAME, \"role\": ROLE}");
+      } else {
+        a.Unknown({"user", "role"});
+        ActsAs who{a.String("user", "", true), a.String("role", "", true)};
+        if (j.at("acts_as").contains("user") && who.user.empty()) a.Error("\"user\" must not be empty");
+        map.acts_as = std::move(who);
+      }
+    }
     if (!j.contains("points") || !j.at("points").is_array() || j.at("points").empty()) {
       top.Error("\"points\" (the tags the server exposes) is missing or empty");
     } else {
@@ -423,6 +437,18 @@ bool CheckAgainstTable(const ModbusMap& map, const tags::TagTable& table, std::v
     }
   }
   return ok;
+}
+
+bool ParseListenAddress(const std::string& text, std::string* address, int* port) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0) return false;
+  const std::string p = text.substr(colon + 1);
+  int v = -1;
+  auto r = std::from_chars(p.data(), p.data() + p.size(), v);
+  if (p.empty() || r.ec != std::errc() || r.ptr != p.data() + p.size() || v < 0 || v > 65535) return false;
+  *address = text.substr(0, colon);
+  *port = v;
+  return true;
 }
 
 // ---- Encoding ----------------------------------------------------------------------------------

@@ -88,10 +88,18 @@ struct Device {
   double reconnect_max{5};      ///< ... doubling up to this (s)
 };
 
+/// Server maps in `gradeflow serve` (a SCADA's view of gradeflow): whom a client's writes are
+/// made as, for the role matrix and the audit trail.
+struct ActsAs {
+  std::string user;  ///< e.g. "scada"
+  std::string role;  ///< a role name: viewer, operator, engineer, admin (checked by serve)
+};
+
 struct ModbusMap {
   Device device;              ///< client only
   std::vector<Group> groups;  ///< client only
   std::vector<Point> points;
+  std::optional<ActsAs> acts_as;  ///< server only ("acts_as": {"user", "role"})
 };
 
 enum class MapRole : std::uint8_t { kClient, kServer };
@@ -114,6 +122,10 @@ bool DeclareTags(const ModbusMap& map, tags::TagTable* table, std::vector<std::s
 /// Server: every point's tag exists in `table`; a writable point's tag is not read-only there
 /// (the plant measures it: no client may write it); the tag's bounds fit the encoding.
 bool CheckAgainstTable(const ModbusMap& map, const tags::TagTable& table, std::vector<std::string>* errors);
+
+/// "ADDRESS:PORT" (e.g. 127.0.0.1:1502; port 0: any free port), as --modbus-listen takes it.
+/// @returns false when it is not of that form.
+bool ParseListenAddress(const std::string& text, std::string* address, int* port);
 
 // ---- Encoding ----------------------------------------------------------------------------------
 

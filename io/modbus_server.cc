@@ -33,6 +33,7 @@ struct ModbusServer::Impl {
   /// every byte: a client sending one byte at a time would hold the server for seconds.
   struct Client {
     int fd{-1};
+    std::string peer;  ///< "address:port"
     std::vector<std::uint8_t> buf;
     std::chrono::steady_clock::time_point since{};  ///< when the first byte of buf arrived
   };
@@ -130,7 +131,8 @@ void ModbusServer::Publish() {
   }
 }
 
-bool ModbusServer::HandleWrite(const std::uint8_t* req, int length, double now, int* exception) {
+bool ModbusServer::HandleWrite(const std::uint8_t* req, int length, double now, const std::string& peer,
+                               int* exception) {
   Impl& im = *impl_;
   const int h = modbus_get_header_length(im.ctx);
   const int fc = req[h];
@@ -219,6 +221,11 @@ bool ModbusServer::HandleWrite(const std::uint8_t* req, int length, double now, 
     }
     const std::size_t ti = tag_[static_cast<std::size_t>(i)];
     const auto& info = table_->info(ti);
+    if (write_through_) {
+      // (The caller checks bounds, locks and owners itself, and records its refusals.)
+      apply.emplace_back(i, v);
+      continue;
+    }
     if (!std::isfinite(v) || (info.min && v < *info.min) || (info.max && v > *info.max)) {
       *exception = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
       if (on_refusal_) on_refusal_(p.tag + ": " + FormatSignificant(v, 10) + " is outside the tag's bounds");
@@ -232,6 +239,18 @@ bool ModbusServer::HandleWrite(const std::uint8_t* req, int length, double now, 
       return false;
     }
     apply.emplace_back(i, v);
+  }
+  if (write_through_) {
+    std::vector<std::pair<std::string, double>> writes;
+    for (const auto& [i, v] : apply) writes.emplace_back(map_.points[static_cast<std::size_t>(i)].tag, v);
+    std::string why;
+    const int code = write_through_(writes, peer, &why);
+    if (code != 0) {
+      *exception = code;
+      if (on_refusal_) on_refusal_(why);
+      return false;
+    }
+    return true;
   }
   for (const auto& [i, v] : apply) {
     std::string msg;
@@ -301,7 +320,15 @@ void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double 
           ::close(fd);
           ++stats_.dropped;
         } else {
-          im.clients.push_back({fd, {}, {}});
+          sockaddr_in peer{};
+          socklen_t plen = sizeof peer;
+          std::string who = "?";
+          if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &plen) == 0 && peer.sin_family == AF_INET) {
+            char text[INET_ADDRSTRLEN] = {0};
+            ::inet_ntop(AF_INET, &peer.sin_addr, text, sizeof text);
+            who = std::string(text) + ":" + std::to_string(ntohs(peer.sin_port));
+          }
+          im.clients.push_back({fd, std::move(who), {}, {}});
           ++stats_.connections;
         }
       }
@@ -335,7 +362,7 @@ void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double 
           break;
         }
         modbus_set_socket(im.ctx, cl.fd);
-        if (!Answer(cl.buf.data(), static_cast<int>(whole), now)) {
+        if (!Answer(cl.buf.data(), static_cast<int>(whole), now, cl.peer)) {
           close = true;  // (the answer could not be sent: a client that does not read them)
           break;
         }
@@ -353,7 +380,7 @@ void ModbusServer::Serve(std::chrono::steady_clock::time_point deadline, double 
   }
 }
 
-bool ModbusServer::Answer(const std::uint8_t* query, int rc, double now) {
+bool ModbusServer::Answer(const std::uint8_t* query, int rc, double now, const std::string& peer) {
   Impl& im = *impl_;
   ++stats_.requests;
   const int h = modbus_get_header_length(im.ctx);
@@ -391,7 +418,7 @@ bool ModbusServer::Answer(const std::uint8_t* query, int rc, double now) {
     case MODBUS_FC_WRITE_MULTIPLE_COILS:
     case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: {
       int exception = 0;
-      if (HandleWrite(query, rc, now, &exception)) {  // (every value and address checked: no flush)
+      if (HandleWrite(query, rc, now, peer, &exception)) {  // (every value and address checked: no flush)
         ++stats_.writes;
         sent = modbus_reply(im.ctx, query, rc, im.mapping);
       } else {

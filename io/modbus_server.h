@@ -52,11 +52,23 @@ class ModbusServer {
   /// Called for each refused write, with the reason (may be empty).
   void set_on_refusal(std::function<void(const std::string&)> f) { on_refusal_ = std::move(f); }
 
+  /// A write that passed the server's structural checks (writable points, whole 32-bit
+  /// values, values the encoding carries), as (tag, value) pairs in address order, and the
+  /// client's address ("127.0.0.1:50312"). The tags' bounds, locks and owners are then the
+  /// callee's to check (and to record when it refuses).
+  using WriteThrough = std::function<int(const std::vector<std::pair<std::string, double>>& writes,
+                                         const std::string& peer, std::string* why)>;
+  /// Instead of writing `table` itself, the server hands each checked write to `f` and answers
+  /// with what it returns: 0 (done), or the Modbus exception code to answer (and *why, for the
+  /// refusal callback). `gradeflow serve` writes through its host this way, with its checks
+  /// and audit; `table` is then a mirror the caller keeps current.
+  void set_write_through(WriteThrough f) { write_through_ = std::move(f); }
+
  private:
   ModbusServer() = default;
-  bool HandleWrite(const std::uint8_t* req, int length, double now, int* exception);
+  bool HandleWrite(const std::uint8_t* req, int length, double now, const std::string& peer, int* exception);
   /// Answers one whole request. @returns false when the answer could not be sent.
-  bool Answer(const std::uint8_t* req, int length, double now);
+  bool Answer(const std::uint8_t* req, int length, double now, const std::string& peer);
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -67,6 +79,7 @@ class ModbusServer {
   int port_{0};
   Stats stats_;
   std::function<void(const std::string&)> on_refusal_;
+  WriteThrough write_through_;
 };
 
 }  // namespace gradeflow::io

@@ -24,20 +24,6 @@ namespace {
 using host::Reply;
 using host::Request;
 
-/// The HTTP status of a live-core outcome (docs/api.md, "Conventions").
-int HttpStatus(host::Outcome o) {
-  switch (o) {
-    case host::Outcome::kDone: return 200;
-    case host::Outcome::kCreated: return 201;
-    case host::Outcome::kInvalid: return 400;
-    case host::Outcome::kForbidden: return 403;
-    case host::Outcome::kNotFound: return 404;
-    case host::Outcome::kConflict: return 409;
-    case host::Outcome::kUnavailable: return 503;
-  }
-  return 500;
-}
-
 /// A reply as an HTTP answer: the result as it is; a refusal as the API's error body, which
 /// begins with its status.
 HttpResponse FromReply(const Reply& rep) {

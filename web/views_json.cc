@@ -106,6 +106,19 @@ Json GradesJson(const std::vector<host::GradeView>& grades) {
   return gs;
 }
 
+int HttpStatus(host::Outcome o) {
+  switch (o) {
+    case host::Outcome::kDone: return 200;
+    case host::Outcome::kCreated: return 201;
+    case host::Outcome::kInvalid: return 400;
+    case host::Outcome::kForbidden: return 403;
+    case host::Outcome::kNotFound: return 404;
+    case host::Outcome::kConflict: return 409;
+    case host::Outcome::kUnavailable: return 503;
+  }
+  return 500;
+}
+
 Json GradeJson(const std::string& grade) { return grade.empty() ? Json(nullptr) : Json(grade); }
 
 Json ResultJson(const host::Reply& r) {

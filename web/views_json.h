@@ -28,6 +28,9 @@ nlohmann::ordered_json PlantJson(const host::PlantView& plant);
 nlohmann::ordered_json GradesJson(const std::vector<host::GradeView>& grades);
 /// A grade's name, or null for "" (between grades).
 nlohmann::ordered_json GradeJson(const std::string& grade);
+/// The HTTP status of a live-core outcome (docs/api.md, "Conventions"); the SCADA gateway
+/// writes the same into its audit entries.
+int HttpStatus(host::Outcome o);
 /// The body of an accepted request, by what it answers: the run created; {"status":
 /// "accepted", "run"}; {"status": "written", "values"}; the alarm after the action;
 /// {"status": "reset"}.

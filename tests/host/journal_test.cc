@@ -155,7 +155,7 @@ TEST(Journal, WithFieldIOTheTagsOwnersAreKeptNotThePlantAndOnlyTheSameDeviceRead
   Journal j = Sample(q);
   j.sim = {};
   j.plant.device = "modbus 127.0.0.1:1502";
-  j.field_tags = {{"LC1.sp", 0, 0, tags::Quality::kGood, "chart:r3", "chart:r3"},
+  j.field_tags = {{"LC1.sp", 8.25, 0, tags::Quality::kGood, "chart:r3", "chart:r3"},
                   {"x1", 0, 0, tags::Quality::kGood, "", ""}};
   const Json doc = JournalToJson(j, nullptr, q.Columns());
   EXPECT_FALSE(doc.contains("simulator"));
@@ -168,6 +168,7 @@ TEST(Journal, WithFieldIOTheTagsOwnersAreKeptNotThePlantAndOnlyTheSameDeviceRead
   EXPECT_EQ(back.field_tags[0].name, "LC1.sp");
   EXPECT_EQ(back.field_tags[0].claimant, "chart:r3");
   EXPECT_EQ(back.field_tags[0].writer, "chart:r3");
+  EXPECT_EQ(back.field_tags[0].value, 8.25);
   EXPECT_EQ(back.field_tags[1].claimant, "");
   ASSERT_EQ(back.runs.size(), 1u);
   EXPECT_EQ(JournalToJson(back, nullptr, q.Columns()), doc) << "a second round trip changes nothing";

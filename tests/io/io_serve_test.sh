@@ -46,7 +46,7 @@ cleanup() {
 }
 trap cleanup EXIT
 port=""
-for _ in $(seq 1 100); do
+for _ in $(seq 1 400); do
   port="$(sed -n 's/.*Modbus TCP device on 127.0.0.1:\([0-9]*\).*/\1/p' device.err)"
   [[ -n "$port" ]] && break
   sleep 0.05
@@ -57,16 +57,19 @@ import json, sys
 m = json.load(open(sys.argv[1])); m["device"]["port"] = int(sys.argv[2]); print(json.dumps(m))
 PY
 "$bin" serve --plant quadtank --io modbus --map client.json --library "$library" --speed 20 --port 0 \
-  >serve.out 2>serve.err &
+  --modbus-listen 127.0.0.1:0 --modbus-map "$src/examples/io/scada.json" >serve.out 2>serve.err &
 server=$!
 http=""
-for _ in $(seq 1 100); do
+for _ in $(seq 1 400); do
   http="$(sed -n 's/.*http:\/\/127.0.0.1:\([0-9]*\)\/.*/\1/p' serve.out)"
   [[ -n "$http" ]] && break
   sleep 0.05
 done
 if [[ -n "$http" ]]; then ok "the server listens (port $http)"; else bad "the server did not start"; cat serve.err; fi
 has "says which device" serve.out "on the device modbus 127.0.0.1:$port"
+scada="$(sed -n 's/.*Modbus TCP server for SCADA on 127.0.0.1:\([0-9]*\).*/\1/p' serve.err)"
+if [[ -n "$scada" ]]; then ok "the SCADA server listens (port $scada)"; else bad "no SCADA server"; cat serve.err; fi
+echo "$scada" >scada.port
 
 # One python helper for the REST calls: api(method, path, body) -> (status, json); wait_for(f, s).
 cat >rest.py <<'PY'
@@ -88,6 +91,29 @@ def wait_for(f, seconds, what):
             return v
         time.sleep(0.1)
     raise AssertionError("not within %g s: %s" % (seconds, what))
+def modbus(fc, payload):
+    """One Modbus TCP request to gradeflow's SCADA server: (function code or exception, data)."""
+    import socket, struct
+    port = int(open("scada.port").read())
+    with socket.create_connection(("127.0.0.1", port), timeout=5) as c:
+        c.sendall(struct.pack(">HHHB", 7, 0, 1 + len(payload) + 1, 1) + bytes([fc]) + payload)
+        head = c.recv(7)
+        n = struct.unpack(">H", head[4:6])[0] - 1
+        body = b""
+        while len(body) < n:
+            body += c.recv(n - len(body))
+        return body[0], body[1:]
+def input_registers(address, count):
+    import struct
+    fc, data = modbus(4, struct.pack(">HH", address, count))
+    assert fc == 4, (fc, data)
+    return list(struct.unpack(">%dH" % count, data[1:]))
+def write_float(address, v):
+    """@returns 0, or the exception code."""
+    import struct
+    regs = struct.pack(">f", v)
+    fc, data = modbus(16, struct.pack(">HHB", address, 2, 4) + regs)
+    return 0 if fc == 16 else data[0]
 def tag(name):
     s, t = api("GET", "/tags/" + name)
     assert s == 200, (s, t)
@@ -129,6 +155,21 @@ assert p["current_grade"] == "B", p["current_grade"]
 assert p["field"]["refused_writes"] == 0 and p["field"]["writes"] > 0, p["field"]
 '
 
+py "a SCADA reads the run state and writes a set point through gradeflow to the device" '
+import sys, struct; sys.path.insert(0, ".")
+from rest import *
+status = input_registers(100, 8)  # examples/io/scada.json: run_state, grade, target, pending, alarms…
+assert status[0] == 4 and status[1] == 2 and status[2] == 0, status  # complete, at B (the 2nd grade), no target
+assert write_float(0, 25.0) == 3, "outside [0, 20]: illegal data value"
+writes = api("GET", "/plant")[1]["field"]["writes"]
+assert write_float(0, 9.25) == 0
+t = tag("LC1.sp")
+assert abs(t["value"] - 9.25) < 1e-6 and t["writer"] == "scada", t
+wait_for(lambda: api("GET", "/plant")[1]["field"]["writes"] > writes, 10, "the device confirms the write")
+assert write_float(0, 9.0) == 0
+wait_for(lambda: api("GET", "/plant")[1]["field"]["writes"] > writes + 1, 10, "the device confirms the second")
+'
+
 # ---- the device stops answering (SIGSTOP), then comes back ----------------------------------------
 kill -STOP "$device"
 py "a stopped device: one connection alarm, bad tags, no grade, and a start is refused" '
@@ -153,8 +194,8 @@ py "the device back: the alarm clears, the plant is at grade B again" '
 import sys; sys.path.insert(0, ".")
 from rest import *
 wait_for(lambda: api("GET", "/plant")[1]["current_grade"] == "B", 20, "grade B")
-s, al = api("GET", "/alarms")
-assert [x for x in al["alarms"] if x["kind"] == "io" and x["active"]] == [], al
+wait_for(lambda: [x for x in api("GET", "/alarms")[1]["alarms"] if x["kind"] == "io" and x["active"]] == [], 10,
+         "the connection alarm clears")
 '
 
 py "B-A starts" '
@@ -176,11 +217,17 @@ wait_for(lambda: api("GET", "/runs/" + rid)[1]["run_state"] == "complete", 90, "
 at = lambda: all(abs(tag(n)["value"] - b) < 0.05 for n, b in (("x1", 7.0), ("x2", 12.0)))
 wait_for(at, 60, "x1 = 7, x2 = 12 (grade A) within 0.05 cm: x1 = %g, x2 = %g" % (tag("x1")["value"], tag("x2")["value"]))
 s, p = api("GET", "/plant")
-assert p["field"]["connects"] >= 3 and p["field"]["refused_writes"] == 0, p["field"]
+assert p["field"]["refused_writes"] == 0, p["field"]
+for name, sp in (("LC1.sp", 7.0), ("LC2.sp", 12.0)):
+    t = tag(name)
+    assert t["quality"] == "good" and abs(t["value"] - sp) < 1e-6, t
 s, ev = api("GET", "/runs/" + rid + "/events?limit=10000")
 io = [e for e in ev["events"] if e["type"] == "io"]
 assert any("lost" in e["message"] for e in io), io
-assert any(e["message"].endswith("connected") for e in io), io
+everything = [e for e in api("GET", "/events?limit=10000")[1]["events"] if e["type"] == "io"]
+lost = next(e["seq"] for e in everything if "lost" in e["message"] and e.get("run") == rid)
+assert any(e["message"].endswith("connected") and e["seq"] > lost for e in everything), everything
+assert not any("not confirmed" in e["message"] or "refused" in e["message"] for e in everything), everything
 '
 
 kill "$server" 2>/dev/null

@@ -5,6 +5,10 @@ gradeflow_test(web_api_test SOURCES api_test.cc LIBS gradeflow_web)
 find_package(OpenSSL REQUIRED)
 gradeflow_test(web_server_test SOURCES server_test.cc LIBS gradeflow_web Boost::boost OpenSSL::SSL OpenSSL::Crypto)
 gradeflow_test(web_auth_test SOURCES auth_test.cc LIBS gradeflow_web)
+# The SCADA-facing Modbus server (web/modbus_gateway.h), with libmodbus's client.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MODBUS_GATEWAY_TEST REQUIRED IMPORTED_TARGET libmodbus)
+gradeflow_test(web_modbus_gateway_test SOURCES modbus_gateway_test.cc LIBS gradeflow_web gradeflow_sqlite3 PkgConfig::MODBUS_GATEWAY_TEST)
 gradeflow_test(web_records_api_test SOURCES records_api_test.cc LIBS gradeflow_web gradeflow_sqlite3)
 if(NOT GRADEFLOW_THREAD_TESTS_ONLY)
   add_test(NAME web_serve_process
