@@ -41,6 +41,6 @@ CC=clang CXX=clang++ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWit
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DGRADEFLOW_SANITIZE=thread \
   -DGRADEFLOW_THREAD_TESTS_ONLY=ON -DGRADEFLOW_BENCH=OFF -DGRADEFLOW_WERROR=ON >/dev/null
 cmake --build build-tsan -j "$jobs" --target host_parts_test host_views_test host_journal_test store_test live_test host_recovery_test web_api_test \
-  web_auth_test web_server_test web_records_api_test io_client_test io_server_test
+  web_auth_test web_server_test web_records_api_test web_modbus_gateway_test io_client_test io_server_test
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp" \
   ctest --test-dir build-tsan --output-on-failure -j "$jobs"
