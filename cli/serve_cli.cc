@@ -1,5 +1,6 @@
 #include "cli/serve_cli.h"
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -171,6 +172,13 @@ int ServeCommand(const ServeArgs& a) {
       std::cerr << "gradeflow serve: --modbus-listen " << a.modbus_listen << ": expected ADDRESS:PORT (e.g. 127.0.0.1:1502)\n";
       return kExitUsage;
     }
+    const bool loopback = listen_address == "localhost" || listen_address == "::1" || listen_address.rfind("127.", 0) == 0;
+    if (!records && !loopback) {
+      std::cerr << "gradeflow serve: --modbus-listen " << a.modbus_listen
+                << ": access control is off (no --store), so the Modbus server listens only on loopback "
+                   "(127.0.0.1); give --store to serve a SCADA on another host\n";
+      return kExitUsage;
+    }
     std::vector<std::string> map_errors;
     if (!io::LoadModbusMap(a.modbus_map, io::MapRole::kServer, &scada_map, &map_errors)) {
       for (const auto& e : map_errors) std::cerr << "gradeflow serve: " << e << "\n";
@@ -187,6 +195,9 @@ int ServeCommand(const ServeArgs& a) {
     go.map = std::move(scada_map);
     go.store = records.get();
     go.recorder = recorder.get();
+    go.reply_timeout = std::max(2.0, 5 * a.period / a.speed + 1.0);
+    go.write_rate = a.write_rate;
+    go.write_burst = 2 * a.write_rate;
     std::vector<std::string> gateway_errors;
     gateway = web::ModbusGateway::Start(h.get(), std::move(go), &gateway_errors);
     if (!gateway) {
@@ -200,6 +211,7 @@ int ServeCommand(const ServeArgs& a) {
   std::string why;
   if (!server.Start(&why)) {
     std::cerr << "gradeflow serve: " << why << "\n";
+    gateway.reset();
     h->Stop();
     return kExitInvalidInput;
   }

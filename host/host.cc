@@ -351,6 +351,10 @@ std::optional<std::size_t> Host::FindTag(const std::string& name) const {
 void Host::Start() {
   if (thread_.joinable()) return;
   stop_ = false;
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    stopped_ = false;
+  }
   // Plant time and scan count continue from where they are: scan 0 comes first (its trend
   // sample too), or the scan after a restored journal's.
   if (!stepped_) {  // not after RunScans, which took this sample already
@@ -415,6 +419,7 @@ void Host::Stop() {
   std::vector<Request> left;
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
+    stopped_ = true;
     left.swap(queue_);
   }
   for (auto& r : left)
@@ -448,7 +453,15 @@ bool Host::Submit(Request request) {
       }
     }
   }
-  std::lock_guard<std::mutex> lock(queue_mutex_);
+  std::unique_lock<std::mutex> lock(queue_mutex_);
+  if (stopped_) {
+    // After Stop: answered at once, never queued for a loop that will not run.
+    lock.unlock();
+    Reply reply = Refused(Outcome::kUnavailable, "the control loop has stopped");
+    reply.op = request.op;
+    if (request.done) request.done(std::move(reply));
+    return true;
+  }
   if (queue_.size() >= options_.queue_capacity) return false;
   queue_.push_back(std::move(request));
   return true;
@@ -1291,7 +1304,7 @@ bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std:
         table_.Claim(i, t->claimant);
         // A point the device is only written cannot be read back: its value is the journal's
         // (written to the device again at the first scan, the same value).
-        if (write_only_[i] && !t->writer.empty()) table_.Write(i, t->value, j.time, t->writer);
+        if (write_only_[i] && !t->writer.empty() && !std::isnan(t->value)) table_.Write(i, t->value, j.time, t->writer);
       }
     }
 

@@ -220,7 +220,8 @@ class Host {
   /// Stops the loop thread; pending requests are answered kUnavailable.
   void Stop();
 
-  /// Queues a request. @returns false (and does not call done) when the queue is full.
+  /// Queues a request. @returns false (and does not call done) when the queue is full. After
+  /// Stop(), answers it kUnavailable at once.
   /// With a store, a kStartRun of a chart without an approval in force for its content hash is
   /// answered kForbidden at once (on the calling thread).
   bool Submit(Request request);
@@ -385,6 +386,7 @@ class Host {
   EventLog events_;
   std::unique_ptr<TrendBuffer> trend_;  ///< made with the tag table (Create)
   std::atomic<bool> stop_{false};
+  bool stopped_{false};  ///< Stop() has stopped the loop thread: Submit answers at once (queue_mutex_)
   std::atomic<bool> realtime_active_{false};
   std::thread thread_;
 };

@@ -522,7 +522,8 @@ Journal JournalFromJson(const Json& j, const JournalPlant& server, double server
       const std::string wk = wf + ".tags[" + std::to_string(k) + "]";
       plants::SavedTag t;
       t.name = JournalGetString(ts[k], "name", wk);
-      t.value = JournalGetNumber(ts[k], "value", wk);
+      // (absent in a journal written before the values were kept: not restored)
+      t.value = ts[k].contains("value") ? JournalGetNumber(ts[k], "value", wk) : std::nan("");
       t.writer = JournalGetString(ts[k], "writer", wk);
       t.claimant = JournalGetString(ts[k], "owner", wk);
       out.field_tags.push_back(std::move(t));

@@ -2,6 +2,7 @@
 
 #include <modbus.h>
 
+#include <algorithm>
 #include <chrono>
 #include <future>
 #include <iostream>
@@ -188,6 +189,24 @@ void ModbusGateway::Refresh(const host::Snapshot& s) {
 int ModbusGateway::Write(const std::vector<std::pair<std::string, double>>& writes, const std::string& peer,
                          std::string* why) {
   const io::ActsAs& who = *options_.map.acts_as;  // (Start: a writable point needs one)
+  if (options_.write_rate > 0) {
+    const std::string address = peer.substr(0, peer.rfind(':'));
+    const auto now = std::chrono::steady_clock::now();
+    if (buckets_.size() > 10000) buckets_.clear();  // (bounded: a flood of addresses starts them over)
+    auto [it, fresh] = buckets_.try_emplace(address, Bucket{options_.write_burst, now});
+    Bucket& b = it->second;
+    if (!fresh) {
+      b.tokens = std::min(options_.write_burst,
+                          b.tokens + options_.write_rate * std::chrono::duration<double>(now - b.last).count());
+      b.last = now;
+    }
+    if (b.tokens < 1) {
+      *why = "more than " + FormatSignificant(options_.write_rate, 6) + " writes per second from " + address +
+             ": not applied";
+      return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
+    }
+    b.tokens -= 1;
+  }
   store::Recorder* rec = options_.recorder;
   if (rec && !rec->healthy()) {
     *why = "the records cannot be written (" + rec->last_error() + "): no write is accepted";
@@ -254,7 +273,8 @@ int ModbusGateway::Write(const std::vector<std::pair<std::string, double>>& writ
   const Outcome out = future.get();
   if (!out.recorded) {
     // Fail closed: what is not recorded is not answered as done.
-    *why = "the audit entry could not be written: " + out.record_error;
+    *why = std::string(out.reply.ok() ? "carried out, but " : "refused, and ") +
+           "its audit entry could not be written: " + out.record_error;
     return MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE;
   }
   if (!out.reply.ok()) {

@@ -24,6 +24,8 @@
 ///   gradeflow.heartbeat           the scan count modulo 65536 (a SCADA's watchdog)
 
 #include <atomic>
+#include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -50,8 +52,12 @@ class ModbusGateway {
     store::Store* store{nullptr};
     store::Recorder* recorder{nullptr};
     /// How long a write waits for the host and the audit at most (s); past it, the write is
-    /// answered "acknowledge" (05: accepted, its outcome is in the audit trail).
+    /// answered "acknowledge" (05: accepted, its outcome is in the audit trail). Give it
+    /// several wall-clock scan periods (serve: 2 s, or 5 periods + 1 s when longer).
     double reply_timeout{2.0};
+    /// Writes per second and burst per client address (a token bucket; 0: no limit). A write
+    /// beyond is answered "busy" (06), not applied and not recorded.
+    double write_rate{50}, write_burst{100};
   };
 
   /// Checks the map against the host's tags and the status points, and that the role it acts
@@ -86,6 +92,11 @@ class ModbusGateway {
   int port_{0};
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> writes_{0}, refused_{0};
+  struct Bucket {
+    double tokens{0};
+    std::chrono::steady_clock::time_point last;
+  };
+  std::map<std::string, Bucket> buckets_;  ///< per client address (the gateway's thread)
   std::thread thread_;
 };
 

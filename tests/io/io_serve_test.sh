@@ -97,11 +97,16 @@ def modbus(fc, payload):
     port = int(open("scada.port").read())
     with socket.create_connection(("127.0.0.1", port), timeout=5) as c:
         c.sendall(struct.pack(">HHHB", 7, 0, 1 + len(payload) + 1, 1) + bytes([fc]) + payload)
-        head = c.recv(7)
-        n = struct.unpack(">H", head[4:6])[0] - 1
-        body = b""
-        while len(body) < n:
-            body += c.recv(n - len(body))
+        def take(n):
+            got = b""
+            while len(got) < n:
+                more = c.recv(n - len(got))
+                if not more:
+                    raise AssertionError("the SCADA server closed the connection")
+                got += more
+            return got
+        head = take(7)
+        body = take(struct.unpack(">H", head[4:6])[0] - 1)
         return body[0], body[1:]
 def input_registers(address, count):
     import struct

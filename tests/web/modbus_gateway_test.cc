@@ -58,6 +58,7 @@ class GatewayTest : public HostFixture {
       modbus_free(ctx_);
     }
     gateway_.reset();
+    if (host_) host_->Stop();  // (before the records: a pending write's answer is recorded)
     recorder_.reset();
     store_.reset();
     HostFixture::TearDown();
@@ -169,7 +170,8 @@ TEST_F(GatewayTest, ASCADAReadsTheTagsAndTheRunState) {
 
 TEST_F(GatewayTest, AWriteGoesThroughTheHostsChecksAndIsAudited) {
   Connect();
-  ASSERT_EQ(WriteSp(7.5f), 0) << modbus_strerror(WriteSp(7.5f));
+  const int first = WriteSp(7.5f);
+  ASSERT_EQ(first, 0) << modbus_strerror(first);
   EXPECT_EQ(Tag("LC1.sp"), 7.5) << "applied before it is answered";
   EXPECT_EQ(host_->snapshot()->tags[*host_->FindTag("LC1.sp")].writer, "scada");
   EXPECT_EQ(WriteSp(25.0f), EMBXILVAL) << "outside LC1.sp's [0, 20]";
