@@ -7,6 +7,9 @@
 # again the alarm clears. It stops again in the middle of B-A, and the change still ends at
 # grade A with every write confirmed. And the command line refuses what does not fit, naming it.
 #
+# With a store, the server is killed (SIGKILL) in the middle of A-B and started again: the run
+# is restored held with its tags owned, and once resumed it ends at grade B.
+#
 #   tests/io/io_serve_test.sh PATH/TO/gradeflow SOURCE_DIR
 set -uo pipefail
 
@@ -76,8 +79,11 @@ cat >rest.py <<'PY'
 import json, os, sys, time, urllib.request, urllib.error
 BASE = "http://127.0.0.1:" + open("http.port").read().strip() + "/api/v1"
 def api(method, path, body=None):
+    h = {"Content-Type": "application/json"}
+    if os.path.exists("key"):
+        h["Authorization"] = "Bearer " + open("key").read().strip()
     req = urllib.request.Request(BASE + path, method=method, data=None if body is None else json.dumps(body).encode(),
-                                 headers={"Content-Type": "application/json"})
+                                 headers=h)
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
             return r.status, json.loads(r.read() or b"null")
@@ -239,5 +245,61 @@ kill "$server" 2>/dev/null
 wait "$server" 2>/dev/null
 rc=$?
 if [[ "$rc" == 0 ]]; then ok "the server stops cleanly (exit 0)"; else bad "the server exit $rc"; cat serve.err; fi
+server=""
+
+# ---- recovery with field I/O: kill -9 in the middle of A-B, restart, resume -----------------------
+# (The journal holds the runs, alarms and the tags' owners; the device keeps the plant.)
+(umask 077; echo "io-serve-password-1" >pw)
+"$bin" users add eng --role engineer --password-file pw --store records.db >out 2>err || bad "users add: $(cat err)"
+"$bin" approve --library "$library" --user eng --password-file pw --store records.db >out 2>err || bad "approve: $(cat err)"
+"$bin" users key add --name t --role operator --store records.db 2>err | tail -n 1 >key
+[[ -s key ]] || bad "no API key: $(cat err)"
+start_server() {  # start_server LOG: serve --io with the store, its HTTP port in http.port
+  "$bin" serve --plant quadtank --io modbus --map client.json --library "$library" --speed 20 --port 0 \
+    --store records.db >"$1" 2>&1 &
+  server=$!
+  http=""
+  for _ in $(seq 1 400); do
+    http="$(sed -n 's/.*http:\/\/127.0.0.1:\([0-9]*\)\/.*/\1/p' "$1")"
+    [[ -n "$http" ]] && break
+    sleep 0.05
+  done
+  echo "$http" >http.port
+  [[ -n "$http" ]]
+}
+if start_server serve-store.log; then ok "serve --io with a store"; else bad "serve --io with a store did not start"; cat serve-store.log; fi
+py "A-B under way" '
+import sys; sys.path.insert(0, ".")
+from rest import *
+wait_for(lambda: api("GET", "/plant")[1]["current_grade"] == "A", 20, "grade A")
+s, r = api("POST", "/runs", {"chart": "A-B", "mode": "auto"})
+assert s == 201, (s, r)
+open("run.id", "w").write(r["id"])
+wait_for(lambda: api("GET", "/runs/" + r["id"])[1]["chart_time"] > 15, 30, "A-B under way")
+owner = tag("LC1.sp")["owner"]
+assert owner.startswith("chart:"), owner
+open("owner", "w").write(owner)
+'
+kill -9 "$server"
+wait "$server" 2>/dev/null
+server=""
+if start_server serve-restart.log; then ok "serve --io restarts on its journal"; else bad "no restart"; cat serve-restart.log; fi
+has "reports the restored run" serve-restart.log "restored held"
+py "restored held, its tags owned again; resumed, it ends at grade B" '
+import sys; sys.path.insert(0, ".")
+from rest import *
+rid = open("run.id").read()
+s, run = api("GET", "/runs/" + rid)
+assert s == 200 and run["run_state"] == "held", (s, run.get("run_state"))
+assert tag("LC1.sp")["owner"] == open("owner").read(), tag("LC1.sp")
+wait_for(lambda: api("GET", "/plant")[1]["field"]["connected"], 20, "the device connected")
+s, b = api("POST", "/runs/" + rid + "/commands", {"cmd": "resume", "user": "op1"})
+assert s == 200, (s, b)
+wait_for(lambda: api("GET", "/runs/" + rid)[1]["run_state"] == "complete", 60, "A-B complete")
+at = lambda: all(abs(tag(n)["value"] - b) < 0.05 for n, b in (("x1", 9.0), ("x2", 12.0)))
+wait_for(at, 60, "grade B: x1 = %g, x2 = %g" % (tag("x1")["value"], tag("x2")["value"]))
+'
+kill "$server" 2>/dev/null
+wait "$server" 2>/dev/null
 server=""
 checks_done
