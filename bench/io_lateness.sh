@@ -5,7 +5,7 @@
 #   sim    gradeflow serve with the simulated plant in process;
 #   io     gradeflow serve --io modbus against `gradeflow simulate --modbus-listen` (the plant
 #          as a device, on the same machine, at the same speed), polled every 100/200 ms;
-#   scada  as io, and a SCADA client reading 24 registers of the --modbus-listen server
+#   scada  as io, and a SCADA client reading 28 registers of the --modbus-listen server
 #          every 10 ms throughout.
 # Prints every run and the medians as JSON. Both processes share the machine's cores: the
 # device's simulation is part of what the loop competes with.
