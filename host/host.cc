@@ -1017,7 +1017,8 @@ void Host::EvaluateAlarms() {
     if (lt.alarm && table_.value(*lt.alarm) != 0)
       condition("loop:" + l.name, "loop", l.name, "medium",
                 l.name + ": |sp - pv| exceeds the loop's deviation limit", "", 0);
-    if (running && table_.claimant(lt.sp) == owner) {
+    // (A bad measurement is no deviation: its own alarm, or the connection's, says so.)
+    if (running && table_.claimant(lt.sp) == owner && table_.quality(lt.pv) != tags::Quality::kBad) {
       const double sp = table_.value(lt.sp), pv = table_.value(lt.pv);
       if (std::abs(pv - sp) > options_.deviation_band)
         condition("deviation:" + l.pv, "deviation", l.pv, "high",
