@@ -43,6 +43,16 @@ if [[ ! -f "$db" ]]; then
     --meaning "approved for operation (demo)" "${approve[@]}"
   echo "demo users created: admin, engineer, operator, viewer; passwords in $state/<user>.password"
 fi
-echo "open http://127.0.0.1:8080/ in a browser and log in, e.g. as operator with the password in $state/operator.password (Ctrl-C stops the server)"
+# The port: 8080 unless the options give another (--port N or --port=N).
+port=8080
+port_args=(--port 8080)
+args=("$@")
+for ((k = 0; k < ${#args[@]}; k++)); do
+  case "${args[k]}" in
+    --port) port="${args[k + 1]:-8080}"; port_args=() ;;
+    --port=*) port="${args[k]#--port=}"; port_args=() ;;
+  esac
+done
+echo "open http://127.0.0.1:$port/ in a browser and log in, e.g. as operator with the password in $state/operator.password (Ctrl-C stops the server)"
 exec "$gf" serve --plant quadtank --grade A --library "$library" --store "$db" \
-  --port 8080 "${extra[@]}" "$@"
+  "${port_args[@]}" "${extra[@]}" "$@"

@@ -60,7 +60,7 @@ test('roles in the browser: login, viewer, operator', { timeout: 120000 }, async
   assert.equal(await byId('fp-toggle-LC1').isDisabled(), true, 'a viewer cannot switch a loop');
   assert.match(await byId('fp-toggle-LC1').getAttribute('title'), /changing a loop needs the operator role/);
   assert.equal(await byId('role-note').isVisible(), true);
-  assert.match(await byId('role-note').textContent(), /vera is viewer/);
+  assert.match(await byId('role-note').textContent(), /Signed in as vera \(role viewer\)/);
   assert.match(await byId('faceplates').textContent(), /LC1/);
   await shot('viewer');
   // Even a request made by hand from the page is refused by the server.

@@ -15,6 +15,7 @@ export class Live extends EventTarget {
     this.alarms = [];
     this.events = [];
     this.loop = null;
+    this.currentGrade = undefined; // the push's: a grade's name, null between grades, undefined not yet
     this.time = 0;
     this.seq = null;
     this.eventSeq = null;
@@ -106,6 +107,7 @@ export class Live extends EventTarget {
       this.runs = m.runs || [];
       this.alarms = m.alarms || [];
       if (m.loop) this.loop = m.loop;
+      if ('current_grade' in m) this.currentGrade = m.current_grade;
       this.mergeEvents(m.events || [], this.eventSeq === null);
       this.seq = m.seq;
       if (m.event_seq !== undefined) this.eventSeq = m.event_seq;
@@ -115,7 +117,7 @@ export class Live extends EventTarget {
       this.retry = 0;
       if (!was) this.emit('connection');
       this.emit('snapshot');
-      this.emit('change', { runsChanged: true, alarmsChanged: true, events: m.events || [] });
+      this.emit('change', { runsChanged: true, alarmsChanged: true, gradeChanged: true, events: m.events || [] });
       return;
     }
     if (m.type !== 'update') return;
@@ -140,8 +142,10 @@ export class Live extends EventTarget {
     const alarmsChanged = Array.isArray(m.alarms);
     if (alarmsChanged) this.alarms = m.alarms;
     if (m.loop) this.loop = m.loop;
+    const gradeChanged = 'current_grade' in m;
+    if (gradeChanged) this.currentGrade = m.current_grade;
     this.mergeEvents(m.events || [], false);
-    this.emit('change', { runsChanged, alarmsChanged, events: m.events || [] });
+    this.emit('change', { runsChanged, alarmsChanged, gradeChanged, events: m.events || [] });
   }
 
   mergeEvents(list, replace) {

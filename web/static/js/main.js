@@ -49,6 +49,12 @@ let selectedLevel = ''; // chosen by the operator when not following
 let lastActiveKey = '';
 let lastRunKey = '';
 let messageTimer = null;
+const startModes = new Map(); // chart id → the start mode the operator chose (kept across refreshes)
+
+/// The grade the plant is at: the push's (every snapshot says it), else the last GET /grades.
+function currentGrade() {
+  return live.currentGrade !== undefined ? live.currentGrade : grades.current;
+}
 
 // ---- Static data (reloaded after every reconnection: the server may have restarted) -------
 
@@ -128,6 +134,10 @@ function message(text, kind = 'warn') {
 /// Asks for confirmation; `reason` shows the reason field (`reasonRequired`: it must not be
 /// empty), `password` the password field (an electronic signature). Resolves to
 /// {reason, password} or null when cancelled.
+// Cancel is a plain button (not the form's first submit button, which Enter in a field would
+// press): it closes the dialog as cancelled; Enter confirms, after the required fields.
+$('dialog-cancel').addEventListener('click', () => $('dialog').close('cancel'));
+
 function ask(title, body, { reason = false, reasonRequired = false, password = false, ok = 'Confirm' } = {}) {
   const d = $('dialog');
   $('dialog-title').textContent = title;
@@ -289,7 +299,8 @@ function manualSteps(run) {
 function renderHeader() {
   $('plant').textContent = plant ? `${plant.plant}${plant.config ? ` (${plant.config})` : ''}` : '—';
   $('clock').textContent = `t = ${num(live.time, 1)} s`;
-  $('grade').textContent = grades.current ? `at grade ${grades.current}` : 'between grades';
+  const g = currentGrade();
+  $('grade').textContent = g ? `at grade ${g}` : 'between grades';
   const c = $('connection');
   c.textContent = live.connected ? 'live' : 'connection lost — reconnecting';
   c.classList.toggle('lost', !live.connected);
@@ -663,6 +674,12 @@ async function writeLoop(fp, body, what) {
     const owner = ((live.tags[`${name}.${field}`] || {}).owner) || 'a running chart';
     const unit = { sp: fp.dataset.pvUnit, out: fp.dataset.outUnit, ff: fp.dataset.outUnit }[field] || '';
     faceplateMessage(fp, text, async () => {
+      // The value typed may be stale by now: the owner that refused it must still hold the tag.
+      const holder = (live.tags[`${name}.${field}`] || {}).owner || '';
+      if (holder !== owner) {
+        faceplateMessage(fp, `${name}.${field} is no longer held by ${owner}: nothing was written; enter the value again`);
+        return;
+      }
       const ok = await ask(`Take over ${name} ${what}?`,
         `${owner} writes ${name}.${field}. If you take it over, ${name} ${what} is set to ` +
         `${body[field]}${unit ? ` ${unit}` : ''} and the chart no longer writes it for the rest of the run.`,
@@ -790,6 +807,14 @@ function renderFaceplates(rebuild) {
     fp.classList.toggle('alarm', !!v('alarm'));
     const owner = (live.tags[`${n}.sp`] || {}).owner;
     const ffOwner = (live.tags[`${n}.ff`] || {}).owner;
+    // When who holds the loop's tags changes (a run takes them, or ends), what the operator typed
+    // and was told before no longer applies: both are cleared.
+    const ownerKey = ['sp', 'ff', 'out', 'mode'].map((f) => (live.tags[`${n}.${f}`] || {}).owner || '').join('|');
+    if (fp.dataset.ownerKey !== undefined && fp.dataset.ownerKey !== ownerKey) {
+      faceplateMessage(fp, '');
+      for (const i of fp.querySelectorAll('.fp-entry input')) i.value = '';
+    }
+    fp.dataset.ownerKey = ownerKey;
     fp.querySelector('.fp-owner').textContent = [owner ? `SP held by ${owner}` : '',
       ffOwner ? `FF held by ${ffOwner}` : ''].filter(Boolean).join('; ');
     // The operator enters SP in automatic and OUT in manual; the other entry is locked.
@@ -816,14 +841,19 @@ function renderLibrary() {
     tb.append(h('tr', {}, h('td', { colspan: 7, class: 'empty', text: 'the library is empty' })));
     return;
   }
+  const at = currentGrade();
   for (const c of library) {
-    const fromHere = !grades.current || !c.from || c.from === grades.current;
-    const sel = h('select', { 'data-testid': `start-mode-${c.id}` },
+    // A change starts only from its own grade (the server refuses it otherwise).
+    const fromHere = !c.from || c.from === at;
+    const sel = h('select', { 'data-testid': `start-mode-${c.id}`, 'aria-label': `start mode of ${c.id}` },
       h('option', { value: 'auto', text: 'automatic' }),
       h('option', { value: 'semi', text: 'semi-automatic' }),
       h('option', { value: 'manual', text: 'manual' }));
+    sel.value = startModes.get(c.id) || 'auto';
+    sel.addEventListener('change', () => startModes.set(c.id, sel.value));
     const why = refusal('run.start') ||
-      (busy ? 'a grade change is running' : fromHere ? '' : `the plant is not at grade ${c.from}`);
+      (busy ? 'a grade change is running' : fromHere ? ''
+        : at ? `the plant is at grade ${at}, not ${c.from}` : `the plant is between grades, not at grade ${c.from}`);
     tb.append(h('tr', { class: fromHere ? '' : 'muted', 'data-chart': c.id },
       h('td', { text: c.from && c.to ? `${c.from} → ${c.to}` : c.id }),
       h('td', { text: c.name || '' }),
@@ -870,8 +900,28 @@ function renderEvents() {
 
 // ---- Live wiring ---------------------------------------------------------------------------
 
+/// While the connection is lost, every control that acts on the plant or a run is disabled:
+/// what it would act on is not current. Those this disabled are enabled again on reconnection,
+/// before the page renders afresh (which gates them as usual). Viewing stays possible.
+const ACTING = ['.commands', '#mode-chart', '#pending', '#manual', '#macro-modes', '#alarms', '#faceplates',
+  '#mpc-faceplates', '#library', '#dialog'].map((s) => `${s} button, ${s} input, ${s} select`).join(', ')
+  .replace('#mode-chart button, #mode-chart input, #mode-chart select', '#mode-chart');
+function setOffline(off) {
+  for (const el of document.querySelectorAll(ACTING)) {
+    if (el.id === 'dialog-cancel') continue;  // (a dialog can always be cancelled)
+    if (off && !el.disabled) {
+      el.disabled = true;
+      el.dataset.offline = '1';
+    } else if (!off && el.dataset.offline) {
+      el.disabled = false;
+      delete el.dataset.offline;
+    }
+  }
+}
+
 live.addEventListener('connection', () => {
   renderHeader();
+  setOffline(!live.connected);
   if (live.connected) loadStatic();
   else if (session.access_control) get('/session');  // an ended session goes to the login page
 });
@@ -887,6 +937,7 @@ live.addEventListener('change', (e) => {
   const activeKey = run ? JSON.stringify([run.id, run.active_steps.map((a) => a.id)]) : '';
   const runKey = run ? `${run.id}:${run.run_state}` : '';
   render(false);
+  if (e.detail.gradeChanged) renderLibrary();
   if (e.detail.alarmsChanged) renderAlarms();
   if (e.detail.events.length || e.detail.runsChanged) renderEvents();
   if (runKey !== lastRunKey) {
@@ -929,7 +980,7 @@ function renderUser() {
   const note = $('role-note');
   const denied = ['command.hold', 'command.step', 'loop.write'].map(refusal).filter(Boolean);
   note.hidden = !denied.length;
-  note.textContent = denied.length ? `${session.user} is ${session.role}: ${denied[0]}.` : '';
+  note.textContent = denied.length ? `Signed in as ${session.user} (role ${session.role}): ${denied[0]}.` : '';
 }
 $('logout').addEventListener('click', () => logout());
 

@@ -1,0 +1,120 @@
+// Browser tests of what an operator needs to trust the page during a real change (docs/
+// operator-ui.md), each a defect found by trying a whole A → B change as an operator would:
+//  - the start mode chosen stays chosen across the page's refreshes of the library;
+//  - the header's grade follows the push (not a 10 s poll): "between grades" as soon as the
+//    plant leaves grade A, and every Start of a chart that begins at a grade is disabled there;
+//  - Enter in a dialog's Reason field confirms (it cancelled: Cancel was the first submit button);
+//  - a faceplate's refusal and typed value do not outlive the run that caused them;
+//  - while the connection is lost, every acting control is disabled, and enabled again after;
+//  - no 404 for a favicon; the role note reads as a sentence.
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep } from './harness.mjs';
+
+const src = process.env.GRADEFLOW_SOURCE;
+const GRADEFLOW = process.env.GRADEFLOW;
+const ARTIFACTS = process.env.ARTIFACTS || fs.mkdtempSync(path.join(os.tmpdir(), 'gf-shots-'));
+
+test('an operator\'s choices, the grade, dialogs, faceplates and the lost connection', { timeout: 240000 }, async (t) => {
+  const library = path.join(src, 'library', 'quadtank');
+  const store = makeStore(GRADEFLOW, { otto: 'operator' }, library);
+  const port = await freePort();
+  const speed = 10;
+  let server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed, extra: ['--grade', 'A'] });
+  let browser = null;
+  t.after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    await stopServer(server).catch(() => {});
+    fs.rmSync(store.dir, { recursive: true, force: true });
+  });
+  browser = await launchChromium(src);
+  const errors = [];
+  const missing = [];
+  const page = await browser.newPage({ viewport: { width: 1600, height: 1200 } });
+  page.on('pageerror', (e) => errors.push(e.stack || e.message));
+  page.on('response', (r) => { if (r.status() === 404) missing.push(r.url()); });
+  const T = 20000;
+  const byId = (id) => page.getByTestId(id);
+  const api = (p) => apiGet(port, store.key, p);
+  const until = async (what, pred, ms = 30000) => {
+    const end = Date.now() + ms;
+    while (Date.now() < end) {
+      if (await pred()) return;
+      await sleep(100);
+    }
+    assert.fail(`timed out: ${what}`);
+  };
+
+  await loginOnPage(page, port, 'otto');
+  await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
+  assert.match(await byId('role-note').textContent(), /^Signed in as otto \(role operator\): forcing a step needs the engineer role/);
+
+  // The start mode survives the library's refreshes (every 10 s, and at every run change).
+  await byId('start-mode-A-B').selectOption('semi');
+  await sleep(11000);
+  assert.equal(await byId('start-mode-A-B').inputValue(), 'semi', 'the choice is kept across a refresh');
+  await byId('start-A-B').click();
+  await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
+  const runs = (await api('/runs')).runs;
+  const run = runs[runs.length - 1];
+  assert.equal(run.mode, 'semi', 'the run started in the mode chosen');
+
+  // A faceplate refusal while the chart holds LC1.sp: the typed value and the message are there…
+  // (semi-automatic: each request is acknowledged on the page as it comes)
+  await until('the chart holds LC1.sp', async () => {
+    const ack = page.locator('[data-testid^="ack-"]:not([disabled])').first();
+    if (await ack.count()) await ack.click().catch(() => {});
+    return ((await api('/tags/LC1.sp')).owner || '').startsWith('chart:');
+  }, 60000);
+  await byId('fp-sp-input-LC1').fill('8');
+  await byId('fp-sp-set-LC1').click();
+  await byId('fp-takeover-LC1').waitFor({ timeout: T });
+
+  // The header says "between grades" as the push does, not 10 s later.
+  await until('the plant leaves grade A (REST)', async () => (await api('/plant')).current_grade === null, 60000);
+  const left = Date.now();
+  await until('the header says between grades', async () => /between grades/.test(await byId('grade').textContent()), 3000);
+  assert.ok(Date.now() - left < 2000, `the header follows within 2 s (${Date.now() - left} ms)`);
+
+  // Abort with a reason, confirmed with Enter in the Reason field.
+  await page.locator('.commands button[data-cmd="abort"]').click();
+  await byId('dialog').waitFor({ timeout: T });
+  await byId('dialog-reason').fill('test: Enter confirms');
+  await byId('dialog-reason').press('Enter');
+  await page.waitForFunction(() => document.getElementById('run-state').textContent === 'aborted', null, { timeout: T });
+
+  // …and once the run has ended (the chart no longer holds LC1.sp) neither is left.
+  await until('the refusal is cleared', async () => await byId('fp-msg-LC1').isHidden(), 10000);
+  assert.equal(await byId('fp-sp-input-LC1').inputValue(), '', 'the typed 8 is cleared');
+  assert.equal(await page.locator('[data-testid="fp-takeover-LC1"]').count(), 0, 'no take-over offered any more');
+
+  // Between grades, no chart that starts from a grade can start, and the reason says so.
+  // (aborted mid-ramp, the loops hold set points between A and B)
+  assert.equal((await api('/plant')).current_grade, null, 'the plant is between grades after the abort');
+  for (const c of ['A-B', 'B-A', 'C-A']) {
+    const b = byId(`start-${c}`);
+    assert.equal(await b.isDisabled(), true, `${c} cannot start between grades`);
+    assert.match(await b.getAttribute('title'), /between grades/);
+  }
+  await page.screenshot({ path: path.join(ARTIFACTS, 'defects-aborted-between-grades.png'), fullPage: true });
+
+  // The connection is lost: every acting control is disabled; back, they are enabled again.
+  await stopServer(server);
+  await page.waitForFunction(() => document.getElementById('connection').classList.contains('lost'), null, { timeout: T });
+  const enabled = await page.evaluate(() => [...document.querySelectorAll(
+    '.commands button, #mode-chart, #alarms button, #faceplates button, #faceplates input, #library button, #library select, #manual button, #pending button')]
+    .filter((el) => !el.disabled).map((el) => el.outerHTML.slice(0, 80)));
+  assert.deepEqual(enabled, [], 'nothing that acts is enabled while disconnected');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'defects-disconnected.png'), fullPage: true });
+  server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed, extra: ['--grade', 'A'] });
+  await page.waitForFunction(() => document.getElementById('connection').textContent.startsWith('live'), null, { timeout: T });
+  await page.waitForSelector('[data-testid="fp-toggle-LC1"]:not([disabled])', { timeout: T });
+  assert.equal(await page.locator('[data-offline]').count(), 0, 'every control disabled for the loss is back');
+
+  assert.deepEqual(missing, [], 'no request answered 404 (a favicon)');
+  assert.deepEqual(errors, [], 'no script errors on the page');
+});
