@@ -6,6 +6,7 @@
 //  - Enter in a dialog's Reason field confirms (it cancelled: Cancel was the first submit button);
 //  - a faceplate's refusal and typed value do not outlive the run that caused them;
 //  - while the connection is lost, every acting control is disabled, and enabled again after;
+//  - alarms sorted by priority then time, summed up in the header, words not broken;
 //  - no 404 for a favicon; the role note reads as a sentence.
 
 import { test } from 'node:test';
@@ -65,9 +66,12 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
 
   // A faceplate refusal while the chart holds LC1.sp: the typed value and the message are there…
   // (semi-automatic: each request is acknowledged on the page as it comes)
-  await until('the chart holds LC1.sp', async () => {
+  const ackAll = async () => {
     const ack = page.locator('[data-testid^="ack-"]:not([disabled])').first();
     if (await ack.count()) await ack.click().catch(() => {});
+  };
+  await until('the chart holds LC1.sp', async () => {
+    await ackAll();
     return ((await api('/tags/LC1.sp')).owner || '').startsWith('chart:');
   }, 60000);
   await byId('fp-sp-input-LC1').fill('8');
@@ -75,7 +79,10 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   await byId('fp-takeover-LC1').waitFor({ timeout: T });
 
   // The header says "between grades" as the push does, not 10 s later.
-  await until('the plant leaves grade A (REST)', async () => (await api('/plant')).current_grade === null, 60000);
+  await until('the plant leaves grade A (REST)', async () => {
+    await ackAll();
+    return (await api('/plant')).current_grade === null;
+  }, 60000);
   const left = Date.now();
   await until('the header says between grades', async () => /between grades/.test(await byId('grade').textContent()), 3000);
   assert.ok(Date.now() - left < 2000, `the header follows within 2 s (${Date.now() - left} ms)`);
@@ -114,6 +121,34 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   await page.waitForFunction(() => document.getElementById('connection').textContent.startsWith('live'), null, { timeout: T });
   await page.waitForSelector('[data-testid="fp-toggle-LC1"]:not([disabled])', { timeout: T });
   assert.equal(await page.locator('[data-offline]').count(), 0, 'every control disabled for the loss is back');
+
+  // Alarms: sorted by priority, then newest first; the header sums them up; words are not
+  // broken. (The list as the push would carry it, given to the page's live state.)
+  await page.evaluate(() => {
+    const l = window.gradeflow.live;
+    const t = l.time;
+    const a = (id, priority, raised, state, message, source = 'x1', kind = 'deviation') =>
+      ({ id, kind, source, priority, message, state, active: state !== 'rtn-unack', acknowledged: state === 'ack', raised, cleared: null, shelved_until: null, run: null });
+    l.alarms = [a(901, 'medium', t - 120, 'unack', 'LC2: |sp - pv| exceeds the loop\'s deviation limit', 'LC2', 'loop'),
+      a(902, 'high', t - 30, 'ack', 'x1 = 9.40 is 1.20 from the predicted 8.20 (band 1)'),
+      a(903, 'high', t - 10, 'unack', 'tank x1 overflows', 'x1_overflow', 'overflow'),
+      a(904, 'medium', t - 5, 'rtn-unack', 'LC1: |sp - pv| exceeds the loop\'s deviation limit', 'LC1', 'loop')];
+    l.emit('change', { alarmsChanged: true, runsChanged: false, events: [] });
+  });
+  const order = await page.evaluate(() => [...document.querySelectorAll('#alarms tr[data-alarm]')].map((r) => Number(r.dataset.alarm)));
+  assert.deepEqual(order, [903, 902, 904, 901], 'high first, newest first within a priority');
+  const summary = await byId('alarm-summary').textContent();
+  assert.match(summary, /^alarms: 2 high, 1 medium · 3 unacknowledged, oldest 2 min( 0?0 s)? ago$/, summary);
+  const broken = await page.evaluate(() => [...document.querySelectorAll('#alarms td')].filter((td) => {
+    // A word split across two lines: a text line that ends or starts inside a word.
+    const range = document.createRange();
+    range.selectNodeContents(td);
+    const lines = [...range.getClientRects()].length;
+    return /unacknowledged/.test(td.textContent) && td.textContent.trim() === 'unacknowledged' && lines > 1;
+  }).length + [...document.querySelectorAll('#alarms button')].filter((b) => b.getClientRects().length &&
+    b.scrollHeight > 1.6 * parseFloat(getComputedStyle(b).lineHeight || '14')).length);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'defects-alarms.png'), fullPage: false });
+  assert.equal(broken, 0, '"unacknowledged" and the buttons on one line');
 
   assert.deepEqual(missing, [], 'no request answered 404 (a favicon)');
   assert.deepEqual(errors, [], 'no script errors on the page');

@@ -601,12 +601,38 @@ function renderMacroModes(run, force) {
   }
 }
 
+const PRIORITY = { critical: 0, high: 1, medium: 2, low: 3 };
+const byPriorityThenTime = (a, b) =>
+  (PRIORITY[a.priority] ?? 9) - (PRIORITY[b.priority] ?? 9) || (b.raised ?? 0) - (a.raised ?? 0);
+
+/// The header's alarm summary (ISA-18.2): active alarms by priority, and how long the oldest
+/// unacknowledged one has waited; highlighted while any is unacknowledged.
+function renderAlarmSummary() {
+  const el = $('alarm-summary');
+  const list = live.alarms || [];
+  const active = list.filter((a) => a.active && a.state !== 'shelved');
+  const counts = {};
+  for (const a of active) counts[a.priority] = (counts[a.priority] || 0) + 1;
+  const unack = list.filter((a) => a.state === 'unack' || a.state === 'rtn-unack');
+  const parts = Object.keys(counts).sort((x, y) => (PRIORITY[x] ?? 9) - (PRIORITY[y] ?? 9))
+    .map((p) => `${counts[p]} ${p}`);
+  let text = parts.length ? `alarms: ${parts.join(', ')}` : 'no active alarms';
+  if (unack.length) {
+    const oldest = Math.min(...unack.map((a) => a.raised ?? live.time));
+    text += ` · ${unack.length} unacknowledged, oldest ${formatSeconds(Math.max(0, live.time - oldest))} ago`;
+  }
+  el.textContent = text;
+  el.classList.toggle('unack', unack.length > 0);
+  el.classList.toggle('high', active.some((a) => (PRIORITY[a.priority] ?? 9) <= 1));
+}
+
 function renderAlarms() {
   const tb = $('alarms');
   tb.textContent = '';
-  const list = live.alarms || [];
+  renderAlarmSummary();
+  const list = [...(live.alarms || [])].sort(byPriorityThenTime);
   if (!list.length) {
-    tb.append(h('tr', {}, h('td', { colspan: 5, class: 'empty', text: 'no alarms' })));
+    tb.append(h('tr', {}, h('td', { colspan: 4, class: 'empty', text: 'no alarms' })));
     return;
   }
   for (const a of list) {
@@ -625,8 +651,8 @@ function renderAlarms() {
     }), `alarm.${what.toLowerCase()}`);
     tb.append(h('tr', { class: `alarm ${a.state} prio-${a.priority}${a.active ? ' active' : ''}`, 'data-alarm': a.id },
       h('td', { text: num(a.raised, 1) }),
-      h('td', { text: `${a.source} (${a.kind})` }),
-      h('td', { text: a.message }),
+      h('td', {}, h('div', { class: 'alarm-source', text: `${a.priority} · ${a.kind} · ${a.source}` }),
+        h('div', { class: 'alarm-message', text: a.message })),
       h('td', { text: { unack: 'unacknowledged', ack: 'acknowledged', 'rtn-unack': 'normal, unacknowledged', shelved: 'shelved' }[a.state] || a.state }),
       h('td', {},
         a.state === 'unack' || a.state === 'rtn-unack' ? act('Acknowledge') : null,
@@ -959,6 +985,7 @@ live.addEventListener('change', (e) => {
 });
 
 live.addEventListener('tick', () => {
+  renderAlarmSummary();  // (the oldest unacknowledged alarm's age moves on)
   if (live.connected && performance.now() - live.lastMessageAt > 5000) {
     $('connection').textContent = 'live (no change for 5 s)';
   }
