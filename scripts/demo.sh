@@ -53,6 +53,7 @@ for ((k = 0; k < ${#args[@]}; k++)); do
     --port=*) port="${args[k]#--port=}"; port_args=() ;;
   esac
 done
-echo "open http://127.0.0.1:$port/ in a browser and log in, e.g. as operator with the password in $state/operator.password (Ctrl-C stops the server)"
+if [[ "$port" =~ ^[1-9][0-9]*$ ]]; then where="http://127.0.0.1:$port/"; else where="the address gradeflow serve prints below"; fi
+echo "open $where in a browser and log in, e.g. as operator with the password in $state/operator.password (Ctrl-C stops the server)"
 exec "$gf" serve --plant quadtank --grade A --library "$library" --store "$db" \
   "${port_args[@]}" "${extra[@]}" "$@"

@@ -116,6 +116,13 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
     '.commands button, #mode-chart, #alarms button, #faceplates button, #faceplates input, #library button, #library select, #manual button, #pending button')]
     .filter((el) => !el.disabled).map((el) => el.outerHTML.slice(0, 80)));
   assert.deepEqual(enabled, [], 'nothing that acts is enabled while disconnected');
+  // A view action (it renders the page again) does not enable them either.
+  await page.locator('#follow').click();
+  await page.locator('#follow').click();
+  const again = await page.evaluate(() => [...document.querySelectorAll(
+    '.commands button, #mode-chart, #alarms button, #faceplates button, #faceplates input, #library button, #library select, #manual button, #pending button, #macro-modes select')]
+    .filter((el) => !el.disabled).map((el) => el.outerHTML.slice(0, 80)));
+  assert.deepEqual(again, [], 'still nothing that acts after the page renders again offline');
   await page.screenshot({ path: path.join(ARTIFACTS, 'defects-disconnected.png'), fullPage: true });
   server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed, extra: ['--grade', 'A'] });
   await page.waitForFunction(() => document.getElementById('connection').textContent.startsWith('live'), null, { timeout: T });
@@ -138,15 +145,18 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   const order = await page.evaluate(() => [...document.querySelectorAll('#alarms tr[data-alarm]')].map((r) => Number(r.dataset.alarm)));
   assert.deepEqual(order, [903, 902, 904, 901], 'high first, newest first within a priority');
   const summary = await byId('alarm-summary').textContent();
-  assert.match(summary, /^alarms: 2 high, 1 medium · 3 unacknowledged, oldest 2 min( 0?0 s)? ago$/, summary);
+  assert.match(summary, /^alarms: 2 high, 1 medium · 3 unacknowledged, oldest 2 min( \d\d? s)? ago$/, summary);
   const broken = await page.evaluate(() => [...document.querySelectorAll('#alarms td')].filter((td) => {
     // A word split across two lines: a text line that ends or starts inside a word.
     const range = document.createRange();
     range.selectNodeContents(td);
     const lines = [...range.getClientRects()].length;
     return /unacknowledged/.test(td.textContent) && td.textContent.trim() === 'unacknowledged' && lines > 1;
-  }).length + [...document.querySelectorAll('#alarms button')].filter((b) => b.getClientRects().length &&
-    b.scrollHeight > 1.6 * parseFloat(getComputedStyle(b).lineHeight || '14')).length);
+  }).length + [...document.querySelectorAll('#alarms button')].filter((b) => {
+    const range = document.createRange();
+    range.selectNodeContents(b);
+    return range.getClientRects().length > 1;  // its text on two lines
+  }).length);
   await page.screenshot({ path: path.join(ARTIFACTS, 'defects-alarms.png'), fullPage: false });
   assert.equal(broken, 0, '"unacknowledged" and the buttons on one line');
 

@@ -13,10 +13,11 @@ import { $, h } from './dom.js';
 import { MpcFaceplates } from './mpc.js';
 
 /// Disables a control the logged-in role may not use and says why (its tooltip); `busy` is
-/// another reason to disable it (e.g. the command is not valid now).
+/// another reason to disable it (e.g. the command is not valid now), and so is a lost
+/// connection (what the control would act on is not current).
 function gate(el, action, busy = false) {
   const why = refusal(action);
-  el.disabled = busy || !!why;
+  el.disabled = busy || !!why || !live.connected;
   if (why) {
     el.title = why;
     el.dataset.denied = action;
@@ -167,6 +168,10 @@ function ask(title, body, { reason = false, reasonRequired = false, password = f
 async function sendCommand(cmd, extra = {}) {
   const run = live.currentRun();
   if (!run) return null;
+  if (!live.connected) {
+    message(`${cmd}: not sent, the connection to the server is lost`);
+    return null;
+  }
   const res = await command(run.id, cmd, extra);
   if (res.ok) {
     message('');
@@ -616,14 +621,16 @@ function renderAlarmSummary() {
   const unack = list.filter((a) => a.state === 'unack' || a.state === 'rtn-unack');
   const parts = Object.keys(counts).sort((x, y) => (PRIORITY[x] ?? 9) - (PRIORITY[y] ?? 9))
     .map((p) => `${counts[p]} ${p}`);
-  let text = parts.length ? `alarms: ${parts.join(', ')}` : 'no active alarms';
-  if (unack.length) {
-    const oldest = Math.min(...unack.map((a) => a.raised ?? live.time));
-    text += ` · ${unack.length} unacknowledged, oldest ${formatSeconds(Math.max(0, live.time - oldest))} ago`;
-  }
-  el.textContent = text;
+  // The counts are the live region (read out when they change); the age, which moves every
+  // second, is not.
+  const text = (parts.length ? `alarms: ${parts.join(', ')}` : 'no active alarms') +
+    (unack.length ? ` · ${unack.length} unacknowledged` : '');
+  const counts$ = $('alarm-counts');
+  if (counts$.textContent !== text) counts$.textContent = text;
+  const oldest = unack.length ? Math.min(...unack.map((a) => a.raised ?? live.time)) : null;
+  $('alarm-age').textContent = oldest === null ? '' : `, oldest ${formatSeconds(Math.max(0, live.time - oldest))} ago`;
   el.classList.toggle('unack', unack.length > 0);
-  el.classList.toggle('high', active.some((a) => (PRIORITY[a.priority] ?? 9) <= 1));
+  el.classList.toggle('high', unack.some((a) => (PRIORITY[a.priority] ?? 9) <= 1));
 }
 
 function renderAlarms() {
@@ -689,6 +696,10 @@ function faceplateMessage(fp, text, takeover = null) {
 /// changes nothing; a 409 (owned by a running chart) offers to take the value over.
 async function writeLoop(fp, body, what) {
   const name = fp.dataset.loop;
+  if (!live.connected) {
+    faceplateMessage(fp, `${name} ${what}: not sent, the connection to the server is lost`);
+    return false;
+  }
   const res = await put(`/loops/${encodeURIComponent(name)}`, { ...body, user: USER });
   if (res.ok) {
     faceplateMessage(fp, '');
@@ -697,12 +708,13 @@ async function writeLoop(fp, body, what) {
   const text = `${name} ${what} refused: ${errorText(res)}`;
   if (res.status === 409 && !body.takeover) {
     const field = Object.keys(body).find((k) => k !== 'takeover') || 'sp';
-    const owner = ((live.tags[`${name}.${field}`] || {}).owner) || 'a running chart';
+    const known = (live.tags[`${name}.${field}`] || {}).owner || '';
+    const owner = known || 'a running chart';
     const unit = { sp: fp.dataset.pvUnit, out: fp.dataset.outUnit, ff: fp.dataset.outUnit }[field] || '';
     faceplateMessage(fp, text, async () => {
       // The value typed may be stale by now: the owner that refused it must still hold the tag.
       const holder = (live.tags[`${name}.${field}`] || {}).owner || '';
-      if (holder !== owner) {
+      if (known && holder !== known) {
         faceplateMessage(fp, `${name}.${field} is no longer held by ${owner}: nothing was written; enter the value again`);
         return;
       }
@@ -888,8 +900,9 @@ function renderLibrary() {
       h('td', { text: c.horizon == null ? '—' : `${c.horizon} s` }),
       h('td', {}, sel),
       h('td', {}, h('button', {
-        text: 'Start', disabled: !!why, title: why || `start ${c.id}`, 'data-testid': `start-${c.id}`,
+        text: 'Start', disabled: !!why || !live.connected, title: why || `start ${c.id}`, 'data-testid': `start-${c.id}`,
         onclick: async (e) => {
+          if (!live.connected) return;
           e.target.disabled = true;
           const r = await post('/runs', { chart: c.id, mode: sel.value, start: true, user: USER });
           if (!r.ok) message(`start ${c.id} refused: ${errorText(r)}`);
