@@ -14,7 +14,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -41,14 +41,6 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   const T = 20000;
   const byId = (id) => page.getByTestId(id);
   const api = (p) => apiGet(port, store.key, p);
-  const until = async (what, pred, ms = 30000) => {
-    const end = Date.now() + ms;
-    while (Date.now() < end) {
-      if (await pred()) return;
-      await sleep(100);
-    }
-    assert.fail(`timed out: ${what}`);
-  };
 
   await loginOnPage(page, port, 'otto');
   await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });

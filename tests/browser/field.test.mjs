@@ -10,7 +10,7 @@ import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -64,14 +64,6 @@ test('the operator page with the plant behind Modbus TCP', { timeout: 180000 }, 
   const T = 20000;
   const byId = (id) => page.getByTestId(id);
   const text = async (id) => (await byId(id).textContent()).trim();
-  const until = async (what, pred, ms = 30000) => {
-    const end = Date.now() + ms;
-    while (Date.now() < end) {
-      if (await pred()) return;
-      await sleep(100);
-    }
-    assert.fail(`timed out: ${what}`);
-  };
 
   await loginOnPage(page, port, 'otto');
   // The plant as the device has it: grade A, the loops' set points and levels.

@@ -11,6 +11,17 @@ import { createRequire } from 'node:module';
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+/// Waits until `pred()` (async) holds, polling every 100 ms for up to `ms`; fails the test
+/// naming `what` otherwise.
+export async function until(what, pred, ms = 30000) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    if (await pred()) return;
+    await sleep(100);
+  }
+  throw new Error(`timed out: ${what}`);
+}
+
 export function freePort() {
   return new Promise((resolve, reject) => {
     const s = net.createServer();

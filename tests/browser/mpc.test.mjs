@@ -10,7 +10,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -39,14 +39,6 @@ test('the MPC faceplate: auto, set point, Bode plots, manual', { timeout: 150000
   const byId = (id) => page.getByTestId(id);
   const text = async (id) => (await byId(id).textContent()).trim();
   const tag = async (name) => (await apiGet(port, store.key, `/tags/${encodeURIComponent(name)}`)).value;
-  const until = async (what, pred, ms = 30000) => {
-    const end = Date.now() + ms;
-    while (Date.now() < end) {
-      if (await pred()) return;
-      await sleep(100);
-    }
-    assert.fail(`timed out: ${what}`);
-  };
 
   await loginOnPage(page, port, 'otto');
   await byId('mpc-faceplate-MPC').waitFor({ timeout: T });
