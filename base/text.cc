@@ -1,5 +1,6 @@
 #include "base/text.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +64,27 @@ std::string FormatScientific(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*e", decimals, v);
   return buf;
+}
+
+double ResolutionFor(double min, double max, bool integral) {
+  if (integral) return 1;
+  const double span = max - min;
+  if (!std::isfinite(span) || span <= 0) return 0;
+  return std::pow(10.0, std::floor(std::log10(span)) - 3);
+}
+
+std::string FormatResolved(double v, double resolution) {
+  if (!(resolution > 0) || !std::isfinite(v)) return FormatSignificant(v, 4);
+  const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(resolution) - 1e-9)), 0, 12);
+  double r = std::round(v / resolution) * resolution;
+  if (r == 0) r = 0;  // no "-0"
+  std::string s = FormatFixed(r, decimals);
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  if (s == "-0") s = "0";
+  return s;
 }
 
 }  // namespace gradeflow

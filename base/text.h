@@ -35,4 +35,13 @@ std::string FormatFixed(double v, int decimals);
 /// Scientific notation with `decimals` digits after the point (printf "%.<decimals>e").
 std::string FormatScientific(double v, int decimals);
 
+/// The step a value is read to, for people: a thousandth of the decade of the span
+/// (0 … 20 cm → 0.01 cm, 0 … 10 V → 0.01 V, 0 … 1000 → 1), 1 for integers and booleans.
+/// 0 when the span is not finite (then FormatResolved keeps 4 significant digits).
+double ResolutionFor(double min, double max, bool integral);
+/// `v` rounded to `resolution` with as many decimals as it has, trailing zeros dropped and no
+/// "-0": FormatResolved(4.5459e-18, 0.01) is "0", FormatResolved(0.40907, 0.01) is "0.41",
+/// FormatResolved(7, 0.01) is "7". A resolution of 0 gives FormatSignificant(v, 4).
+std::string FormatResolved(double v, double resolution);
+
 }  // namespace gradeflow

@@ -24,9 +24,19 @@ struct TagCatalog {
     /// Computed by its source (a measurement, an input a loop drives): charts cannot write it.
     bool read_only{false};
     std::string writer{};  ///< why it is read-only, e.g. "is measured by the plant"
+    /// The step its value is read to (base/text.h ResolutionFor); 0: unknown.
+    double resolution{0};
+    /// The plant quantity the tag stands for, when it is not named after it: "u1" for the
+    /// feedforward of the loop that drives pump 1. Empty otherwise.
+    std::string alias{};
   };
   std::vector<Entry> tags;
   const Entry* Find(std::string_view name) const;
+
+  /// A tag as people read it: "LC2.ff (u1)" with an alias, else its name.
+  std::string Say(std::string_view tag) const;
+  /// A value of a tag, rounded to its resolution, with its unit: "0.41 V", "9 cm".
+  std::string SayValue(std::string_view tag, double v) const;
 };
 
 }  // namespace gradeflow

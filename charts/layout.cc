@@ -238,15 +238,85 @@ std::string Unit(const TagCatalog* catalog, const std::string& tag) {
   return e && !e->unit.empty() ? " " + e->unit : "";
 }
 
+/// A tag as people read it ("LC2.ff (u1)").
+std::string Say(const TagCatalog* catalog, const std::string& tag) {
+  return catalog ? catalog->Say(tag) : tag;
+}
+
+/// A value written for a tag: a number rounded to the tag's resolution, with its unit; an
+/// expression as written.
+std::string SayNumber(const TagCatalog* catalog, const std::string& tag, std::string_view text) {
+  double v = 0;
+  const std::string t = Trim(text);
+  if (!ParseNumber(t, &v)) return t;
+  const auto* e = catalog ? catalog->Find(tag) : nullptr;
+  return e && e->resolution > 0 ? FormatResolved(v, e->resolution) : Num(v);
+}
+std::string SayValue(const TagCatalog* catalog, const std::string& tag, std::string_view text) {
+  return SayNumber(catalog, tag, text) + Unit(catalog, tag);
+}
+
+/// A time in seconds as people read it: whole seconds from 10 s on ("14 s"), else tenths.
+std::string SaySeconds(std::string_view text) {
+  double v = 0;
+  const std::string t = Trim(text);
+  if (!ParseNumber(t, &v)) return t + " s";
+  return FormatResolved(v, std::abs(v) >= 10 ? 1 : 0.1) + " s";
+}
+
+/// `a = 1; b = c + 2` as (target, value) pairs; empty when some statement is not a plain
+/// assignment to a tag name.
+std::vector<std::pair<std::string, std::string>> Assignments(std::string_view text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::size_t b = 0;
+  while (b <= text.size()) {
+    std::size_t e = text.find(';', b);
+    if (e == std::string_view::npos) e = text.size();
+    const std::string st = Trim(text.substr(b, e - b));
+    b = e + 1;
+    if (st.empty()) continue;
+    const std::size_t eq = st.find('=');
+    if (eq == std::string::npos || eq + 1 >= st.size() || st[eq + 1] == '=') return {};
+    const std::string lhs = Trim(std::string_view(st).substr(0, eq));
+    if (!IsTagName(lhs)) return {};
+    out.emplace_back(lhs, Trim(std::string_view(st).substr(eq + 1)));
+  }
+  return out;
+}
+
+/// "LC2.ff (u1) to 2.62 V, LC1.sp to 9 cm" for a list of assignments.
+std::string SayAssignments(const TagCatalog* catalog,
+                           const std::vector<std::pair<std::string, std::string>>& as) {
+  std::string out;
+  for (const auto& [tag, value] : as)
+    out += (out.empty() ? "" : ", ") + Say(catalog, tag) + " to " + SayValue(catalog, tag, value);
+  return out;
+}
+
 std::string StepText(const ChartDef& def, const StepDef& s, const TagCatalog* catalog) {
   switch (s.kind) {
     case StepKind::kStepChange:
-      return "step " + s.tag + " to " + ValueText(s.value) + Unit(catalog, s.tag);
-    case StepKind::kRamp:
-      return "ramp " + s.tag + " to " + ValueText(s.value) + Unit(catalog, s.tag) + " in " +
-             ValueText(s.duration) + " s";
-    case StepKind::kFunctionTable:
-      return "table " + s.tag + " over " + Num(s.table.empty() ? 0.0 : s.table.back().t) + " s";
+      return "set " + Say(catalog, s.tag) + " to " + SayValue(catalog, s.tag, s.value);
+    case StepKind::kRamp: {
+      // A ramp that first sets its own tag (the optimizer's jump at a switching time) says so.
+      for (const auto& a : s.actions) {
+        if (a.qualifier != Qualifier::kS || def.options.actions == ActionSemantics::kIec) continue;
+        const auto as = Assignments(a.text);
+        if (as.size() == 1 && as[0].first == s.tag)
+          return Say(catalog, s.tag) + " to " + SayValue(catalog, s.tag, as[0].second) +
+                 ", then ramp to " + SayValue(catalog, s.tag, s.value) + " over " +
+                 SaySeconds(s.duration);
+      }
+      return "ramp " + Say(catalog, s.tag) + " to " + SayValue(catalog, s.tag, s.value) +
+             " over " + SaySeconds(s.duration);
+    }
+    case StepKind::kFunctionTable: {
+      if (s.table.empty()) return Say(catalog, s.tag) + " follows an empty table";
+      return Say(catalog, s.tag) + " follows a table " +
+             SayNumber(catalog, s.tag, FormatExact(s.table.front().value)) + " → " +
+             SayValue(catalog, s.tag, FormatExact(s.table.back().value)) + " over " +
+             SaySeconds(FormatExact(s.table.back().t));
+    }
     case StepKind::kMacro: {
       int steps = 0;
       for (const auto& o : def.steps) steps += o.parent == s.id ? 1 : 0;
@@ -273,8 +343,9 @@ std::string StepText(const ChartDef& def, const StepDef& s, const TagCatalog* ca
         }
         if (t.empty()) continue;
         std::string w;
+        const auto as = Assignments(t);
         switch (a.qualifier) {
-          case Qualifier::kS: w = t; break;
+          case Qualifier::kS: w = as.empty() ? t : "set " + SayAssignments(catalog, as); break;
           case Qualifier::kX: w = "on exit " + t; break;
           case Qualifier::kP: w = "while active " + t; break;
           case Qualifier::kN: w = t + " on while active"; break;
@@ -300,7 +371,13 @@ struct Node {
   double width{1};
   double x{0}, y{0};
   std::size_t order{0};  // DFS preorder
+  /// A final step, or a transition that leads only to final steps: a branch where the sequence
+  /// ends (a chart's start checks), drawn in a narrower column.
+  bool narrow{false};
 };
+
+/// The width of a column of narrow nodes, as a part of LayoutMetrics::column.
+constexpr double kNarrowColumn = 0.8;
 
 /// Minimises the squared distance to `desired` (already sorted) with neighbours at least `gap`
 /// apart (isotonic regression by pooling adjacent violators).
@@ -343,6 +420,7 @@ std::vector<Node> LevelNodes(const Chart& chart, const std::string& macro, const
     b.initial = s.initial;
     b.enter = s.enter;
     b.exit = s.exit;
+    b.final = s.final;
     b.has_max_time = s.max_time.has_value();
     b.max_time = s.max_time.value_or(0);
     b.label = s.label;
@@ -351,6 +429,8 @@ std::vector<Node> LevelNodes(const Chart& chart, const std::string& macro, const
       b.tag = s.tag;
     Node n;
     n.is_step = true;
+    n.narrow = s.final;
+    if (s.final) b.w = std::min(b.w, m.column * kNarrowColumn - 40);
     n.index = level->steps.size();
     step_node[s.id] = nodes.size();
     nodes.push_back(n);
@@ -388,6 +468,11 @@ std::vector<Node> LevelNodes(const Chart& chart, const std::string& macro, const
     const std::size_t tn = nodes.size();
     Node n;
     n.is_step = false;
+    n.narrow = !t.to.empty();
+    for (const auto& st : t.to) {
+      const Index si = chart.FindStep(st);
+      n.narrow = n.narrow && si != kNone && def.steps[static_cast<std::size_t>(si)].final;
+    }
     n.index = level->transitions.size();
     nodes.push_back(n);
     for (const auto& f : t.from) {
@@ -522,8 +607,25 @@ bool ExplicitPositions(const ChartDef& def, const std::string& macro, const Layo
     if (ys[i] - ys[i - 1] > 1e-9) min_dy = std::min(min_dy, ys[i] - ys[i - 1]);
   const double sy = std::isfinite(min_dy) ? (m.pitch / 2) / min_dy : 1.0;
   const double sx = std::isfinite(min_dx) && min_dx > 1e-9 ? m.column / min_dx : sy;
+  // Columns: the chart's x scaled, with the gap between two columns of narrow nodes only
+  // kNarrowColumn as wide (their boxes are narrower, their conditions short).
+  std::map<double, bool> column_narrow;  // chart x → every node there is narrow
   for (std::size_t i = 0; i < N; ++i) {
-    nodes[i].x = xy[i].first * sx;
+    auto [it, fresh] = column_narrow.emplace(xy[i].first, nodes[i].narrow);
+    if (!fresh) it->second = it->second && nodes[i].narrow;
+  }
+  std::map<double, double> column_x;
+  double at = 0, prev_x = 0;
+  bool prev_narrow = false, first = true;
+  for (const auto& [x, narrow] : column_narrow) {
+    if (!first) at += (x - prev_x) * sx * (narrow && prev_narrow ? kNarrowColumn : 1.0);
+    column_x[x] = at;
+    prev_x = x;
+    prev_narrow = narrow;
+    first = false;
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    nodes[i].x = column_x[xy[i].first];
     nodes[i].y = xy[i].second * sy;
   }
   return true;
@@ -825,6 +927,7 @@ Json LayoutToJson(const ChartLayout& layout) {
       sj["initial"] = s.initial;
       sj["enter"] = s.enter;
       sj["exit"] = s.exit;
+      sj["final"] = s.final;
       if (s.has_max_time) sj["max_time"] = s.max_time;
       sj["label"] = s.label;
       sj["text"] = s.text;

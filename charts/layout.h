@@ -21,7 +21,7 @@ namespace gradeflow::charts {
 /// Sizes of the drawing, in drawing units (CSS pixels at zoom 1).
 struct LayoutMetrics {
   double step_width{190};
-  double step_height{58};
+  double step_height{66};
   double transition_width{28};  ///< the short bar across the link
   double column{250};           ///< distance between neighbouring branches
   double pitch{116};            ///< vertical distance from one step to the next
@@ -37,6 +37,7 @@ struct StepBox {
   bool initial{false};
   bool enter{false};
   bool exit{false};
+  bool final{false};  ///< the sequence ends here (StepDef::final)
   bool has_max_time{false};
   double max_time{0};
   std::string label;

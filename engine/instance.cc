@@ -95,7 +95,6 @@ constexpr double kTimeEpsilon = 1e-9;
 // times are rounded to it, so that a step activated at 3.8 s reads S.t = 0.5 exactly at 4.3 s.
 inline double SnapTime(double t) { return std::round(t * 1e9) / 1e9; }
 
-std::string Num(double v) { return FormatSignificant(v, 4); }
 
 }  // namespace
 
@@ -1084,49 +1083,123 @@ std::vector<WritePreview> Instance::Suggestions() const {
 
 std::string Instance::Describe(Index ti) const {
   const Chart& c = *chart_;
-  std::string out;
+  const double* slots = state_.slots.data();
+  const auto& L = c.layout();
+  // Tags as people read them: "LC2.ff (u1)", values rounded to the tag's resolution and units.
+  auto info = [&](expr::Slot tag) -> const tags::TagInfo& { return table_->info(binding_[tag]); };
+  auto say = [&](expr::Slot tag) {
+    const auto& i = info(tag);
+    return i.alias.empty() ? i.name : i.name + " (" + i.alias + ")";
+  };
+  auto number = [&](expr::Slot tag, double v) {
+    const auto& i = info(tag);
+    return FormatResolved(v, ResolutionFor(i.min.value_or(NAN), i.max.value_or(NAN),
+                                           i.type != ValueType::kReal));
+  };
   auto unit = [&](expr::Slot tag) {
-    const auto& u = table_->info(binding_[tag]).unit;
+    const auto& u = info(tag).unit;
     return u.empty() ? std::string() : " " + u;
   };
-  std::function<std::string(Index)> describe = [&](Index si) -> std::string {
+  auto seconds = [](double v) { return FormatResolved(v, std::abs(v) >= 10 ? 1 : 0.1) + " s"; };
+  auto is_tag = [&](expr::Slot s) { return s >= L.tags_begin && s < L.variables_begin; };
+  // "set LC1.sp 7 → 9 cm, LC1.ff (u2) 2.5 → 3.02 V" for the S actions of a step.
+  auto sets = [&](const Step& st, expr::Slot skip, double* skipped) {
+    std::string a;
+    for (const auto& act : st.on_enter) {
+      for (const auto& as : act.statements) {
+        const double v = as.value.Evaluate(slots);
+        if (as.target == skip && is_tag(skip)) {
+          *skipped = v;
+          continue;
+        }
+        if (!is_tag(as.target)) {
+          a += (a.empty() ? "" : ", ") + as.target_name + " to " + FormatSignificant(v, 4);
+          continue;
+        }
+        const std::string now = number(as.target, slots[as.target]), then = number(as.target, v);
+        a += (a.empty() ? "" : ", ") + say(as.target) + " " +
+             (now == then ? "stays at " + then : now + " → " + then) + unit(as.target);
+      }
+    }
+    return a;
+  };
+  std::function<std::string(Index, int)> describe = [&](Index si, int depth) -> std::string {
     const Step& st = c.step(si);
-    const double* slots = state_.slots.data();
     const std::string& id = c.step_id(si);
     switch (st.kind) {
-      case StepKind::kStepChange:
-        return "set " + c.tags()[st.tag].name + " to " + Num(st.value.Evaluate(slots)) +
-               unit(st.tag);
-      case StepKind::kRamp:
-        return "ramp " + c.tags()[st.tag].name + " from " + Num(slots[st.tag]) + " to " +
-               Num(st.value.Evaluate(slots)) + unit(st.tag) + " over " +
-               Num(st.duration.Evaluate(slots)) + " s";
-      case StepKind::kFunctionTable:
-        return c.tags()[st.tag].name + " follows a table of " + std::to_string(st.table.size()) +
-               " points from " + Num(st.table.front().value) + " to " +
-               Num(st.table.back().value) + unit(st.tag) + " over " + Num(st.table.back().t) +
-               " s";
+      case StepKind::kStepChange: {
+        const std::string now = number(st.tag, slots[st.tag]),
+                          then = number(st.tag, st.value.Evaluate(slots));
+        return now == then ? "keep " + say(st.tag) + " at " + then + unit(st.tag)
+                           : "set " + say(st.tag) + " " + now + " → " + then + unit(st.tag);
+      }
+      case StepKind::kRamp: {
+        const double from = slots[st.tag];
+        const double target = st.value.Evaluate(slots);
+        const std::string d = seconds(st.duration.Evaluate(slots));
+        double jump = NAN;
+        const std::string others = sets(st, st.tag, &jump);
+        std::string w;
+        if (!std::isnan(jump)) {
+          w = say(st.tag) + " " + number(st.tag, from) + " → " + number(st.tag, jump) + unit(st.tag) +
+              " at once, then ramp to " + number(st.tag, target) + unit(st.tag) + " over " + d;
+        } else {
+          w = "ramp " + say(st.tag) + " " + number(st.tag, from) + " → " + number(st.tag, target) +
+              unit(st.tag) + " over " + d;
+        }
+        return others.empty() ? w : w + "; " + others;
+      }
+      case StepKind::kFunctionTable: {
+        // The ends, and the lowest or highest point when the table passes beyond them.
+        const double a = st.table.front().value, b = st.table.back().value;
+        double lo = a, hi = a;
+        for (const auto& p : st.table) lo = std::min(lo, p.value), hi = std::max(hi, p.value);
+        std::string w = say(st.tag) + " follows its table " + number(st.tag, a) + " → " +
+                        number(st.tag, b) + unit(st.tag) + " over " + seconds(st.table.back().t);
+        std::string via;
+        if (number(st.tag, lo) != number(st.tag, std::min(a, b)))
+          via = "lowest " + number(st.tag, lo) + unit(st.tag);
+        if (number(st.tag, hi) != number(st.tag, std::max(a, b)))
+          via += (via.empty() ? "" : ", ") + std::string("highest ") + number(st.tag, hi) + unit(st.tag);
+        return via.empty() ? w : w + " (" + via + ")";
+      }
       case StepKind::kMacro:
-        return "enter " + id + ": " + describe(st.enter);
+        return "enter " + (c.def().steps[U(si)].label.empty() ? id : c.def().steps[U(si)].label) +
+               ": " + describe(st.enter, depth + 1);
       case StepKind::kStep: {
         std::string a;
         const bool iec = c.options().actions == charts::ActionSemantics::kIec;
-        for (const auto& act : c.def().steps[U(si)].actions) {
-          if (iec) {
+        if (iec) {
+          for (const auto& act : c.def().steps[U(si)].actions) {
             // IEC action blocks: qualifier, action (or inline body) and duration.
             a += (a.empty() ? "" : "; ") + std::string(charts::QualifierName(act.qualifier)) + " " +
                  (act.action.empty() ? act.text : act.action) +
                  (act.duration.empty() ? "" : " (" + act.duration + " s)");
-            continue;
           }
-          if (act.qualifier == charts::Qualifier::kS) a += (a.empty() ? "" : "; ") + act.text;
+        } else {
+          double none = NAN;
+          a = sets(st, static_cast<expr::Slot>(-1), &none);
         }
-        return a.empty() ? "activate " + id : id + ": " + a;
+        const std::string& label = c.def().steps[U(si)].label;
+        const std::string name = label.empty() ? id : label;
+        // A step that does nothing and is left at once (a macro step's enter step): what follows.
+        if (a.empty() && depth < 4) {
+          std::string next;
+          for (Index t : st.out) {
+            if (!c.transition(t).condition_constant_true) continue;
+            for (Index to : c.transition(t).to)
+              next += (next.empty() ? "" : "; ") + describe(to, depth + 1);
+          }
+          if (!next.empty()) return next;
+        }
+        if (a.empty()) return "activate " + name;
+        return label.empty() && !iec ? a : name + ": " + a;
       }
     }
     return id;
   };
-  for (Index to : c.transition(ti).to) out += (out.empty() ? "" : "; ") + describe(to);
+  std::string out;
+  for (Index to : c.transition(ti).to) out += (out.empty() ? "" : "; ") + describe(to, 0);
   return out;
 }
 

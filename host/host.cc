@@ -138,6 +138,12 @@ struct Host::Run {
   std::unique_ptr<engine::Instance> instance;
   double started{0};
   std::optional<double> ended;
+  /// Plant time the change itself began: the first firing (the start acknowledged, in
+  /// semi-automatic mode). None before.
+  std::optional<double> change_started;
+  /// Seconds of plant time spent held, and spent waiting for an acknowledgement (running,
+  /// with a request not yet acknowledged): the part of the elapsed time the plan does not have.
+  double held{0}, waited{0};
   /// Function tables placed at the clock time their step became active (copy-on-write).
   PredictedTables predicted = std::make_shared<const std::vector<PredictedTable>>();
   std::shared_ptr<const RunView> view;  ///< last published form
@@ -522,7 +528,18 @@ void Host::ScanOnce(std::int64_t k) {
   stepper_->SetChart(current ? current->instance.get() : nullptr);
   stepper_->ScanCharts([&](engine::Instance&, RunState before) {
     DrainEvents(*current);
-    const RunState after = current->instance->state().run_state;
+    const auto& st = current->instance->state();
+    const RunState after = st.run_state;
+    // The time since the last scan, as it was spent.
+    if (before == RunState::kHeld) {
+      current->held += options_.period;
+    } else if (before == RunState::kRunning) {
+      for (const auto& rq : st.requests)
+        if (!rq.acknowledged) {
+          current->waited += options_.period;
+          break;
+        }
+    }
     if (!Terminal(before) && Terminal(after)) {
       current->ended = t;
       NoteEnded(*current);
@@ -830,6 +847,7 @@ Reply Host::AlarmAction(const Request& r) {
 void Host::DrainEvents(Run& run) {
   engine::Instance& in = *run.instance;
   for (const auto& e : in.events()) {
+    if (e.type == engine::EventType::kFired && !run.change_started) run.change_started = e.time;
     if (e.type == engine::EventType::kActivated) {
       const auto& def = in.chart().def().steps[static_cast<std::size_t>(e.element)];
       if (def.kind == charts::StepKind::kFunctionTable) {
@@ -909,7 +927,8 @@ void Host::UpdateJournal() {
         if (Terminal(r->instance->state().run_state)) continue;
         j.runs.push_back({r->id, r->chart_id, r->chart_hash, r->mode, r->user, r->from_grade,
                           r->to_grade, r->instance->options().name, r->started, r->started_wall,
-                          r->predicted, r->instance->state()});
+                          r->predicted, r->instance->state(), r->change_started, r->held,
+                          r->waited});
       }
       j.alarms = alarms_.alarms();
       j.next_alarm = alarms_.next_id();
@@ -1114,6 +1133,9 @@ RunView Host::MakeView(const Run& run) const {
   v.name = in.chart().name();
   v.started = run.started;
   v.ended = run.ended;
+  v.change_started = run.change_started;
+  v.held = run.held;
+  v.waited = run.waited;
   v.instance = engine::View(in);
   v.valid_commands = in.ValidCommands();
   v.predicted = run.predicted;
@@ -1267,6 +1289,9 @@ bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std:
       run->to_grade = jr.to;
       run->started = jr.started;
       run->started_wall = jr.started_wall;
+      run->change_started = jr.change_started;
+      run->held = jr.held;
+      run->waited = jr.waited;
       run->predicted = jr.predicted;
       engine::Instance::Options io;
       io.name = "chart:" + run->id;

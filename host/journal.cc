@@ -388,6 +388,11 @@ JournalRun RunFromJson(const Json& rj, const std::string& wk) {
   r.owner = rj.contains("owner") && rj["owner"].is_string() ? rj["owner"].get<std::string>()
                                                            : "chart:" + r.id;
   r.predicted = PredictedFromJson(Field(rj, "predicted", wk), wk + ".predicted");
+  // Optional: a journal of an earlier build of this version has none of them (0 and none).
+  if (rj.contains("change_started") && !rj["change_started"].is_null())
+    r.change_started = JournalGetNumber(rj, "change_started", wk);
+  if (rj.contains("held")) r.held = JournalGetNumber(rj, "held", wk);
+  if (rj.contains("waited")) r.waited = JournalGetNumber(rj, "waited", wk);
   const nlohmann::json state = Field(rj, "state", wk);
   try {
     r.state = engine::StateFromJson(state);
@@ -443,6 +448,9 @@ Json JournalToJson(const Journal& c, const plants::Simulator* sim,
     rj["claims"] = std::move(claims);  // for the reader: the owners are restored with the tags
     rj["trend_columns"] = columns;
     rj["predicted"] = PredictedTablesJson(r.predicted);
+    rj["change_started"] = r.change_started ? Json(*r.change_started) : Json(nullptr);
+    rj["held"] = r.held;
+    rj["waited"] = r.waited;
     rj["state"] = engine::StateToJson(r.state);
     runs.push_back(std::move(rj));
   }

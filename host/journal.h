@@ -46,6 +46,8 @@ struct JournalRun {
   double started_wall{0};  ///< Unix s
   PredictedTables predicted;
   engine::InstanceState state;
+  std::optional<double> change_started;  ///< plant time of the first firing
+  double held{0}, waited{0};             ///< seconds held, and waiting for an acknowledgement
 };
 
 /// The journal's contents as plain values: the loop captures them (cheap), the journal writer

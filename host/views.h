@@ -89,6 +89,10 @@ struct RunView {
   std::string name;   ///< the chart's name
   double started{0};  ///< plant time
   std::optional<double> ended;
+  /// Plant time of the run's first firing: the change itself began (Host::Run).
+  std::optional<double> change_started;
+  double held{0};    ///< seconds held
+  double waited{0};  ///< seconds running with a request not yet acknowledged
   engine::InstanceView instance;
   std::vector<std::string> valid_commands;
   PredictedTables predicted;

@@ -390,11 +390,11 @@ Dcs::Dcs(const DcsConfig& config, const Plant& plant, tags::TagTable* table,
     table_->SetReadOnly(t.pv, "is " + l.name + "'s measurement of " + l.pv);
     t.ff = table_->Declare({l.name + ".ff", ValueType::kReal, uq.unit,
                             "feedforward of " + what + " (the output at zero error)", opt(lo_[k]),
-                            opt(hi_[k]), 0});
+                            opt(hi_[k]), 0, l.output});
     t.out = table_->Declare({l.name + ".out", ValueType::kReal, uq.unit,
                              "output of " + what + " to " + l.output +
                                  " (written by the operator in manual mode)",
-                             opt(lo_[k]), opt(hi_[k]), 0});
+                             opt(lo_[k]), opt(hi_[k]), 0, l.output});
     t.mode = table_->Declare({l.name + ".mode", ValueType::kInt, "",
                               "mode of " + l.name + ": 0 manual, 1 auto", 0.0, 1.0,
                               static_cast<double>(l.mode)});

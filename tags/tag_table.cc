@@ -129,9 +129,13 @@ TagTable::WriteStatus TagTable::CheckedWrite(std::string_view name, double v, do
 
 TagCatalog TagTable::Catalog() const {
   TagCatalog c;
-  for (std::size_t i = 0; i < info_.size(); ++i)
-    c.tags.push_back({info_[i].name, info_[i].type, info_[i].unit, !read_only_[i].empty(),
-                      read_only_[i]});
+  for (std::size_t i = 0; i < info_.size(); ++i) {
+    const TagInfo& t = info_[i];
+    const double res = ResolutionFor(t.min.value_or(NAN), t.max.value_or(NAN),
+                                     t.type != ValueType::kReal);
+    c.tags.push_back({t.name, t.type, t.unit, !read_only_[i].empty(), read_only_[i], res,
+                      t.alias});
+  }
   return c;
 }
 

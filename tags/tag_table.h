@@ -28,6 +28,9 @@ struct TagInfo {
   std::optional<double> min;
   std::optional<double> max;
   double initial{0};
+  /// The plant quantity the tag stands for when it is not named after it ("u1" for the
+  /// feedforward of the loop that drives pump 1); TagCatalog::Entry::alias.
+  std::string alias{};
 };
 
 /// Name → value table. Tags are declared up front; their number does not change while the

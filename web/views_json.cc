@@ -18,6 +18,9 @@ Json RunJson(const host::RunView& run) {
   j["name"] = run.name;
   j["started"] = run.started;
   j["ended"] = run.ended ? Json(*run.ended) : Json(nullptr);
+  j["change_started"] = run.change_started ? Json(*run.change_started) : Json(nullptr);
+  j["held"] = run.held;
+  j["waited"] = run.waited;
   Json instance = engine::ViewToJson(run.instance);
   for (auto& [k, v] : instance.items())
     if (k != "chart") j[k] = std::move(v);

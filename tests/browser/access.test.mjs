@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, startOnPage } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -77,8 +77,7 @@ test('roles in the browser: login, viewer, operator', { timeout: 120000 }, async
   await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
   assert.equal(await byId('role-note').isVisible(), true, 'an operator may not force steps');
   assert.match(await byId('role-note').textContent(), /forcing a step needs the engineer role; you are operator/);
-  await byId('start-mode-A-B').selectOption('semi');
-  await byId('start-A-B').click();
+  await startOnPage(page, 'A-B', { mode: 'semi' });
   await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
   const ack = byId('ack-start_change');
   await ack.waitFor({ timeout: T });

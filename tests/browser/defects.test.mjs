@@ -14,7 +14,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until, startOnPage } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -50,7 +50,7 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   await byId('start-mode-A-B').selectOption('semi');
   await sleep(11000);
   assert.equal(await byId('start-mode-A-B').inputValue(), 'semi', 'the choice is kept across a refresh');
-  await byId('start-A-B').click();
+  await startOnPage(page, 'A-B');
   await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
   const runs = (await api('/runs')).runs;
   const run = runs[runs.length - 1];

@@ -10,7 +10,7 @@ import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until } from './harness.mjs';
+import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until, startOnPage } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -77,7 +77,7 @@ test('the operator page with the plant behind Modbus TCP', { timeout: 180000 }, 
   assert.equal(plant.field.connected, true);
 
   // A-B from the page.
-  await byId('start-A-B').click();
+  await startOnPage(page, 'A-B');
   await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
 
   // The device stops answering: one alarm says so.

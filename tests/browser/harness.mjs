@@ -121,3 +121,14 @@ export async function loginOnPage(page, port, user, { password = `${user}-passwo
   await page.waitForURL((u) => !/login\.html/.test(u.pathname), { timeout });
   await page.waitForFunction(() => document.getElementById('connection').textContent === 'live', null, { timeout });
 }
+
+/// Starts a library chart from the page: the mode chosen (when given), Start, and the start
+/// confirmed in its dialog. Returns the dialog's text (what it said before the start).
+export async function startOnPage(page, chart, { mode = null, timeout = 20000 } = {}) {
+  if (mode) await page.getByTestId(`start-mode-${chart}`).selectOption(mode);
+  await page.getByTestId(`start-${chart}`).click();
+  await page.getByTestId('start-confirm').waitFor({ timeout });
+  const said = await page.getByTestId('dialog').textContent();
+  await page.locator('#dialog-ok').click();
+  return said;
+}

@@ -17,7 +17,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { createRequire } from 'node:module';
-import { sleep, freePort, makeStore, startServer as start, stopServer, apiGet, loginOnPage } from './harness.mjs';
+import { sleep, freePort, makeStore, startServer as start, stopServer, apiGet, loginOnPage, startOnPage } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const require = createRequire(path.join(src, 'web', 'package.json'));
@@ -80,8 +80,14 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   await snap('grade-A');
 
   // Start A→B in semi-automatic mode.
-  await byId('start-mode-A-B').selectOption('semi');
-  await byId('start-A-B').click();
+  // The start is confirmed first: the dialog names the chart, the mode, the planned duration
+  // and what the first steps do, in plain units.
+  const said = await startOnPage(page, 'A-B', { mode: 'semi' });
+  assert.match(said, /Start A → B\?/, said);
+  assert.match(said, /Mode: semi-automatic\. Planned duration: not given\./, said); // a chart without a horizon
+  assert.match(said, /First it will:/, said);
+  assert.match(said, /\b(LC1|LC2)\.(ff|sp)\b[^;]* \d+(\.\d+)? (V|cm)\b/, said);
+  assert.doesNotMatch(said, /\d\.\d{4,}/, `no unrounded numbers: ${said}`);
   await page.waitForFunction(() => document.getElementById('run-state').textContent === 'running', null, { timeout: T });
   assert.equal(await byId('run-mode').textContent(), 'semi-automatic');
   await stepActive('Grade_A');
@@ -122,14 +128,16 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   // next to the faceplate, and taking over asks first; cancelling leaves the chart in charge.
   const spOwner = await apiGet(port, key, '/tags/LC1.sp');
   assert.match(spOwner.owner, /^chart:/, 'a running chart holds LC1.sp');
-  assert.match(await byId('faceplate-LC1').textContent(), /SP held by chart:/);
+  const runId = spOwner.owner.slice('chart:'.length);
+  assert.match(await byId('faceplate-LC1').textContent(), new RegExp(`SP set by grade change ${runId} \\(`));
   await byId('fp-sp-input-LC1').fill('7.3');
   await byId('fp-sp-set-LC1').click();
   const fpMsg = byId('fp-msg-LC1');
   await fpMsg.waitFor({ state: 'visible', timeout: T });
   const refusal = await fpMsg.textContent();
-  assert.match(refusal, /LC1 SP refused: /);
-  assert.match(refusal, new RegExp(`${spOwner.owner}`), `the message names the owner: ${refusal}`);
+  // In the operator's words: who sets it (not the claimant's name or the REST field).
+  assert.match(refusal, new RegExp(`^LC1 SP not changed: grade change ${runId} \\(.+\\) sets LC1\\.sp\\. Take it over`), refusal);
+  assert.doesNotMatch(refusal, /chart:|"takeover"/, refusal);
   await snap('sp-refused');
   await byId('fp-takeover-LC1').click();
   await byId('dialog').waitFor({ state: 'visible', timeout: T });
@@ -201,7 +209,7 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   await byId('fp-takeover-LC1').waitFor({ timeout: T });
   await byId('fp-takeover-LC1').click();
   await byId('dialog').waitFor({ state: 'visible', timeout: T });
-  assert.match(await byId('dialog').textContent(), /chart:r\d+ writes LC1\.sp/);
+  assert.match(await byId('dialog').textContent(), /grade change r\d+ \(.+\) writes LC1\.sp\. If you take it over, LC1 SP is set to /);
   await snap('takeover-confirmation');
   // A takeover needs a reason: without one the dialog stays open.
   await page.locator('#dialog-ok').click();
@@ -213,7 +221,7 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   assert.equal(taken.owner, 'otto', `the operator holds LC1.sp after taking over: ${JSON.stringify(taken)}`);
   // The answer comes once the audit entry is committed, possibly after the push: wait for it.
   await byId('fp-msg-LC1').waitFor({ state: 'hidden', timeout: T });
-  await page.waitForFunction(() => /SP held by otto/.test(document.querySelector('[data-testid="faceplate-LC1"]').textContent), null, { timeout: T });
+  await page.waitForFunction(() => /SP set by otto/.test(document.querySelector('[data-testid="faceplate-LC1"]').textContent), null, { timeout: T });
 
   // The server restarts: the page says so, reconnects by itself and shows the new server.
   const timeBefore = await page.evaluate(() => window.gradeflow.live.time);

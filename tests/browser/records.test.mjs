@@ -74,7 +74,7 @@ test('records page: audit trail, chain check, approvals, run history', { timeout
   // Verify chain.
   await byId('verify').click();
   await page.waitForFunction(() => document.getElementById('verify-report').dataset.ok !== undefined, null, { timeout: T });
-  assert.match(await byId('verify-report').textContent(), /^Chain intact/);
+  assert.match(await byId('verify-report').textContent(), /^Audit trail verified: \d+ entries, chain intact$/);
   assert.equal(await byId('verify-report').getAttribute('data-ok'), 'true');
   await snap(page, 'audit-verified');
 

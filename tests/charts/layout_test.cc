@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "base/text.h"
 #include "charts/chart.h"
 #include "charts/layout.h"
 #include "charts/sequence.h"
@@ -217,11 +218,11 @@ TEST(Layout, WordsForElements) {
   ASSERT_TRUE(c);
   const ChartLayout lay = LayoutChart(*c, {}, &cat);
   const LevelLayout& l = lay.levels[0];
-  EXPECT_EQ(StepOf(l, "R").text, "ramp LC2.ff to 2.62 V in 45 s");
+  EXPECT_EQ(StepOf(l, "R").text, "ramp LC2.ff to 2.62 V over 45 s");
   EXPECT_EQ(StepOf(l, "R").tag, "LC2.ff");
-  EXPECT_EQ(StepOf(l, "C").text, "step LC1.ff to 3.02 V");
-  EXPECT_EQ(StepOf(l, "F").text, "table LC1.sp over 50 s");
-  EXPECT_EQ(StepOf(l, "S0").text, "LC1.ff = 2.5");
+  EXPECT_EQ(StepOf(l, "C").text, "set LC1.ff to 3.02 V");
+  EXPECT_EQ(StepOf(l, "F").text, "LC1.sp follows a table 7 → 9 cm over 50 s");
+  EXPECT_EQ(StepOf(l, "S0").text, "set LC1.ff to 2.5 V");
   const auto& t0 = TransitionOf(l, "T0");
   EXPECT_EQ(t0.text, "hold 30 s");
   EXPECT_TRUE(t0.is_hold);
@@ -253,6 +254,33 @@ TEST(Layout, WordsForElements) {
     }
   EXPECT_EQ(back, 1);
   ExpectNoOverlap(l);
+}
+
+// Values are rounded to the tag's resolution and a tag that stands for a plant input says so:
+// the optimizer's jump-then-ramp reads as one move, a value of 4.5e-18 V as 0 V.
+TEST(Layout, WordsRoundToTheTagsResolution) {
+  TagCatalog cat;
+  cat.tags.push_back({"LC2.ff", ValueType::kReal, "V", false, "", ResolutionFor(0, 10, false), "u1"});
+  cat.tags.push_back({"LC1.sp", ValueType::kReal, "cm", false, "", ResolutionFor(0, 20, false), ""});
+  cat.tags.push_back({"LC1.ff", ValueType::kReal, "V", false, "", ResolutionFor(0, 10, false), "u2"});
+  auto c = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="words">
+<step id="S0" initial="true"><action qualifier="S">LC1.ff = 3.024674834878635; LC1.sp = 9</action></step>
+<transition id="T0" from="S0" to="R"/>
+<ramp id="R" tag="LC2.ff" target="1.0332974117397025" duration="14.226547247956056"><action qualifier="S">LC2.ff = 0.4090655889067787</action></ramp>
+<transition id="T1" from="R" to="Z"/>
+<ramp id="Z" tag="LC1.ff" target="4.5459265662403236e-18" duration="9.854271278398002"/>
+<transition id="T2" from="Z" to="F"/>
+<functiontable id="F" tag="LC1.sp"><point t="0" value="7"/><point t="50.000001" value="9.0000004"/></functiontable>
+<transition id="T3" from="F" to="S0"/>
+</chart>)",
+                &cat);
+  ASSERT_TRUE(c);
+  const ChartLayout lay = LayoutChart(*c, {}, &cat);
+  const LevelLayout& l = lay.levels[0];
+  EXPECT_EQ(StepOf(l, "S0").text, "set LC1.ff (u2) to 3.02 V, LC1.sp to 9 cm");
+  EXPECT_EQ(StepOf(l, "R").text, "LC2.ff (u1) to 0.41 V, then ramp to 1.03 V over 14 s");
+  EXPECT_EQ(StepOf(l, "Z").text, "ramp LC1.ff (u2) to 0 V over 9.9 s");
+  EXPECT_EQ(StepOf(l, "F").text, "LC1.sp follows a table 7 → 9 cm over 50 s");
 }
 
 TEST(Layout, ConditionTextHelpers) {
@@ -336,7 +364,7 @@ TEST(Layout, QuadtankExampleJson) {
     if (s["id"] == "FF_u1") {
       ff = true;
       EXPECT_EQ(s["kind"], "functiontable");
-      EXPECT_EQ(s["text"], "table LC2.ff over 50 s");
+      EXPECT_EQ(s["text"].get<std::string>().rfind("LC2.ff follows a table ", 0), 0u) << s["text"];
       EXPECT_EQ(s["tag"], "LC2.ff");
       EXPECT_TRUE(s["x"].is_number());
     }
@@ -408,12 +436,12 @@ TEST(Layout, ChartFromSequenceGenerator) {
     for (const auto& st : l.steps) {
       if (st.kind == StepKind::kRamp) {
         ++ramps;
-        EXPECT_EQ(st.text.rfind("ramp P", 0), 0u) << st.text;
+        EXPECT_NE(st.text.find("ramp"), std::string::npos) << st.text;
         EXPECT_NE(st.text.find(" s"), std::string::npos) << st.text;
       }
       if (st.kind == StepKind::kFunctionTable) {
         ++tables;
-        EXPECT_EQ(st.text.rfind("table LC", 0), 0u) << st.text;
+        EXPECT_EQ(st.text.find(" follows a table "), st.text.find(' ')) << st.text;
       }
     }
     // Every link is orthogonal and starts and ends on the drawing.

@@ -167,13 +167,19 @@ TEST(Requests, DescribeWhatTheNextStepsWillDo) {
     <transition id="T2" from="R C F" to="M"/>
     <macrostep id="M"><step id="E" enter="true"><action qualifier="S">u1 = 2.5</action></step>
       <transition id="TM" from="E" to="X"/><step id="X" exit="true"/></macrostep>)");
-  auto table = TableFor(*chart);
-  table.Write(*table.Find("u1"), 2.89, 0, "test");
+  // In plain units, rounded to each tag's resolution (0.01 for 0 … 10 V and 0 … 20 cm), with
+  // the present value and what it becomes.
+  tags::TagTable table;
+  table.Declare({"u1", ValueType::kReal, "V", "pump 1", 0.0, 10.0, 0, "pump 1"});
+  table.Declare({"u2", ValueType::kReal, "V", "pump 2", 0.0, 10.0, 0});
+  table.Declare({"h1_sp", ValueType::kReal, "cm", "level set point", 0.0, 20.0, 0});
+  table.Write(*table.Find("u1"), 2.8912, 0, "test");
+  table.Write(*table.Find("u2"), 3.15, 0, "test");
   Instance in(chart, &table, {});
   EXPECT_EQ(in.Describe(chart->FindTransition("T1")),
-            "ramp u1 from 2.89 to 2.62 V over 45 s; set u2 to 3.15 V; "
-            "h1_sp follows a table of 2 points from 12.4 to 14.1 over 90 s");
-  EXPECT_EQ(in.Describe(chart->FindTransition("T2")), "enter M: E: u1 = 2.5");
+            "ramp u1 (pump 1) 2.89 → 2.62 V over 45 s; keep u2 at 3.15 V; "
+            "h1_sp follows its table 12.4 → 14.1 cm over 90 s");
+  EXPECT_EQ(in.Describe(chart->FindTransition("T2")), "enter M: u1 (pump 1) 2.89 → 2.5 V");
 }
 
 TEST(Modes, LeavingManualShowsWhatWillBeWrittenFirst) {

@@ -67,6 +67,9 @@ Journal Sample(const Quadtank& q) {
   r.state.scan = 980;
   r.state.clock = 12.34;
   r.state.chart_time = 9.84;
+  r.change_started = 4.75;
+  r.held = 1.5;
+  r.waited = 2.25;
   j.runs.push_back(r);
   Alarm a;
   a.id = 7;
@@ -116,6 +119,9 @@ TEST(Journal, WhatIsWrittenReadsBackTheSame) {
   EXPECT_EQ(r.mode, "semi");
   EXPECT_EQ(r.owner, "chart:r3");
   EXPECT_EQ(r.started, 2.5);
+  EXPECT_EQ(r.change_started, std::optional<double>(4.75));
+  EXPECT_EQ(r.held, 1.5);
+  EXPECT_EQ(r.waited, 2.25);
   ASSERT_TRUE(r.predicted);
   EXPECT_EQ(*r.predicted, *j.runs[0].predicted);
   EXPECT_EQ(r.state.run_state, engine::RunState::kRunning);
@@ -130,6 +136,20 @@ TEST(Journal, WhatIsWrittenReadsBackTheSame) {
   EXPECT_EQ(back.event_seq, 4242u);
   EXPECT_EQ(back.next_run, 4);
   EXPECT_EQ(JournalToJson(back, q.setup.sim.get(), q.Columns()), doc) << "a second round trip changes nothing";
+}
+
+// A journal without the run's time accounting (written before it was kept) reads as none.
+TEST(Journal, ARunWithoutTimeAccountingReadsAsNone) {
+  Quadtank q;
+  Json doc = JournalToJson(Sample(q), q.setup.sim.get(), q.Columns());
+  for (const char* k : {"change_started", "held", "waited"}) doc["runs"][0].erase(k);
+  const Journal back = JournalFromJson(doc, q.Plant(), 0.01, q.setup.sim.get());
+  ASSERT_EQ(back.runs.size(), 1u);
+  EXPECT_FALSE(back.runs[0].change_started.has_value());
+  EXPECT_EQ(back.runs[0].held, 0.0);
+  EXPECT_EQ(back.runs[0].waited, 0.0);
+  doc["runs"][0]["held"] = "long";
+  EXPECT_NE(Refusal(doc, q).find("held"), std::string::npos) << Refusal(doc, q);
 }
 
 TEST(Journal, AJournalOfAnotherServerIsRefusedSayingWhatDiffers) {

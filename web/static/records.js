@@ -151,7 +151,7 @@ async function verify() {
   const v = res.body;
   report.classList.toggle('broken', !v.ok);
   report.dataset.ok = v.ok ? 'true' : 'false';
-  show(report, v.ok ? `Chain intact: ${v.message}` : `CHAIN BROKEN${v.first_bad ? ` at entry ${v.first_bad}` : ''}: ${v.message}`);
+  show(report, v.ok ? `Audit trail verified: ${v.message}` : `CHAIN BROKEN${v.first_bad ? ` at entry ${v.first_bad}` : ''}: ${v.message}`);
 }
 
 // ---- Runs ---------------------------------------------------------------------------------

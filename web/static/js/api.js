@@ -96,6 +96,18 @@ export function command(runId, cmd, extra = {}) {
   return post(`/runs/${encodeURIComponent(runId)}/commands`, { cmd, user: USER, ...extra });
 }
 
+/// Who holds a tag, as an operator reads it: a claimant "chart:r1" is "grade change r1 (its
+/// chart's name)", a user is named as such. `runs`: the runs the page knows.
+export function ownerText(owner, runs = []) {
+  if (!owner) return 'a running grade change';
+  const m = /^chart:(.+)$/.exec(owner);
+  if (m) {
+    const r = runs.find((x) => x.id === m[1]);
+    return r ? `grade change ${m[1]} (${r.name || r.chart})` : `grade change ${m[1]}`;
+  }
+  return owner.startsWith('operator:') || owner.startsWith('user:') ? owner.replace(/^[^:]+:/, '') : owner;
+}
+
 export function errorText(res) {
   if (!res) return '';
   const b = res.body;

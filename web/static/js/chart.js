@@ -13,10 +13,47 @@ function el(name, attrs = {}, parent = null) {
   return e;
 }
 
+/// A drawn element acts on a click, and on Enter or Space when it has the keyboard focus.
+function activate(g, fn) {
+  g.addEventListener('click', fn);
+  g.addEventListener('keydown', (e) => {
+    if (e.key !== 'Enter' && e.key !== ' ') return;
+    e.preventDefault();
+    fn();
+  });
+}
+
 function fit(text, max) {
   if (!text) return '';
   return text.length <= max ? text : `${text.slice(0, max - 1)}…`;
 }
+
+/// `text` in at most `lines` lines of at most `chars` characters, broken at spaces; the last
+/// line ends in … when the text does not fit (the whole text is in the element's title).
+function wrap(text, chars, lines) {
+  const out = [];
+  let rest = (text || '').trim();
+  while (rest && out.length < lines) {
+    if (rest.length <= chars) {
+      out.push(rest);
+      rest = '';
+      break;
+    }
+    if (out.length === lines - 1) {
+      out.push(fit(rest, chars));
+      rest = '';
+      break;
+    }
+    let cut = rest.lastIndexOf(' ', chars);
+    if (cut < chars / 2) cut = chars;
+    out.push(rest.slice(0, cut).trimEnd());
+    rest = rest.slice(cut).trimStart();
+  }
+  return out;
+}
+
+/// Characters of 11-12 px text that fit in `px` (a conservative 6.3 px per character).
+const charsIn = (px) => Math.max(8, Math.floor(px / 6.3));
 
 export function formatSeconds(s) {
   if (s === undefined || s === null || Number.isNaN(s)) return '';
@@ -49,11 +86,10 @@ export class ChartView extends EventTarget {
       'aria-label': `chart ${level.label}`,
       'data-level': level.macro,
     });
+    // Drawn at its size (text at 11-12 px): never shrunk to fit, so that it stays readable; a
+    // wider level scrolls in its panel, which brings what is active or waiting into view.
     svg.style.width = `${level.width}px`;
-    // Fit the width of the panel, but never below 80 %: wider charts scroll.
-    const avail = this.container.clientWidth || level.width;
-    svg.style.maxWidth = level.width * 0.8 > avail ? 'none' : '100%';
-    if (level.width * 0.8 > avail) svg.style.width = `${level.width * 0.8}px`;
+    svg.style.maxWidth = 'none';
     const defs = el('defs', {}, svg);
     const arrow = el('marker', {
       id: 'arrow', viewBox: '0 0 10 10', refX: '9', refY: '5', markerWidth: '7',
@@ -78,21 +114,33 @@ export class ChartView extends EventTarget {
     }
     const tg = el('g', { class: 'transitions' }, svg);
     for (const t of level.transitions) {
-      const g = el('g', { class: 'transition', 'data-id': t.id, 'data-testid': `transition-${t.id}` }, tg);
+      const g = el('g', {
+        class: 'transition', 'data-id': t.id, 'data-testid': `transition-${t.id}`, tabindex: '0', role: 'button',
+        'aria-label': `transition ${t.id}: ${t.label || t.text}`,
+      }, tg);
       el('title', {}, g).textContent =
         `${t.id}${t.label ? ` — ${t.label}` : ''}\n${t.text}\n(${t.condition})`;
       el('rect', { x: t.x - 40, y: t.y - 9, width: 80 + 220, height: 18, class: 'hit' }, g);
       el('line', { x1: t.x - t.w / 2, x2: t.x + t.w / 2, y1: t.y, y2: t.y, class: 'tbar' }, g);
+      // The condition's words up to the next transition on the same row (or the edge).
+      let room = level.width - (t.x + t.w / 2 + 8) - 8;
+      for (const o of level.transitions) {
+        if (o !== t && Math.abs(o.y - t.y) < 1 && o.x > t.x) room = Math.min(room, o.x - o.w / 2 - (t.x + t.w / 2 + 8) - 10);
+      }
       const txt = el('text', { x: t.x + t.w / 2 + 8, y: t.y + 4, class: 'tcond' }, g);
-      txt.textContent = fit(t.label && t.text.length > 36 ? t.label : t.text, 40);
+      const words = t.label && t.text.length > charsIn(room) ? t.label : t.text;
+      txt.textContent = fit(words, charsIn(room));
       const flag = el('text', { x: t.x - t.w / 2 - 6, y: t.y + 4, class: 'tflag', 'text-anchor': 'end' }, g);
       this.transitions.set(t.id, { g, flag, def: t });
-      g.addEventListener('click', () => this.emit('transition', t));
+      activate(g, () => this.emit('transition', t));
     }
     const sg = el('g', { class: 'steps' }, svg);
     for (const s of level.steps) {
       const x0 = s.x - s.w / 2, y0 = s.y - s.h / 2;
-      const g = el('g', { class: `step kind-${s.kind}`, 'data-id': s.id, 'data-testid': `step-${s.id}` }, sg);
+      const g = el('g', {
+        class: `step kind-${s.kind}`, 'data-id': s.id, 'data-testid': `step-${s.id}`, tabindex: '0', role: 'button',
+        'aria-label': `${s.kind === 'macrostep' ? 'macro step' : 'step'} ${s.id}${s.label ? `: ${s.label}` : ''}${s.text ? `, ${s.text}` : ''}${s.kind === 'macrostep' ? ' (Enter opens it)' : ''}`,
+      }, sg);
       el('title', {}, g).textContent =
         `${s.id}${s.label ? ` — ${s.label}` : ''}${s.text ? `\n${s.text}` : ''}${s.kind === 'macrostep' ? '\n(click to open)' : ''}`;
       el('rect', { x: x0, y: y0, width: s.w, height: s.h, class: 'box' }, g);
@@ -100,19 +148,33 @@ export class ChartView extends EventTarget {
       if (s.kind === 'macrostep') {
         el('line', { x1: x0, x2: x0 + s.w, y1: y0 + 5, y2: y0 + 5, class: 'inner' }, g);
         el('line', { x1: x0, x2: x0 + s.w, y1: y0 + s.h - 5, y2: y0 + s.h - 5, class: 'inner' }, g);
-        g.addEventListener('click', () => this.emit('open', s.id));
+        activate(g, () => this.emit('open', s.id));
       } else {
-        g.addEventListener('click', () => this.emit('step', s));
+        activate(g, () => this.emit('step', s));
       }
       if (s.enter || s.exit) {
         el('text', { x: x0 + s.w - 5, y: y0 + 12, class: 'corner', 'text-anchor': 'end' }, g)
           .textContent = s.enter && s.exit ? 'in/out' : s.enter ? 'in' : 'out';
       }
+      // The label in up to two lines (three when the step does nothing else), then what it
+      // does; the timer below.
+      // Three lines: the label (up to two, or three when only the id would follow), then what
+      // the step does in the lines left (the id when it does nothing); the timer below.
       const head = s.label || s.id;
-      const chars = Math.floor((s.w - 22) / 6.4);
-      el('text', { x: x0 + 8, y: y0 + 17, class: 'sname' }, g).textContent = fit(head, chars - (s.enter || s.exit ? 4 : 0));
-      el('text', { x: x0 + 8, y: y0 + 33, class: 'stext' }, g).textContent =
-        fit(s.text || (s.label ? s.id : ''), chars + 2);
+      const chars = charsIn(s.w - 16);
+      const full = wrap(head, chars - (s.enter || s.exit ? 4 : 0), 3);
+      const headLines = s.text || full.length < 3 ? full.slice(0, 2) : full;
+      if (headLines.length < full.length) headLines[1] = fit(`${full.slice(1).join(' ')}`, chars);
+      let y = y0 + 15;
+      for (const line of headLines) {
+        el('text', { x: x0 + 8, y, class: 'sname' }, g).textContent = line;
+        y += 13;
+      }
+      const body = s.text || (s.label && headLines.length < 3 ? s.id : '');
+      for (const line of wrap(body, chars + 2, 3 - headLines.length)) {
+        el('text', { x: x0 + 8, y: y + 1, class: 'stext' }, g).textContent = line;
+        y += 13;
+      }
       el('circle', { cx: x0 + 12, cy: y0 + s.h - 12, r: 4.5, class: 'token' }, g);
       const timer = el('text', { x: x0 + 22, y: y0 + s.h - 8, class: 'timer' }, g);
       this.steps.set(s.id, { g, timer, def: s });
@@ -122,7 +184,8 @@ export class ChartView extends EventTarget {
   }
 
   /// Marks the live state. `info`: {active: Map id→since, pending: Set of transition ids,
-  /// enabled: Set, alarmed: Set of step ids, held: bool}.
+  /// enabled: Set, alarmed: Set of step ids, held: bool, ended: plant time the run ended or
+  /// null}.
   mark(info) {
     for (const [id, s] of this.steps) {
       const since = info.active.get(id);
@@ -131,7 +194,9 @@ export class ChartView extends EventTarget {
       const over = on && s.def.max_time !== undefined && since >= s.def.max_time;
       s.g.classList.toggle('overrun', over);
       s.g.classList.toggle('alarmed', info.alarmed.has(id));
-      s.timer.textContent = on ? `active ${formatSeconds(since)}${s.def.max_time !== undefined ? ` / max ${formatSeconds(s.def.max_time)}` : ''}` : '';
+      // After the run has ended its steps no longer age: say since when they are active.
+      if (on && info.ended != null) s.timer.textContent = `since t = ${(info.ended - since).toFixed(1)} s`;
+      else s.timer.textContent = on ? `active ${formatSeconds(since)}${s.def.max_time !== undefined ? ` / max ${formatSeconds(s.def.max_time)}` : ''}` : '';
     }
     for (const [id, t] of this.transitions) {
       const pending = info.pending.has(id);
@@ -141,6 +206,20 @@ export class ChartView extends EventTarget {
       t.flag.textContent = pending ? 'ACK?' : '';
     }
     if (this.svg) this.svg.classList.toggle('held', !!info.held);
+  }
+
+  /// Scrolls the drawing's panel (not the page) so that a step or transition is in view, with
+  /// some room around it.
+  reveal(kind, id) {
+    const e = (kind === 'step' ? this.steps : this.transitions).get(id);
+    if (!e || !this.svg) return;
+    const box = this.container, r = e.g.getBoundingClientRect(), c = box.getBoundingClientRect();
+    if (!r.width && !r.height) return;
+    const margin = 40;
+    if (r.top < c.top + margin || r.bottom > c.bottom - margin)
+      box.scrollTop += r.top - c.top - Math.max(margin, (c.height - r.height) / 3);
+    if (r.left < c.left + margin || r.right > c.right - margin)
+      box.scrollLeft += r.left - c.left - margin;
   }
 
   emit(type, detail) {

@@ -3,7 +3,7 @@
 
 import { Live } from './live.js';
 import {
-  get, post, put, command, errorText, USER, session, loadSession, logout, can, refusal, needsReason,
+  get, post, put, command, errorText, ownerText, USER, session, loadSession, logout, can, refusal, needsReason,
   needsSignature,
 } from './api.js';
 import { ChartView, formatSeconds } from './chart.js';
@@ -47,6 +47,7 @@ let drawings = new Map(); // chart id → drawing (or {error})
 let shownChart = null; // chart id drawn
 let shownLevel = null; // macro id drawn
 let selectedLevel = ''; // chosen by the operator when not following
+let shownFocus = null; // the element last brought into view in the drawing (following)
 let lastActiveKey = '';
 let lastRunKey = '';
 let messageTimer = null;
@@ -260,7 +261,9 @@ function levelsOf(drawing) {
   for (const l of drawing.levels) byMacro.set(l.macro, l);
   const stepLevel = new Map();
   for (const l of drawing.levels) for (const s of l.steps) stepLevel.set(s.id, l.macro);
-  return { byMacro, stepLevel };
+  const transitionLevel = new Map();
+  for (const l of drawing.levels) for (const t of l.transitions) transitionLevel.set(t.id, l.macro);
+  return { byMacro, stepLevel, transitionLevel };
 }
 
 function depthOf(byMacro, macro) {
@@ -355,9 +358,22 @@ function renderRun(run) {
   $('run-state').className = `badge state ${run.run_state}`;
   $('run-mode').textContent = { auto: 'automatic', semi: 'semi-automatic', manual: 'manual' }[run.mode] || run.mode;
   if (document.activeElement !== sel) sel.value = run.mode;
+  // Elapsed, and of it what the plan has: the time waiting for acknowledgements and held is
+  // said apart ("2 min 04 s: 50 s running of 50 s planned, 1 min 14 s waiting for acknowledgement").
   const end = run.ended ?? run.time;
-  const horizon = info && info.horizon ? ` of ${formatSeconds(info.horizon)} planned` : '';
-  $('run-elapsed').textContent = run.started != null ? `${formatSeconds(end - run.started)}${horizon}` : '';
+  let elapsed = '';
+  if (run.started != null) {
+    const total = Math.max(0, end - run.started);
+    const waited = run.waited || 0, held = run.held || 0;
+    const running = Math.max(0, total - waited - held);
+    const planned = info && info.horizon ? ` of ${formatSeconds(info.horizon)} planned` : '';
+    const aside = [waited >= 0.5 ? `${formatSeconds(waited)} waiting for acknowledgement` : '',
+      held >= 0.5 ? `${formatSeconds(held)} held` : ''].filter(Boolean);
+    elapsed = aside.length
+      ? `${formatSeconds(total)}: ${formatSeconds(running)} running${planned}, ${aside.join(', ')}`
+      : `${formatSeconds(total)}${planned}`;
+  }
+  $('run-elapsed').textContent = elapsed;
 }
 
 function renderChart(run, force) {
@@ -387,20 +403,37 @@ function renderChart(run, force) {
     renderWaiting(run, null);
     return;
   }
-  const { byMacro, stepLevel } = levelsOf(d);
+  const { byMacro, stepLevel, transitionLevel } = levelsOf(d);
   const active = activeMap(run);
+  const pending = new Set((run.requests || []).filter((r) => !r.acknowledged).map((r) => r.transition));
+  const enabled = enabledSet(run);
   let level = selectedLevel;
+  // Following, the page shows what the operator must see: the level of the oldest request
+  // waiting for an acknowledgement; else the deepest level with an active step. The element
+  // it is about (that transition, or the active step) is brought into view in the drawing.
+  let focus = null;
   if ($('follow').checked) {
-    let best = '', bestDepth = -1;
-    for (const id of active.keys()) {
-      const m = stepLevel.get(id) ?? '';
-      const dep = depthOf(byMacro, m);
-      if (dep > bestDepth) {
-        best = m;
-        bestDepth = dep;
+    const req = (run.requests || []).filter((r) => !r.acknowledged && transitionLevel.has(r.transition))
+      .sort((a, b) => a.since - b.since)[0];
+    if (req) {
+      level = transitionLevel.get(req.transition);
+      focus = { kind: 'transition', id: req.transition };
+    } else {
+      let best = '', bestDepth = -1, bestStep = null;
+      for (const id of active.keys()) {
+        const m = stepLevel.get(id) ?? '';
+        const dep = depthOf(byMacro, m);
+        if (dep > bestDepth) {
+          best = m;
+          bestDepth = dep;
+          bestStep = id;
+        }
       }
+      level = best;
+      // An enabled transition of that level (the next thing to happen), else its active step.
+      const next = byMacro.has(level) && byMacro.get(level).transitions.find((t) => enabled.has(t.id));
+      focus = next ? { kind: 'transition', id: next.id } : bestStep && { kind: 'step', id: bestStep };
     }
-    level = best;
   }
   if (!byMacro.has(level)) level = '';
   if (force || shownChart !== run.chart || shownLevel !== level) {
@@ -425,9 +458,14 @@ function renderChart(run, force) {
       }));
     });
   }
-  const pending = new Set((run.requests || []).filter((r) => !r.acknowledged).map((r) => r.transition));
   const alarmed = new Set((run.alarms || []).map((a) => a.step));
-  view.mark({ active, pending, enabled: enabledSet(run), alarmed, held: run.run_state === 'held' });
+  view.mark({ active, pending, enabled, alarmed, held: run.run_state === 'held', ended: run.ended ?? null });
+  // Scrolled only when what to show changes, so that the operator may scroll away from it.
+  const focusKey = focus && `${run.id}/${level}/${focus.kind}/${focus.id}`;
+  if (focus && focusKey !== shownFocus) {
+    shownFocus = focusKey;
+    view.reveal(focus.kind, focus.id);
+  }
   renderWaiting(run, d);
 }
 
@@ -449,9 +487,23 @@ function renderWaiting(run, d) {
   // it; else the page's own from the pushed values.
   const engine = new Map((run.waiting_on || []).map((w) => [w.transition, w]));
   const rows = [];
+  // Branches to a final step whose condition is false (a chart's start checks: "refuse the
+  // start: x1 is not within …") are what normally does not happen: folded into one quiet line
+  // instead of one alarming ✗ each.
+  const finalSteps = new Set(d.levels.flatMap((l) => l.steps.filter((s) => s.final).map((s) => s.id)));
+  const quiet = [];
   for (const l of d.levels) {
     for (const t of l.transitions) {
       if (!enabled.has(t.id)) continue;
+      const wq = engine.get(t.id);
+      const ends = t.to.length > 0 && t.to.every((id) => finalSteps.has(id));
+      const whole = wq ? wq.value : evaluate(t.condition, scope);
+      if (ends && whole === false && !pending.has(t.id)) {
+        quiet.push(h('li', { class: 'wait quiet', 'data-transition': t.id, title: t.condition },
+          h('span', { class: 'wfrom', text: `${t.from.join(', ')} → ${t.to.join(', ')}` }),
+          h('span', { class: 'wtext', text: t.label || t.text })));
+        continue;
+      }
       const p = pending.get(t.id);
       const w = engine.get(t.id);
       const partEls = (t.parts.length ? t.parts : [{ source: t.condition, text: t.text }]).map((part, k) => {
@@ -474,7 +526,16 @@ function renderWaiting(run, d) {
     }
   }
   box.append(h('h3', { text: 'Waiting on' }),
-    rows.length ? h('ul', { class: 'list' }, ...rows) : h('p', { class: 'empty', text: 'no enabled transition' }));
+    rows.length || quiet.length ? h('ul', { class: 'list' }, ...rows) : h('p', { class: 'empty', text: 'no enabled transition' }));
+  if (quiet.length) {
+    const det = h('details', { class: 'quiet-branches', 'data-testid': 'quiet-branches' },
+      h('summary', { text: quiet.length === 1 ? '1 other branch ends the run; its condition does not hold'
+        : `${quiet.length} other branches end the run; none of their conditions holds` }),
+      h('ul', { class: 'list' }, ...quiet));
+    if (box.dataset.quietOpen === '1') det.open = true;
+    det.addEventListener('toggle', () => { box.dataset.quietOpen = det.open ? '1' : ''; });
+    box.append(det);
+  }
 }
 
 function renderPending(run) {
@@ -559,7 +620,7 @@ function renderManual(run, force) {
   }
   box.append(enabled.length ? fireList : h('p', { class: 'empty', text: 'no enabled transition' }));
   box.append(h('h3', { text: 'Switch a step' }));
-  const sel = h('select', { 'data-testid': 'step-select' });
+  const sel = h('select', { 'data-testid': 'step-select', 'aria-label': 'step to switch on or off' });
   if (d && d.levels) for (const l of d.levels) for (const s of l.steps)
     sel.append(h('option', { value: s.id, text: `${s.id}${l.macro ? ` (in ${l.macro})` : ''}` }));
   const forceStep = async (on) => {
@@ -591,7 +652,7 @@ function renderMacroModes(run, force) {
   }
   for (const m of macros) {
     const cur = (run.macro_modes || {})[m.id] || '';
-    const sel = gate(h('select', { 'data-testid': `mode-${m.id}` }), 'command.mode', !can);
+    const sel = gate(h('select', { 'data-testid': `mode-${m.id}`, 'aria-label': `mode of macro step ${m.label || m.id}` }), 'command.mode', !can);
     sel.append(
       h('option', { value: '', text: `as the chart (${run.mode})` }),
       h('option', { value: 'auto', text: 'automatic' }),
@@ -705,11 +766,13 @@ async function writeLoop(fp, body, what) {
     faceplateMessage(fp, '');
     return true;
   }
-  const text = `${name} ${what} refused: ${errorText(res)}`;
+  let text = `${name} ${what} refused: ${errorText(res)}`;
   if (res.status === 409 && !body.takeover) {
     const field = Object.keys(body).find((k) => k !== 'takeover') || 'sp';
     const known = (live.tags[`${name}.${field}`] || {}).owner || '';
-    const owner = known || 'a running chart';
+    const owner = ownerText(known, live.runs);
+    // In the operator's words (the server's message speaks to REST clients).
+    text = `${name} ${what} not changed: ${owner} sets ${name}.${field}. Take it over to set it yourself.`;
     const unit = { sp: fp.dataset.pvUnit, out: fp.dataset.outUnit, ff: fp.dataset.outUnit }[field] || '';
     faceplateMessage(fp, text, async () => {
       // The value typed may be stale by now: the owner that refused it must still hold the tag.
@@ -853,8 +916,8 @@ function renderFaceplates(rebuild) {
       for (const i of fp.querySelectorAll('.fp-entry input')) i.value = '';
     }
     fp.dataset.ownerKey = ownerKey;
-    fp.querySelector('.fp-owner').textContent = [owner ? `SP held by ${owner}` : '',
-      ffOwner ? `FF held by ${ffOwner}` : ''].filter(Boolean).join('; ');
+    fp.querySelector('.fp-owner').textContent = [owner ? `SP set by ${ownerText(owner, live.runs)}` : '',
+      ffOwner ? `FF set by ${ownerText(ffOwner, live.runs)}` : ''].filter(Boolean).join('; ');
     // The operator enters SP in automatic and OUT in manual; the other entry is locked.
     const toggle = fp.querySelector('.fp-toggle');
     toggle.textContent = auto ? 'to MAN…' : 'to AUTO…';
@@ -903,13 +966,88 @@ function renderLibrary() {
         text: 'Start', disabled: !!why || !live.connected, title: why || `start ${c.id}`, 'data-testid': `start-${c.id}`,
         onclick: async (e) => {
           if (!live.connected) return;
-          e.target.disabled = true;
+          const button = e.target;
+          button.disabled = true;
+          // Confirmed first: what will run, how, for how long, and what it does first.
+          const ok = await confirmStart(c, sel.value);
+          if (!ok || !live.connected) {
+            renderLibrary();
+            return;
+          }
           const r = await post('/runs', { chart: c.id, mode: sel.value, start: true, user: USER });
           if (!r.ok) message(`start ${c.id} refused: ${errorText(r)}`);
           renderLibrary();
         },
       }))));
   }
+}
+
+/// The drawing of a chart: the one shown, or fetched for the occasion.
+async function drawingOf(chartId) {
+  const d = drawings.get(chartId);
+  if (d) return d;
+  const r = await get(`/library/${encodeURIComponent(chartId)}/drawing`);
+  return r.ok ? r.body : null;
+}
+
+/// What a chart does first once started, from its drawing: from the initial steps, through
+/// the first transition to a step that does not end the run, into macro steps (their enter
+/// step) and past steps that do nothing and are left at once.
+function firstMoves(d) {
+  if (!d || !d.levels) return [];
+  const { byMacro } = levelsOf(d);
+  const steps = new Map();
+  for (const l of d.levels) for (const s of l.steps) steps.set(s.id, { s, level: l });
+  const out = [];
+  const seen = new Set();
+  const visit = (id, depth) => {
+    const e = steps.get(id);
+    if (!e || depth > 5 || seen.has(id)) return;
+    seen.add(id);
+    const { s, level } = e;
+    if (s.kind === 'macrostep') {
+      const inner = byMacro.get(s.id);
+      const enter = inner && inner.steps.find((x) => x.enter);
+      if (enter) visit(enter.id, depth + 1);
+      return;
+    }
+    if (s.text) {
+      out.push(s.text);
+      return;
+    }
+    for (const t of level.transitions) {
+      if (t.from.includes(id) && t.condition.trim() === 'true') for (const to of t.to) visit(to, depth + 1);
+    }
+  };
+  const top = byMacro.get('');
+  for (const s of (top ? top.steps : []).filter((x) => x.initial)) {
+    for (const t of top.transitions.filter((x) => x.from.includes(s.id))) {
+      for (const to of t.to) if (steps.has(to) && !steps.get(to).s.final) visit(to, 0);
+    }
+  }
+  return out;
+}
+
+async function confirmStart(c, mode) {
+  const d = await drawingOf(c.id);
+  const moves = firstMoves(d);
+  const modeText = { auto: 'automatic', semi: 'semi-automatic', manual: 'manual' }[mode] || mode;
+  const how = {
+    auto: 'It runs by itself; you can hold, stop or abort it at any time.',
+    semi: 'Each transition that asks for it waits for your acknowledgement, the start first.',
+    manual: 'The chart only suggests: nothing is written until you fire transitions or switch steps.',
+  }[mode] || '';
+  const body = h('div', { 'data-testid': 'start-confirm' },
+    h('p', {}, h('strong', { text: c.name || c.id }),
+      c.from && c.to ? ` — from grade ${c.from} to grade ${c.to}` : ''),
+    h('p', { 'data-testid': 'start-confirm-plan',
+      text: `Mode: ${modeText}. Planned duration: ${c.horizon == null ? 'not given' : formatSeconds(c.horizon)}.` }),
+    h('p', { class: 'muted', text: how }),
+    moves.length
+      ? h('div', {}, h('p', { text: 'First it will:' }),
+        h('ul', { class: 'moves', 'data-testid': 'start-confirm-moves' }, ...moves.map((m) => h('li', { text: m }))))
+      : h('p', { class: 'muted', text: d ? 'The chart\'s first steps write nothing.' : 'The chart\'s drawing could not be read.' }));
+  return ask(`Start ${c.from && c.to ? `${c.from} → ${c.to}` : c.id}?`, body, { ok: `Start in ${modeText} mode` });
 }
 
 function eventRow(e) {

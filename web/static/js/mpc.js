@@ -6,6 +6,7 @@
 
 import uPlot from '../vendor/uplot/uPlot.esm.js';
 import { h } from './dom.js';
+import { ownerText } from './api.js';
 
 const HUES = ['#27405f', '#5b3f6b', '#2f5b3c', '#6a4c2a'];
 const num = (v, d = 2) => (typeof v === 'number' && Number.isFinite(v) ? v.toFixed(d) : '—');
@@ -53,8 +54,9 @@ export class MpcFaceplates {
       this.message(fp, '');
       return true;
     }
-    const text = `${name} ${what} refused: ${errorText(res)}`;
+    let text = `${name} ${what} refused: ${errorText(res)}`;
     if (res.status === 409 && !body.takeover) {
+      text = `${name} ${what} not changed: a running grade change sets it. Take it over to set it yourself.`;
       this.message(fp, text, async () => {
         const ok = await ask(`Take over ${name} ${what}?`,
           `A running chart writes this set point. If you take it over, ${name} ${what} is set as you ` +
@@ -170,7 +172,7 @@ export class MpcFaceplates {
         (fallback ? ` — ${fallback}` : '');
       fp.classList.toggle('alarm', !!v('alarm'));
       const owners = b.controlled.map((z) => [z.name, (live.tags[`${b.name}.${z.name}_sp`] || {}).owner])
-        .filter(([, o]) => o).map(([n, o]) => `${n} SP held by ${o}`);
+        .filter(([, o]) => o).map(([n, o]) => `${n} SP set by ${ownerText(o, live.runs)}`);
       fp.querySelector('.fp-owner').textContent = owners.join('; ');
       const toggle = fp.querySelector('.fp-toggle');
       toggle.textContent = auto ? 'to MAN…' : 'to AUTO…';
