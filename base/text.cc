@@ -70,21 +70,43 @@ double ResolutionFor(double min, double max, bool integral) {
   if (integral) return 1;
   const double span = max - min;
   if (!std::isfinite(span) || span <= 0) return 0;
-  return std::pow(10.0, std::floor(std::log10(span)) - 3);
+  // Never coarser than 1: a value of a wide range (a pressure in Pa) keeps its units digit.
+  return std::min(1.0, std::pow(10.0, std::floor(std::log10(span)) - 3));
 }
 
 std::string FormatResolved(double v, double resolution) {
   if (!(resolution > 0) || !std::isfinite(v)) return FormatSignificant(v, 4);
+  // Rounded as a person rounds the number as written (its shortest decimal form), half away
+  // from zero: 0.15 → 0.2 and 9.995 → 10 at 0.1 and 0.01, whatever their binary value.
   const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(resolution) - 1e-9)), 0, 12);
-  double r = std::round(v / resolution) * resolution;
-  if (r == 0) r = 0;  // no "-0"
-  std::string s = FormatFixed(r, decimals);
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
+  char buf[400];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+  if (res.ec != std::errc()) return FormatSignificant(v, 4);
+  std::string s(buf, res.ptr);
+  const bool negative = !s.empty() && s[0] == '-';
+  if (negative) s.erase(0, 1);
+  const std::size_t dot = s.find('.');
+  std::string digits = dot == std::string::npos ? s : s.substr(0, dot) + s.substr(dot + 1);
+  const std::size_t int_len = dot == std::string::npos ? s.size() : dot;
+  const std::size_t keep = int_len + static_cast<std::size_t>(decimals);
+  if (digits.size() < keep) digits.append(keep - digits.size(), '0');
+  if (digits.size() > keep) {
+    const bool up = digits[keep] >= '5';
+    digits.resize(keep);
+    if (up) {
+      std::size_t i = keep;
+      while (i > 0 && digits[i - 1] == '9') digits[--i] = '0';
+      if (i == 0) digits.insert(digits.begin(), '1');
+      else ++digits[i - 1];
+    }
   }
-  if (s == "-0") s = "0";
-  return s;
+  const std::size_t int_digits = digits.size() - static_cast<std::size_t>(decimals);
+  std::string ip = digits.substr(0, int_digits), fp = digits.substr(int_digits);
+  while (!fp.empty() && fp.back() == '0') fp.pop_back();
+  if (ip.empty()) ip = "0";
+  std::string out = fp.empty() ? ip : ip + "." + fp;
+  if (negative && out.find_first_not_of("0.") != std::string::npos) out.insert(out.begin(), '-');
+  return out;
 }
 
 }  // namespace gradeflow

@@ -39,8 +39,10 @@ std::string FormatScientific(double v, int decimals);
 /// (0 … 20 cm → 0.01 cm, 0 … 10 V → 0.01 V, 0 … 1000 → 1), 1 for integers and booleans.
 /// 0 when the span is not finite (then FormatResolved keeps 4 significant digits).
 double ResolutionFor(double min, double max, bool integral);
-/// `v` rounded to `resolution` with as many decimals as it has, trailing zeros dropped and no
-/// "-0": FormatResolved(4.5459e-18, 0.01) is "0", FormatResolved(0.40907, 0.01) is "0.41",
+/// `v` rounded to the decimals of `resolution` (a power of ten; 1 and above: whole numbers),
+/// as a person rounds the number as written — its shortest decimal form, half away from zero —
+/// with trailing zeros dropped and no "-0": FormatResolved(4.5459e-18, 0.01) is "0",
+/// FormatResolved(0.40907, 0.01) is "0.41", FormatResolved(0.15, 0.1) is "0.2",
 /// FormatResolved(7, 0.01) is "7". A resolution of 0 gives FormatSignificant(v, 4).
 std::string FormatResolved(double v, double resolution);
 

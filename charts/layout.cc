@@ -374,6 +374,7 @@ struct Node {
   /// A final step, or a transition that leads only to final steps: a branch where the sequence
   /// ends (a chart's start checks), drawn in a narrower column.
   bool narrow{false};
+  bool narrow_column{false};  ///< placed in a column of narrow nodes (its box is narrower)
 };
 
 /// The width of a column of narrow nodes, as a part of LayoutMetrics::column.
@@ -430,7 +431,6 @@ std::vector<Node> LevelNodes(const Chart& chart, const std::string& macro, const
     Node n;
     n.is_step = true;
     n.narrow = s.final;
-    if (s.final) b.w = std::min(b.w, m.column * kNarrowColumn - 40);
     n.index = level->steps.size();
     step_node[s.id] = nodes.size();
     nodes.push_back(n);
@@ -627,6 +627,7 @@ bool ExplicitPositions(const ChartDef& def, const std::string& macro, const Layo
   for (std::size_t i = 0; i < N; ++i) {
     nodes[i].x = column_x[xy[i].first];
     nodes[i].y = xy[i].second * sy;
+    nodes[i].narrow_column = column_narrow[xy[i].first];
   }
   return true;
 }
@@ -852,6 +853,9 @@ void LayoutLevel(const Chart& chart, const std::string& macro, const LayoutMetri
   const std::vector<std::size_t> topo = OrderAndRank(*level, macro.empty(), &nodes);
   BranchWidths(topo, &nodes);
   const bool explicit_xy = ExplicitPositions(def, macro, m, &nodes);
+  for (const auto& n : nodes)
+    if (n.is_step && n.narrow_column)
+      level->steps[n.index].w = std::min(level->steps[n.index].w, m.column * kNarrowColumn - 40);
   if (!explicit_xy) LayeredPositions(m, &nodes);
   level->from_chart = explicit_xy;
   PlaceOnPage(m, &nodes, level);

@@ -144,6 +144,8 @@ struct Host::Run {
   /// Seconds of plant time spent held, and spent waiting for an acknowledgement (running,
   /// with a request not yet acknowledged): the part of the elapsed time the plan does not have.
   double held{0}, waited{0};
+  double accounted_at{NAN};  ///< plant time held and waited are counted to
+  bool was_held{false}, was_waiting{false};  ///< the run as it was then
   /// Function tables placed at the clock time their step became active (copy-on-write).
   PredictedTables predicted = std::make_shared<const std::vector<PredictedTable>>();
   std::shared_ptr<const RunView> view;  ///< last published form
@@ -408,11 +410,13 @@ void Host::StopField() {
 
 void Host::Stop() {
   if (!thread_.joinable()) {
+    if (forecast_thread_.joinable()) forecast_thread_.join();
     StopField();  // (after RunScans)
     return;
   }
   stop_ = true;
   thread_.join();
+  if (forecast_thread_.joinable()) forecast_thread_.join();
   StopField();
   // A clean stop saves the journal as the loop left it, so that a restart continues exactly.
   if (options_.recorder) {
@@ -528,26 +532,37 @@ void Host::ScanOnce(std::int64_t k) {
   stepper_->SetChart(current ? current->instance.get() : nullptr);
   stepper_->ScanCharts([&](engine::Instance&, RunState before) {
     DrainEvents(*current);
-    const auto& st = current->instance->state();
-    const RunState after = st.run_state;
-    // The time since the last scan, as it was spent.
-    if (before == RunState::kHeld) {
-      current->held += options_.period;
-    } else if (before == RunState::kRunning) {
-      for (const auto& rq : st.requests)
-        if (!rq.acknowledged) {
-          current->waited += options_.period;
-          break;
-        }
-    }
+    const RunState after = current->instance->state().run_state;
     if (!Terminal(before) && Terminal(after)) {
       current->ended = t;
       NoteEnded(*current);
     }
     current->dirty = true;
   });
+  // The plant time since the last scan, as the run was then (held, or running with a request
+  // not yet acknowledged); and how it is now, for the time to the next scan. Every base scan,
+  // whether or not the chart was due in it.
+  if (current) {
+    Run& r = *current;
+    if (!std::isnan(r.accounted_at) && t > r.accounted_at) {
+      if (r.was_held) r.held += t - r.accounted_at;
+      else if (r.was_waiting) r.waited += t - r.accounted_at;
+    }
+    r.accounted_at = t;
+    const auto& st = r.instance->state();
+    r.was_held = st.run_state == RunState::kHeld;
+    r.was_waiting = false;
+    if (st.run_state == RunState::kRunning)
+      for (const auto& rq : st.requests) r.was_waiting = r.was_waiting || !rq.acknowledged;
+  }
   // 4. DCS and plant inputs.
   stepper_->End();
+  if (!forecast_due_.empty()) {
+    if (current && current->id == forecast_due_ && !Terminal(current->instance->state().run_state))
+      StartForecast(*current);
+    forecast_due_.clear();
+  }
+  if (forecast_ready_.load(std::memory_order_acquire)) TakeForecast();
   // 5. Trend, alarms, publication.
   if (t + options_.period / 2 >= next_trend_) SampleTrend();
   if (k % 10 == 0) EvaluateAlarms();
@@ -847,7 +862,10 @@ Reply Host::AlarmAction(const Request& r) {
 void Host::DrainEvents(Run& run) {
   engine::Instance& in = *run.instance;
   for (const auto& e : in.events()) {
-    if (e.type == engine::EventType::kFired && !run.change_started) run.change_started = e.time;
+    if (e.type == engine::EventType::kFired && !run.change_started) {
+      run.change_started = e.time;
+      forecast_due_ = run.id;
+    }
     if (e.type == engine::EventType::kActivated) {
       const auto& def = in.chart().def().steps[static_cast<std::size_t>(e.element)];
       if (def.kind == charts::StepKind::kFunctionTable) {
@@ -862,6 +880,61 @@ void Host::DrainEvents(Run& run) {
     AddEvent(engine::EventToJson(in, e), run.id);
   }
   in.ClearEvents();
+}
+
+void Host::StartForecast(const Run& run) {
+  if (!setup_.sim || !setup_.nominal) return;  // field I/O: no model state to start from
+  if (forecast_thread_.joinable()) forecast_thread_.join();  // the last one (milliseconds)
+  ForecastInput in;
+  in.plant = options_.plant;
+  in.chart = run.instance->chart_ptr();
+  in.owner = run.instance->options().name;
+  in.state = run.instance->state();
+  in.sim = setup_.sim->Save();
+  in.period = options_.period;
+  in.scan = scan_;
+  double horizon = 600;
+  if (const LibraryChart* lc = library_.Find(run.chart_id))
+    if (lc->info.contains("horizon") && lc->info["horizon"].is_number())
+      horizon = lc->info["horizon"].get<double>();
+  in.until = now_ + 1.5 * horizon + 30;
+  for (const auto& q : setup_.nominal->states()) in.tags.push_back(q.name);
+  for (const auto& q : setup_.nominal->inputs()) in.tags.push_back(q.name);
+  forecast_thread_ = std::thread([this, id = run.id, in = std::move(in)] {
+    Forecast f = RunForecast(in);
+    {
+      std::lock_guard<std::mutex> lock(forecast_mutex_);
+      forecast_done_.emplace(id, std::move(f));
+    }
+    forecast_ready_.store(true, std::memory_order_release);
+  });
+}
+
+void Host::TakeForecast() {
+  std::optional<std::pair<std::string, Forecast>> done;
+  {
+    std::lock_guard<std::mutex> lock(forecast_mutex_);
+    done.swap(forecast_done_);
+    forecast_ready_.store(false, std::memory_order_release);
+  }
+  if (!done) return;
+  const auto& [id, f] = *done;
+  Run* run = nullptr;
+  for (auto& r : runs_)
+    if (r->id == id) run = r.get();
+  if (!run) return;
+  if (!f.error.empty()) {
+    AddEvent(Json{{"t", now_}, {"type", "forecast"}, {"error", f.error}}, id);
+    return;
+  }
+  auto tables = std::make_shared<std::vector<PredictedTable>>(*run->predicted);
+  for (const auto& t : f.tables) tables->push_back(t);
+  run->predicted = std::move(tables);
+  run->dirty = true;
+  AddEvent(Json{{"t", now_}, {"type", "forecast"}, {"until", f.end}, {"completed", f.completed},
+                {"points", f.tables.empty() ? 0 : f.tables.front().points.size()},
+                {"ms", std::round(f.wall_ms * 10) / 10}},
+           id);
 }
 
 void Host::AddEvent(Json e, const std::string& run) {

@@ -63,6 +63,7 @@
 #include "engine/instance.h"
 #include "host/alarms.h"
 #include "host/event_log.h"
+#include "host/forecast.h"
 #include "host/journal.h"
 #include "host/journal_writer.h"
 #include "host/library_source.h"
@@ -274,6 +275,11 @@ class Host {
   Reply WriteTags(const Request& r);
   Reply AlarmAction(const Request& r);
   void DrainEvents(Run& run);
+  /// Starts the forecast of a run whose change has just begun (host/forecast.h) on its own
+  /// thread, from a copy of the state of this scan; TakeForecast adds it to the run's
+  /// predicted tables in a later scan.
+  void StartForecast(const Run& run);
+  void TakeForecast();
   void NoteEnded(Run& run);
   void Record(store::Record record);
   /// Hands the journal writer a capture when one is due (or a clearing), with the answers of
@@ -389,6 +395,12 @@ class Host {
   bool stopped_{false};  ///< Stop() has stopped the loop thread: Submit answers at once (queue_mutex_)
   std::atomic<bool> realtime_active_{false};
   std::thread thread_;
+  // The forecast of the latest change (host/forecast.h): one at a time, on its own thread.
+  std::thread forecast_thread_;
+  std::mutex forecast_mutex_;
+  std::optional<std::pair<std::string, Forecast>> forecast_done_;  ///< run id, forecast
+  std::atomic<bool> forecast_ready_{false};
+  std::string forecast_due_;  ///< the run whose forecast starts after this scan's DCS part
 };
 
 }  // namespace gradeflow::host

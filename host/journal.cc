@@ -389,10 +389,17 @@ JournalRun RunFromJson(const Json& rj, const std::string& wk) {
                                                            : "chart:" + r.id;
   r.predicted = PredictedFromJson(Field(rj, "predicted", wk), wk + ".predicted");
   // Optional: a journal of an earlier build of this version has none of them (0 and none).
+  auto seconds = [&](const char* key) {
+    const double v = JournalGetNumber(rj, key, wk);
+    if (!std::isfinite(v) || v < 0)
+      throw std::invalid_argument("journal: " + wk + "." + key + ": " + FormatSignificant(v, 6) +
+                                  " is not a time (finite, not negative)");
+    return v;
+  };
   if (rj.contains("change_started") && !rj["change_started"].is_null())
-    r.change_started = JournalGetNumber(rj, "change_started", wk);
-  if (rj.contains("held")) r.held = JournalGetNumber(rj, "held", wk);
-  if (rj.contains("waited")) r.waited = JournalGetNumber(rj, "waited", wk);
+    r.change_started = seconds("change_started");
+  if (rj.contains("held")) r.held = seconds("held");
+  if (rj.contains("waited")) r.waited = seconds("waited");
   const nlohmann::json state = Field(rj, "state", wk);
   try {
     r.state = engine::StateFromJson(state);
@@ -448,9 +455,9 @@ Json JournalToJson(const Journal& c, const plants::Simulator* sim,
     rj["claims"] = std::move(claims);  // for the reader: the owners are restored with the tags
     rj["trend_columns"] = columns;
     rj["predicted"] = PredictedTablesJson(r.predicted);
-    rj["change_started"] = r.change_started ? Json(*r.change_started) : Json(nullptr);
-    rj["held"] = r.held;
-    rj["waited"] = r.waited;
+    rj["change_started"] = r.change_started ? JournalNumber(*r.change_started) : Json(nullptr);
+    rj["held"] = JournalNumber(r.held);
+    rj["waited"] = JournalNumber(r.waited);
     rj["state"] = engine::StateToJson(r.state);
     runs.push_back(std::move(rj));
   }

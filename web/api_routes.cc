@@ -28,6 +28,16 @@ using Done = std::function<void(HttpResponse)>;
 
 Json Bound(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
 
+/// A run as the push carries it: without its predicted tables (the forecast alone is a few
+/// hundred points, and a running run changes at every publication), with their number; a
+/// client reads them with GET /runs/{id}/trend when the number changes.
+Json PushRunJson(const host::RunView& run) {
+  Json j = RunJson(run);
+  j.erase("predicted");
+  j["predicted_tables"] = run.predicted ? run.predicted->size() : 0;
+  return j;
+}
+
 /// The answer of a users or keys route: `Cache-Control: no-store` on every answer.
 std::shared_ptr<Done> NoStoreAnswer(Done done) {
   return std::make_shared<Done>([inner = std::move(done)](HttpResponse r) mutable {
@@ -1299,7 +1309,7 @@ std::string Api::SnapshotMessage(const host::Snapshot& s, std::optional<std::uin
   j["published_ns"] = s.published_ns;
   j["tags"] = TagsObject(*host_, s, nullptr);
   Json runs = Json::array();
-  for (const auto& r : s.runs) runs.push_back(RunJson(*r));
+  for (const auto& r : s.runs) runs.push_back(PushRunJson(*r));
   j["runs"] = runs;
   j["alarms"] = AlarmsJson(*s.alarms);
   std::uint64_t last = 0;
@@ -1326,7 +1336,7 @@ std::string Api::UpdateMessage(const host::Snapshot& prev, const host::Snapshot&
   j["tags"] = TagsObject(*host_, s, &prev);
   Json runs = Json::array();
   for (std::size_t i = 0; i < s.runs.size(); ++i)
-    if (i >= prev.runs.size() || prev.runs[i] != s.runs[i]) runs.push_back(RunJson(*s.runs[i]));
+    if (i >= prev.runs.size() || prev.runs[i] != s.runs[i]) runs.push_back(PushRunJson(*s.runs[i]));
   j["runs"] = runs;
   if (prev.alarms != s.alarms) j["alarms"] = AlarmsJson(*s.alarms);
   Json a = Json::array();

@@ -81,6 +81,33 @@ class FileTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// Values for people: rounded as written, half away from zero, no trailing zeros, no "-0".
+TEST(TextTest, ResolvedValuesRoundAsWritten) {
+  EXPECT_EQ(ResolutionFor(0, 20, false), 0.01);
+  EXPECT_EQ(ResolutionFor(0, 10, false), 0.01);
+  EXPECT_EQ(ResolutionFor(0, 1000, false), 1);
+  EXPECT_EQ(ResolutionFor(0, 2e5, false), 1) << "never coarser than 1";
+  EXPECT_EQ(ResolutionFor(0, 1, true), 1);
+  EXPECT_EQ(ResolutionFor(-INFINITY, 5, false), 0);
+  EXPECT_EQ(FormatResolved(4.5459265662403236e-18, 0.01), "0");
+  EXPECT_EQ(FormatResolved(-4.5e-18, 0.01), "0");
+  EXPECT_EQ(FormatResolved(0.4090655889067787, 0.01), "0.41");
+  EXPECT_EQ(FormatResolved(7, 0.01), "7");
+  EXPECT_EQ(FormatResolved(12.5, 0.01), "12.5");
+  EXPECT_EQ(FormatResolved(0.15, 0.1), "0.2");
+  EXPECT_EQ(FormatResolved(0.35, 0.1), "0.4");
+  EXPECT_EQ(FormatResolved(1.45, 0.1), "1.5");
+  EXPECT_EQ(FormatResolved(9.995, 0.01), "10");
+  EXPECT_EQ(FormatResolved(2.675, 0.01), "2.68");
+  EXPECT_EQ(FormatResolved(-2.675, 0.01), "-2.68");
+  EXPECT_EQ(FormatResolved(999.96, 0.1), "1000");
+  EXPECT_EQ(FormatResolved(12345, 1), "12345");
+  EXPECT_EQ(FormatResolved(14.226547, 1), "14");
+  EXPECT_EQ(FormatResolved(1e300, 0.01).size(), 301u) << "a huge value is written out, not inf";
+  EXPECT_EQ(FormatResolved(2.5, 0), "2.5");
+  EXPECT_EQ(FormatResolved(NAN, 0.01), "nan");
+}
+
 TEST_F(FileTest, WriteAtomicallyReplacesAndLeavesNoTemporary) {
   const std::string path = (dir_ / "index.json").string();
   std::string why, text;

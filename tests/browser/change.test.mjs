@@ -99,8 +99,11 @@ test('a whole A → B change as the page tells it', { timeout: 240000 }, async (
     .filter((e) => parseFloat(getComputedStyle(e).fontSize) * (e.ownerSVGElement.getBoundingClientRect().width / e.ownerSVGElement.viewBox.baseVal.width) < 10.9)
     .map((e) => e.textContent));
   assert.deepEqual(small, [], 'no text of the drawing under 11 px');
-  const cut = await page.evaluate(() => [...document.querySelectorAll('svg.grafcet .step .sname')]
-    .filter((e) => e.textContent.endsWith('…')).map((e) => e.textContent));
+  // Every label, its lines put together, is the whole label (nothing cut or dropped).
+  const labels = new Map((await api('/library/A-B/drawing')).levels[0].steps.map((s) => [s.id, s.label]));
+  const cut = await page.evaluate((want) => [...document.querySelectorAll('svg.grafcet .step')]
+    .map((g) => [g.dataset.id, [...g.querySelectorAll('.sname')].map((e) => e.textContent).join(' ')])
+    .filter(([id, shown]) => want[id] && shown !== want[id]), Object.fromEntries(labels));
   assert.deepEqual(cut, [], 'step labels are shown whole');
 
   // The ACK? flag is readable.
@@ -131,19 +134,34 @@ test('a whole A → B change as the page tells it', { timeout: 240000 }, async (
     return bar.top >= box.top && bar.bottom <= box.bottom && bar.left >= box.left && bar.right <= box.right;
   });
   assert.ok(inView, 'the transition waiting for an acknowledgement is in view');
+  // Scrolled away by the operator, then following again (the drawing is drawn again): it is
+  // brought back into view.
+  await page.evaluate(() => { const a = document.getElementById('chart-area'); a.scrollLeft = a.scrollWidth; });
+  const away = await page.evaluate(() => {
+    const bar = document.querySelector('svg.grafcet [data-testid="transition-Hand_over"] .tbar').getBoundingClientRect();
+    return bar.right < document.getElementById('chart-area').getBoundingClientRect().left;
+  });
+  assert.ok(away, 'scrolled away from it (the top level is wider than the panel at 1280 px)');
+  await page.locator('#follow').uncheck();
+  await page.locator('#follow').check();
+  await until('brought back into view', async () => page.evaluate(() => {
+    const bar = document.querySelector('svg.grafcet [data-testid="transition-Hand_over"] .tbar').getBoundingClientRect();
+    const box = document.getElementById('chart-area').getBoundingClientRect();
+    return bar.left >= box.left && bar.right <= box.right;
+  }), 3000);
   await page.screenshot({ path: path.join(ARTIFACTS, 'change-hand-over-1280.png') });
 
   // The elapsed time says what was waiting.
   const elapsed = await byId('run-elapsed').textContent();
-  assert.match(elapsed, /^(\d+ min \d\d|[\d.]+) s: [\d.]+ s running of 50 s planned, [\d.]+ (s|min \d\d s) waiting for acknowledgement$/, elapsed);
+  assert.match(elapsed, /^(\d+ min \d\d|[\d.]+) s: (\d+ min \d\d|[\d.]+) s running of 50 s planned, (\d+ min \d\d|[\d.]+) s waiting for acknowledgement$/, elapsed);
   const rv = (await api('/runs')).runs.at(-1);
   assert.ok(rv.waited > 0 && rv.change_started > rv.started, `waited ${rv.waited}, change started ${rv.change_started} after ${rv.started}`);
 
-  // Done: the final step says since when, not "active 0.0 s".
+  // Done: the final step says how the run ended, not "active 0.0 s" for ever.
   await byId('ack-Hand_over').click();
   await page.waitForFunction(() => document.getElementById('run-state').textContent === 'complete', null, { timeout: T });
-  await until('the final step shows when it was reached', async () =>
-    /^since t = \d+\.\d s$/.test(await page.locator('svg.grafcet [data-testid="step-Grade_B"] .timer').textContent()), 5000);
+  await until('the final step says the run is complete', async () =>
+    (await page.locator('svg.grafcet [data-testid="step-Grade_B"] .timer').textContent()) === 'run complete', 5000);
 
   // Keyboard: a step can be focused, and Enter on the macro step opens its inside.
   await page.locator('#follow').uncheck();

@@ -344,6 +344,25 @@ TEST(Layout, ComputedWhenCoordinatesMissingOrCoincide) {
   EXPECT_DOUBLE_EQ(StepOf(l, "S1").y, StepOf(l, "S2").y);
 }
 
+// The library chart's start checks (six branches to final steps beside the change) are drawn in
+// narrower columns with narrower boxes; the steps of the main column keep their width.
+TEST(Layout, BranchesThatEndTheRunAreNarrower) {
+  auto c = LoadFile("library/quadtank/A-B.xml");
+  ASSERT_TRUE(c);
+  const ChartLayout lay = LayoutChart(*c);
+  const LevelLayout& top = lay.levels[0];
+  ASSERT_TRUE(top.from_chart);
+  const LayoutMetrics m;
+  EXPECT_EQ(StepOf(top, "Grade_A").w, m.step_width);
+  EXPECT_EQ(StepOf(top, "Grade_B").w, m.step_width) << "a final step in the main column keeps its width";
+  EXPECT_LT(StepOf(top, "Refused_x1").w, m.step_width);
+  const double gap = StepOf(top, "Refused_x2").x - StepOf(top, "Refused_x1").x;
+  EXPECT_NEAR(gap, m.column * 0.8, 1e-9) << "between two narrow columns";
+  EXPECT_NEAR(StepOf(top, "Refused_x1").x - StepOf(top, "Grade_A").x, m.column, 1e-9);
+  EXPECT_LT(top.width, 7 * m.column + 2 * m.margin + m.text_room) << "narrower than seven full columns";
+  ExpectNoOverlap(top);
+}
+
 TEST(Layout, QuadtankExampleJson) {
   auto c = LoadFile("examples/quadtank-a-to-b.xml");
   ASSERT_TRUE(c);
@@ -441,6 +460,7 @@ TEST(Layout, ChartFromSequenceGenerator) {
       }
       if (st.kind == StepKind::kFunctionTable) {
         ++tables;
+        EXPECT_NE(st.text.find(" follows a table "), std::string::npos) << st.text;
         EXPECT_EQ(st.text.find(" follows a table "), st.text.find(' ')) << st.text;
       }
     }

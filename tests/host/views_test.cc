@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "host/host.h"
 
@@ -184,6 +187,62 @@ TEST(HostViews, AnUnchangedRunAndAlarmListKeepTheirPointersAcrossPublications) {
   EXPECT_NE(first->runs[1], second->runs[1]) << "the running one anew";
   EXPECT_GT(second->runs[1]->instance.scan, first->runs[1]->instance.scan);
   EXPECT_EQ(first->alarms, second->alarms) << "an unchanged alarm list is shared";
+}
+
+// When the change begins (its first firing), the host forecasts it on the plant model: every
+// state and input, to the end of the run. On a nominal plant in automatic mode the forecast is
+// what then happens, sample for sample.
+TEST(HostViews, AChangeIsForecastOnTheModelAndTheForecastIsWhatHappens) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  ASSERT_EQ(StartRun(*h, "A-B").outcome, Outcome::kCreated);
+  std::shared_ptr<const RunView> run;
+  auto forecast = [&](const std::string& tag) -> const PredictedTable* {
+    for (const auto& p : *run->predicted)
+      if (p.step == "forecast" && p.tag == tag) return &p;
+    return nullptr;
+  };
+  for (int k = 0; k < 500; ++k) {  // up to 5 s of plant time: the forecast takes milliseconds
+    h->RunScans(1);
+    run = h->snapshot()->runs.at(0);
+    if (forecast("x1")) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(run->change_started.has_value()) << "the start fired";
+  for (const char* tag : {"x1", "x2", "x3", "x4", "u1", "u2"}) ASSERT_NE(forecast(tag), nullptr) << tag;
+  const PredictedTable& x1 = *forecast("x1");
+  EXPECT_NEAR(x1.points.front().first, *run->change_started, 0.011) << "it starts where the change began";
+  EXPECT_NEAR(x1.points.back().second, 9.0, 0.05) << "grade B's x1 at the end";
+  EXPECT_GT(x1.points.back().first, *run->change_started + 49) << "to the end of the 50 s change";
+  // What happens: the same model, the same chart in the same mode.
+  h->RunScans(static_cast<std::int64_t>((x1.points.back().first - h->snapshot()->time) / 0.01) + 10);
+  const TrendWindow w = h->Trend(0, 1e9);
+  std::size_t ix1 = 0, iu1 = 0;
+  for (std::size_t i = 0; i < h->tag_info().size(); ++i) {
+    if (h->tag_info()[i].name == "x1") ix1 = i;
+    if (h->tag_info()[i].name == "u1") iu1 = i;
+  }
+  int compared = 0;
+  for (const auto& [t, v] : x1.points) {
+    for (std::size_t k = 0; k < w.t.size(); ++k) {
+      if (std::abs(w.t[k] - t) > 1e-6) continue;
+      EXPECT_NEAR(w.series[ix1][k], v, 1e-6) << "x1 at t = " << t;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 40) << "the forecast's points are compared with the trend's";
+  const PredictedTable& u1 = *forecast("u1");
+  for (const auto& [t, v] : u1.points)
+    for (std::size_t k = 0; k < w.t.size(); ++k)
+      if (std::abs(w.t[k] - t) < 1e-6) {
+        EXPECT_NEAR(w.series[iu1][k], v, 1e-6) << "u1 at t = " << t;
+      }
+  // The event log says so.
+  bool said = false;
+  std::uint64_t last = 0;
+  for (const auto& e : h->EventsSince(0, 100000, "", &last))
+    if (e.contains("type") && e["type"] == "forecast") said = e.value("completed", false);
+  EXPECT_TRUE(said) << "a forecast event of a completed change";
 }
 
 }  // namespace

@@ -37,6 +37,7 @@ struct Trace {
   std::int64_t scans{0};
   int exit_code{0};
   int alarm_states{0};  ///< the live host's alarm-list events
+  int forecasts{0};     ///< the live host's forecast events (made on a thread: 0 or 1)
   std::vector<host::Outcome> replies;  ///< the live host's answers to the script's commands, in order
 };
 
@@ -150,9 +151,14 @@ Trace Live(const std::string& dir, const std::string& id, const std::string& gra
   for (const auto& e : h->EventsSince(0, 10000000, "r1", &last)) {
     Json j(e);
     const std::string type = j.value("type", "");
-    // The host's own records: of the request, and of its alarm list (ISA-18.2 states), which
-    // the headless runner does not keep. Counted, not compared.
+    // The host's own records: of the request, of its forecast (host/forecast.h) and of its
+    // alarm list (ISA-18.2 states), which the headless runner does not keep. Counted, not
+    // compared.
     if (type == "run-created") continue;
+    if (type == "forecast") {
+      ++tr.forecasts;
+      continue;
+    }
     if (type == "alarm-state") {
       ++tr.alarm_states;
       continue;

@@ -19,7 +19,7 @@ function activate(g, fn) {
   g.addEventListener('keydown', (e) => {
     if (e.key !== 'Enter' && e.key !== ' ') return;
     e.preventDefault();
-    fn();
+    if (!e.repeat) fn(); // a held key acts once
   });
 }
 
@@ -82,7 +82,7 @@ export class ChartView extends EventTarget {
     const svg = el('svg', {
       viewBox: `0 0 ${level.width} ${level.height}`,
       class: 'grafcet',
-      role: 'img',
+      role: 'group',
       'aria-label': `chart ${level.label}`,
       'data-level': level.macro,
     });
@@ -184,8 +184,8 @@ export class ChartView extends EventTarget {
   }
 
   /// Marks the live state. `info`: {active: Map id→since, pending: Set of transition ids,
-  /// enabled: Set, alarmed: Set of step ids, held: bool, ended: plant time the run ended or
-  /// null}.
+  /// enabled: Set, alarmed: Set of step ids, held: bool, ended: how the run ended ('complete',
+  /// 'stopped', 'aborted') or null}.
   mark(info) {
     for (const [id, s] of this.steps) {
       const since = info.active.get(id);
@@ -194,8 +194,8 @@ export class ChartView extends EventTarget {
       const over = on && s.def.max_time !== undefined && since >= s.def.max_time;
       s.g.classList.toggle('overrun', over);
       s.g.classList.toggle('alarmed', info.alarmed.has(id));
-      // After the run has ended its steps no longer age: say since when they are active.
-      if (on && info.ended != null) s.timer.textContent = `since t = ${(info.ended - since).toFixed(1)} s`;
+      // After the run has ended its steps no longer age: the step says how the run ended.
+      if (on && info.ended) s.timer.textContent = `run ${info.ended}`;
       else s.timer.textContent = on ? `active ${formatSeconds(since)}${s.def.max_time !== undefined ? ` / max ${formatSeconds(s.def.max_time)}` : ''}` : '';
     }
     for (const [id, t] of this.transitions) {
@@ -212,14 +212,15 @@ export class ChartView extends EventTarget {
   /// some room around it.
   reveal(kind, id) {
     const e = (kind === 'step' ? this.steps : this.transitions).get(id);
-    if (!e || !this.svg) return;
+    if (!e || !this.svg) return false;
     const box = this.container, r = e.g.getBoundingClientRect(), c = box.getBoundingClientRect();
-    if (!r.width && !r.height) return;
+    if (!r.width && !r.height) return false; // not laid out yet (hidden)
     const margin = 40;
     if (r.top < c.top + margin || r.bottom > c.bottom - margin)
       box.scrollTop += r.top - c.top - Math.max(margin, (c.height - r.height) / 3);
     if (r.left < c.left + margin || r.right > c.right - margin)
       box.scrollLeft += r.left - c.left - margin;
+    return true;
   }
 
   emit(type, detail) {

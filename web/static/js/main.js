@@ -330,7 +330,12 @@ function render(force = false) {
   renderFaceplates(false);
   mpc.render();
   if (trend && run) {
-    trend.setMarks(run.started ?? null, run.ended ?? null);
+    // The change starts at its first firing (in semi-automatic mode, the start acknowledged),
+    // not when the run was created; it is planned to end a horizon later.
+    const info = library.find((c) => c.id === run.chart);
+    const start = run.change_started ?? null;
+    const planned = start != null && info && info.horizon ? start + info.horizon : null;
+    trend.setMarks(start, run.ended ?? null, planned);
   }
   stats.lastMs = performance.now() - t0;
   stats.maxMs = Math.max(stats.maxMs, stats.lastMs);
@@ -439,6 +444,7 @@ function renderChart(run, force) {
   if (force || shownChart !== run.chart || shownLevel !== level) {
     shownChart = run.chart;
     shownLevel = level;
+    shownFocus = null;
     view.draw(byMacro.get(level));
     crumbs.textContent = '';
     const chain = [];
@@ -459,22 +465,28 @@ function renderChart(run, force) {
     });
   }
   const alarmed = new Set((run.alarms || []).map((a) => a.step));
-  view.mark({ active, pending, enabled, alarmed, held: run.run_state === 'held', ended: run.ended ?? null });
-  // Scrolled only when what to show changes, so that the operator may scroll away from it.
+  const ended = ['complete', 'stopped', 'aborted'].includes(run.run_state) ? run.run_state : null;
+  view.mark({ active, pending, enabled, alarmed, held: run.run_state === 'held', ended });
+  // Scrolled only when what to show changes (or the drawing was drawn again), so that the
+  // operator may scroll away from it.
   const focusKey = focus && `${run.id}/${level}/${focus.kind}/${focus.id}`;
-  if (focus && focusKey !== shownFocus) {
-    shownFocus = focusKey;
-    view.reveal(focus.kind, focus.id);
-  }
+  if (focus && focusKey !== shownFocus && view.reveal(focus.kind, focus.id)) shownFocus = focusKey;
   renderWaiting(run, d);
 }
 
 function renderWaiting(run, d) {
   const box = $('waiting');
   const active = activeMap(run);
+  // Built again when what it shows changes (the engine's evaluation comes with the run; the
+  // page's own, without it, four times a second); the holds' countdowns change in place.
   const key = JSON.stringify([run.id, run.run_state, [...active.keys()], run.requests, d ? 1 : 0,
-    run.waiting_on, Math.floor(live.time * 4)]);
-  if (key === box.dataset.key) return;
+    run.waiting_on, run.waiting_on ? 0 : Math.floor(live.time * 4)]);
+  if (key === box.dataset.key) {
+    for (const e of box.querySelectorAll('[data-hold]')) {
+      e.textContent = `${e.dataset.text}: ${formatSeconds(Math.max(0, Number(e.dataset.hold) - (active.get(e.dataset.from) ?? 0)))} left`;
+    }
+    return;
+  }
   box.dataset.key = key;
   box.textContent = '';
   if (!d || !d.levels || !['running', 'held'].includes(run.run_state)) return;
@@ -490,15 +502,23 @@ function renderWaiting(run, d) {
   // Branches to a final step whose condition is false (a chart's start checks: "refuse the
   // start: x1 is not within …") are what normally does not happen: folded into one quiet line
   // instead of one alarming ✗ each.
+  // Folded only beside another branch from the same step that is shown: a transition to a
+  // final step that is the way on (a hand-over to "done") is never hidden.
   const finalSteps = new Set(d.levels.flatMap((l) => l.steps.filter((s) => s.final).map((s) => s.id)));
   const quiet = [];
+  const isQuiet = (t) => {
+    const wq = engine.get(t.id);
+    const ends = t.to.length > 0 && t.to.every((id) => finalSteps.has(id));
+    return ends && !pending.has(t.id) && (wq ? wq.value : evaluate(t.condition, scope)) === false;
+  };
+  const shownFrom = new Set();
+  for (const l of d.levels) {
+    for (const t of l.transitions) if (enabled.has(t.id) && !isQuiet(t)) for (const f of t.from) shownFrom.add(f);
+  }
   for (const l of d.levels) {
     for (const t of l.transitions) {
       if (!enabled.has(t.id)) continue;
-      const wq = engine.get(t.id);
-      const ends = t.to.length > 0 && t.to.every((id) => finalSteps.has(id));
-      const whole = wq ? wq.value : evaluate(t.condition, scope);
-      if (ends && whole === false && !pending.has(t.id)) {
+      if (isQuiet(t) && t.from.some((f) => shownFrom.has(f))) {
         quiet.push(h('li', { class: 'wait quiet', 'data-transition': t.id, title: t.condition },
           h('span', { class: 'wfrom', text: `${t.from.join(', ')} → ${t.to.join(', ')}` }),
           h('span', { class: 'wtext', text: t.label || t.text })));
@@ -518,7 +538,8 @@ function renderWaiting(run, d) {
       rows.push(h('li', { class: p ? 'wait pending' : 'wait', 'data-transition': t.id },
         h('span', { class: 'wfrom', text: `${whoWaits} → ${t.to.join(', ')}` }),
         t.hold !== undefined
-          ? h('span', { class: 'wtext', text: `${t.text}: ${formatSeconds(Math.max(0, t.hold - (active.get(t.from[0]) ?? 0)))} left` })
+          ? h('span', { class: 'wtext', 'data-hold': t.hold, 'data-from': t.from[0], 'data-text': t.text,
+            text: `${t.text}: ${formatSeconds(Math.max(0, t.hold - (active.get(t.from[0]) ?? 0)))} left` })
           : null,
         h('span', { class: 'parts' }, ...partEls.flatMap((e, k) => (k ? [h('span', { class: 'and', text: 'and' }), e] : [e]))),
         p ? h('span', { class: 'wflag', text: 'waiting for acknowledgement' }) : null,
@@ -526,7 +547,7 @@ function renderWaiting(run, d) {
     }
   }
   box.append(h('h3', { text: 'Waiting on' }),
-    rows.length || quiet.length ? h('ul', { class: 'list' }, ...rows) : h('p', { class: 'empty', text: 'no enabled transition' }));
+    rows.length ? h('ul', { class: 'list' }, ...rows) : h('p', { class: 'empty', text: 'no enabled transition' }));
   if (quiet.length) {
     const det = h('details', { class: 'quiet-branches', 'data-testid': 'quiet-branches' },
       h('summary', { text: quiet.length === 1 ? '1 other branch ends the run; its condition does not hold'
@@ -560,7 +581,7 @@ function renderPending(run) {
       h('div', { class: 'rtext' },
         h('strong', { text: r.transition }), ' ',
         h('span', { text: r.description || '' })),
-      h('div', { class: 'rmeta' }, 'waiting ', h('span', { class: 'age', text: formatSeconds(live.time - r.since) })),
+      h('div', { class: 'rmeta', 'aria-hidden': 'true' }, 'waiting ', h('span', { class: 'age', text: formatSeconds(live.time - r.since) })),
       gate(h('button', {
         class: 'ack', text: 'Acknowledge', 'data-testid': `ack-${r.transition}`,
         onclick: (e) => {
@@ -985,9 +1006,9 @@ function renderLibrary() {
 /// The drawing of a chart: the one shown, or fetched for the occasion.
 async function drawingOf(chartId) {
   const d = drawings.get(chartId);
-  if (d) return d;
+  if (d && d.levels) return d;
   const r = await get(`/library/${encodeURIComponent(chartId)}/drawing`);
-  return r.ok ? r.body : null;
+  return r.ok && r.body && r.body.levels ? r.body : null;
 }
 
 /// What a chart does first once started, from its drawing: from the initial steps, through
@@ -1021,6 +1042,12 @@ function firstMoves(d) {
   };
   const top = byMacro.get('');
   for (const s of (top ? top.steps : []).filter((x) => x.initial)) {
+    // What the initial step does at the start itself, then what the change does first.
+    if (s.kind === 'macrostep') {
+      visit(s.id, 0);
+      continue;
+    }
+    if (s.text) out.push(s.text);
     for (const t of top.transitions.filter((x) => x.from.includes(s.id))) {
       for (const to of t.to) if (steps.has(to) && !steps.get(to).s.final) visit(to, 0);
     }
@@ -1111,7 +1138,7 @@ live.addEventListener('change', (e) => {
   stats.updates++;
   if (trend) trend.push(live.time, live.tags);
   const run = live.currentRun();
-  const activeKey = run ? JSON.stringify([run.id, run.active_steps.map((a) => a.id)]) : '';
+  const activeKey = run ? JSON.stringify([run.id, run.active_steps.map((a) => a.id), run.predicted_tables]) : '';
   const runKey = run ? `${run.id}:${run.run_state}` : '';
   render(false);
   if (e.detail.gradeChanged) renderLibrary();

@@ -56,7 +56,11 @@ export class MpcFaceplates {
     }
     let text = `${name} ${what} refused: ${errorText(res)}`;
     if (res.status === 409 && !body.takeover) {
-      text = `${name} ${what} not changed: a running grade change sets it. Take it over to set it yourself.`;
+      // The body is {sp: {y1: 3}}: the tag is MPC.y1_sp.
+      const kind = Object.keys(body).find((k) => k !== 'takeover' && k !== 'reason');
+      const z = kind && body[kind] && typeof body[kind] === 'object' ? Object.keys(body[kind])[0] : '';
+      const owner = ownerText((this.ctx.live.tags[`${name}.${z}_${kind}`] || {}).owner || '', this.ctx.live.runs);
+      text = `${name} ${what} not changed: ${owner} sets it. Take it over to set it yourself.`;
       this.message(fp, text, async () => {
         const ok = await ask(`Take over ${name} ${what}?`,
           `A running chart writes this set point. If you take it over, ${name} ${what} is set as you ` +

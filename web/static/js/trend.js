@@ -5,8 +5,10 @@
 
 import uPlot from '../vendor/uplot/uPlot.esm.js';
 
-// Muted hues: trends are read side by side, but nothing here is an alarm colour.
-const HUES = ['#27405f', '#5b3f6b', '#2f5b3c', '#6a4c2a', '#3f5a5a', '#5a5a2f'];
+// Hues told apart at a glance (blue, brown, green, violet, teal, olive), dark enough on the
+// grey background, and none of them an alarm or attention colour (red, amber, magenta). A set
+// point is dashed in the hue of its measurement, a forecast dotted in the hue of its tag.
+const HUES = ['#1f5a9e', '#8a4b1c', '#2e7a3a', '#6a3d9a', '#1f7070', '#6b6b1a'];
 const MAX_POINTS = 20000;
 
 export class Trend {
@@ -19,7 +21,7 @@ export class Trend {
     this.values = new Map(); // tag → array
     this.plots = [];
     this.predicted = [];
-    this.marks = { start: null, end: null };
+    this.marks = { start: null, end: null, planned: null };
     this.pending = false;
     for (const g of groups) for (const s of g.tags) this.values.set(s.tag, []);
     this.build();
@@ -35,6 +37,9 @@ export class Trend {
       const title = document.createElement('div');
       title.className = 'trend-title';
       title.textContent = `${g.title} (${g.unit})`;
+      title.append(Object.assign(document.createElement('span'), {
+        className: 'trend-key', textContent: '  — measured   - - set point   ··· forecast',
+      }));
       box.appendChild(title);
       const latest = document.createElement('div');
       latest.className = 'trend-latest';
@@ -159,9 +164,10 @@ export class Trend {
     this.schedule();
   }
 
-  setMarks(start, end) {
-    if (this.marks.start === start && this.marks.end === end) return;
-    this.marks = { start, end };
+  /// The change's start (its first firing), its planned end (start + horizon) and its end.
+  setMarks(start, end, planned = null) {
+    if (this.marks.start === start && this.marks.end === end && this.marks.planned === planned) return;
+    this.marks = { start, end, planned };
     this.schedule();
   }
 
@@ -214,7 +220,7 @@ export class Trend {
     ctx.fillStyle = '#222';
     ctx.lineWidth = 1 * devicePixelRatio;
     ctx.font = `${11 * devicePixelRatio}px sans-serif`;
-    for (const [name, t] of [['start', this.marks.start], ['end', this.marks.end]]) {
+    for (const [name, t] of [['start', this.marks.start], ['planned end', this.marks.planned], ['end', this.marks.end]]) {
       if (t == null) continue;
       const x = u.valToPos(t, 'x', true);
       ctx.beginPath();
