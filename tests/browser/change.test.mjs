@@ -151,6 +151,21 @@ test('a whole A → B change as the page tells it', { timeout: 240000 }, async (
   }), 3000);
   await page.screenshot({ path: path.join(ARTIFACTS, 'change-hand-over-1280.png') });
 
+  // The trends: the forecast of every level and pump (dotted, from the change's start), the
+  // start marked at the acknowledged start and the planned end 50 s later.
+  await until('the forecast is in the trends', async () => page.evaluate(() => {
+    const tr = window.gradeflow.trend;
+    return tr && ['x1', 'x2', 'x3', 'x4', 'u1', 'u2'].every((tag) => tr.predicted.some((p) => p.tag === tag && p.step === 'forecast'));
+  }), T);
+  const marks = await page.evaluate(() => window.gradeflow.trend.marks);
+  const cs = (await api('/runs')).runs.at(-1).change_started;
+  assert.ok(cs > (await api('/runs')).runs.at(-1).started, 'the change started when its start was acknowledged');
+  assert.equal(marks.start, cs);
+  assert.equal(marks.planned, cs + 50);
+  const fx1 = await page.evaluate(() => window.gradeflow.trend.predicted.find((p) => p.tag === 'x1' && p.step === 'forecast').points);
+  assert.ok(Math.abs(fx1.at(-1)[1] - 9) < 0.05, `the forecast ends at grade B's x1: ${fx1.at(-1)[1]}`);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'change-trends-1280.png'), fullPage: true });
+
   // The elapsed time says what was waiting.
   const elapsed = await byId('run-elapsed').textContent();
   assert.match(elapsed, /^(\d+ min \d\d|[\d.]+) s: (\d+ min \d\d|[\d.]+) s running of 50 s planned, (\d+ min \d\d|[\d.]+) s waiting for acknowledgement$/, elapsed);

@@ -129,7 +129,7 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   const spOwner = await apiGet(port, key, '/tags/LC1.sp');
   assert.match(spOwner.owner, /^chart:/, 'a running chart holds LC1.sp');
   const runId = spOwner.owner.slice('chart:'.length);
-  assert.match(await byId('faceplate-LC1').textContent(), new RegExp(`SP set by grade change ${runId} \\(`));
+  assert.match(await byId('faceplate-LC1').textContent(), new RegExp(`SP( and FF)? set by grade change ${runId} \\(`));
   await byId('fp-sp-input-LC1').fill('7.3');
   await byId('fp-sp-set-LC1').click();
   const fpMsg = byId('fp-msg-LC1');

@@ -87,6 +87,9 @@ async function refreshGrades() {
   }
 }
 
+// For tests and the console: what the trends show.
+Object.defineProperty(window.gradeflow, 'trend', { get: () => trend });
+
 function buildTrend() {
   if (!plant) return;
   const unitOf = (list, name) => (list.find((x) => x.name === name) || {}).unit || '';
@@ -937,8 +940,10 @@ function renderFaceplates(rebuild) {
       for (const i of fp.querySelectorAll('.fp-entry input')) i.value = '';
     }
     fp.dataset.ownerKey = ownerKey;
-    fp.querySelector('.fp-owner').textContent = [owner ? `SP set by ${ownerText(owner, live.runs)}` : '',
-      ffOwner ? `FF set by ${ownerText(ffOwner, live.runs)}` : ''].filter(Boolean).join('; ');
+    fp.querySelector('.fp-owner').textContent = owner && owner === ffOwner
+      ? `SP and FF set by ${ownerText(owner, live.runs)}`
+      : [owner ? `SP set by ${ownerText(owner, live.runs)}` : '',
+        ffOwner ? `FF set by ${ownerText(ffOwner, live.runs)}` : ''].filter(Boolean).join('; ');
     // The operator enters SP in automatic and OUT in manual; the other entry is locked.
     const toggle = fp.querySelector('.fp-toggle');
     toggle.textContent = auto ? 'to MAN…' : 'to AUTO…';
