@@ -312,10 +312,18 @@ std::string StepText(const ChartDef& def, const StepDef& s, const TagCatalog* ca
     }
     case StepKind::kFunctionTable: {
       if (s.table.empty()) return Say(catalog, s.tag) + " follows an empty table";
-      return Say(catalog, s.tag) + " follows a table " +
-             SayNumber(catalog, s.tag, FormatExact(s.table.front().value)) + " → " +
-             SayValue(catalog, s.tag, FormatExact(s.table.back().value)) + " over " +
-             SaySeconds(FormatExact(s.table.back().t));
+      // The ends, and the lowest or highest point when the table passes beyond them.
+      const double a = s.table.front().value, b = s.table.back().value;
+      double lo = a, hi = a;
+      for (const auto& p : s.table) lo = std::min(lo, p.value), hi = std::max(hi, p.value);
+      auto n = [&](double v) { return SayNumber(catalog, s.tag, FormatExact(v)); };
+      std::string via;
+      if (n(lo) != n(std::min(a, b))) via = "lowest " + SayValue(catalog, s.tag, FormatExact(lo));
+      if (n(hi) != n(std::max(a, b)))
+        via += (via.empty() ? "" : ", ") + std::string("highest ") + SayValue(catalog, s.tag, FormatExact(hi));
+      return Say(catalog, s.tag) + " follows a table " + n(a) + " → " +
+             SayValue(catalog, s.tag, FormatExact(b)) + " over " +
+             SaySeconds(FormatExact(s.table.back().t)) + (via.empty() ? "" : " (" + via + ")");
     }
     case StepKind::kMacro: {
       int steps = 0;
