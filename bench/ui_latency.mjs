@@ -35,17 +35,21 @@ const out = {};
 try {
   const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
   await loginOnPage(page, port, 'otto');
-  // Every change of a step's "active" class, with the wall clock (ms) it was seen at.
+  // Every change of a drawn step's "active" class, with the wall clock (ms) it was seen at; not
+  // those of a drawing just drawn (a level switch marks its active steps: no activation).
   await page.evaluate(() => {
     window.seen = [];
     new MutationObserver((list) => {
       const now = performance.timeOrigin + performance.now();
+      const drawn = new Set();
+      for (const m of list) if (m.type === 'childList') for (const n of m.addedNodes) drawn.add(n);
       for (const m of list) {
         const g = m.target;
-        if (m.type === 'attributes' && g.classList && g.classList.contains('step') && g.classList.contains('active') &&
-            !(m.oldValue || '').split(' ').includes('active')) window.seen.push({ id: g.dataset.id, at: now });
+        if (m.type !== 'attributes' || !g.classList || !g.classList.contains('step') || !g.classList.contains('active')) continue;
+        if ((m.oldValue || '').split(' ').includes('active') || drawn.has(g.ownerSVGElement)) continue;
+        window.seen.push({ id: g.dataset.id, at: now });
       }
-    }).observe(document.getElementById('chart-area'), { subtree: true, attributes: true, attributeFilter: ['class'], attributeOldValue: true });
+    }).observe(document.getElementById('chart-area'), { subtree: true, childList: true, attributes: true, attributeFilter: ['class'], attributeOldValue: true });
   });
   const loop = [];
   const pairs = [['A-B', 'B-A']];
@@ -60,13 +64,22 @@ try {
     const runs = (await api('/runs')).runs;
     const run = runs.at(-1);
     const ev = (await api(`/records/runs/${run.id}/events?limit=10000`)).events || [];
+    // Each activation with the first sighting of its step after it and before the step's next
+    // activation, each sighting used once; an activation not seen (its step on another level,
+    // or active for less than a publication) has none.
     const seen = await page.evaluate(() => window.seen);
-    for (const e of ev) {
-      if (e.type !== 'activation' || typeof e.wall !== 'number') continue;
+    const acts = ev.filter((e) => e.type === 'activation' && typeof e.wall === 'number');
+    const used = new Set();
+    acts.forEach((e, i) => {
       const wall = e.wall * 1000;
-      const hit = seen.find((s) => s.id === e.step && s.at >= wall - 5);
-      if (hit) loop.push(hit.at - wall);
-    }
+      const next = acts.slice(i + 1).find((o) => o.step === e.step);
+      const until = next ? next.wall * 1000 : Infinity;
+      const k = seen.findIndex((s, j) => !used.has(j) && s.id === e.step && s.at >= wall - 5 && s.at < until);
+      if (k >= 0) {
+        used.add(k);
+        loop.push(seen[k].at - wall);
+      }
+    });
     // Settle at the new grade before the next change.
     await sleep(2000);
   }
@@ -76,9 +89,10 @@ try {
   const load = [];
   for (let k = 0; k < reloads; k++) {
     await page.reload();
-    await page.waitForFunction(() => document.getElementById('connection').textContent === 'live' &&
-      document.querySelector('#chart-area svg, #chart-area .empty'), null, { timeout: 20000 });
-    load.push(await page.evaluate(() => performance.now()));
+    // The time is taken in the page, at the first animation frame the condition holds.
+    const at = await page.waitForFunction(() => (document.getElementById('connection').textContent === 'live' &&
+      document.querySelector('#chart-area svg, #chart-area .empty') ? performance.now() : false), null, { timeout: 20000, polling: 'raf' });
+    load.push(await at.jsonValue());
   }
   out.page_load_to_live = summary(load);
   out.plant_speed = 1;

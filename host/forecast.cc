@@ -72,6 +72,10 @@ Forecast RunForecast(const ForecastInput& in) {
     for (std::int64_t k = in.scan + 1;; ++k) {
       const double t = stepper.TimeOfScan(k);
       if (t > in.until + 1e-9) break;
+      if (in.cancel && in.cancel->load(std::memory_order_relaxed)) {
+        out.error = "cancelled";
+        break;
+      }
       if (!stepper.Begin(k)) {
         out.error = std::string("the model failed at t = ") + std::to_string(t) + " s: " +
                     stepper.failure();

@@ -12,6 +12,7 @@
 /// as they are. RunForecast builds its own plant and tag table and shares nothing: the host
 /// runs it on a thread of its own from a copy of the state taken in its scan.
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -36,6 +37,8 @@ struct ForecastInput {
   double until{0};       ///< plant time to stop at, if the run has not ended before
   std::vector<std::string> tags;  ///< the tags forecast (the plant's states and inputs)
   double every{1.0};              ///< seconds between the points kept
+  /// When set (by another thread), the forecast stops at its next scan with an error.
+  const std::atomic<bool>* cancel{nullptr};
 };
 
 struct Forecast {

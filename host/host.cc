@@ -411,12 +411,14 @@ void Host::StopField() {
 void Host::Stop() {
   if (!thread_.joinable()) {
     if (forecast_thread_.joinable()) forecast_thread_.join();
+    if (forecast_ready_.load()) TakeForecast();
     StopField();  // (after RunScans)
     return;
   }
   stop_ = true;
   thread_.join();
-  if (forecast_thread_.joinable()) forecast_thread_.join();
+  if (forecast_thread_.joinable()) forecast_thread_.join();  // a forecast finishes (milliseconds)
+  if (forecast_ready_.load()) TakeForecast();  // journalled below with its run
   StopField();
   // A clean stop saves the journal as the loop left it, so that a restart continues exactly.
   if (options_.recorder) {
@@ -884,7 +886,13 @@ void Host::DrainEvents(Run& run) {
 
 void Host::StartForecast(const Run& run) {
   if (!setup_.sim || !setup_.nominal) return;  // field I/O: no model state to start from
-  if (forecast_thread_.joinable()) forecast_thread_.join();  // the last one (milliseconds)
+  // One at a time: a forecast still running (of an earlier run) is cancelled; it stops at its
+  // next scan, so the join is short.
+  if (forecast_thread_.joinable()) {
+    forecast_cancel_ = true;
+    forecast_thread_.join();
+    forecast_cancel_ = false;
+  }
   ForecastInput in;
   in.plant = options_.plant;
   in.chart = run.instance->chart_ptr();
@@ -900,6 +908,7 @@ void Host::StartForecast(const Run& run) {
   in.until = now_ + 1.5 * horizon + 30;
   for (const auto& q : setup_.nominal->states()) in.tags.push_back(q.name);
   for (const auto& q : setup_.nominal->inputs()) in.tags.push_back(q.name);
+  in.cancel = &forecast_cancel_;
   forecast_thread_ = std::thread([this, id = run.id, in = std::move(in)] {
     Forecast f = RunForecast(in);
     {
@@ -924,7 +933,7 @@ void Host::TakeForecast() {
     if (r->id == id) run = r.get();
   if (!run) return;
   if (!f.error.empty()) {
-    AddEvent(Json{{"t", now_}, {"type", "forecast"}, {"error", f.error}}, id);
+    if (f.error != "cancelled") AddEvent(Json{{"t", now_}, {"type", "forecast"}, {"error", f.error}}, id);
     return;
   }
   auto tables = std::make_shared<std::vector<PredictedTable>>(*run->predicted);
@@ -1409,6 +1418,14 @@ bool Host::RestoreJournal(const Json& doc, std::vector<std::string>* notes, std:
 
     // Commit.
     runs_ = std::move(runs);
+    // A change that had begun without its forecast (stopped or lost before it was added) is
+    // forecast again, from where it is now, after the first scan.
+    for (const auto& r : runs_) {
+      if (!r->change_started) continue;
+      bool has = false;
+      for (const auto& p : *r->predicted) has = has || p.step == "forecast";
+      if (!has) forecast_due_ = r->id;
+    }
     alarms_.Restore(std::move(alarms), next_alarm);
     next_run_ = std::max(next_run_, next_run);
     scan_ = scan;

@@ -400,6 +400,7 @@ class Host {
   std::mutex forecast_mutex_;
   std::optional<std::pair<std::string, Forecast>> forecast_done_;  ///< run id, forecast
   std::atomic<bool> forecast_ready_{false};
+  std::atomic<bool> forecast_cancel_{false};  ///< stops the running forecast at its next scan
   std::string forecast_due_;  ///< the run whose forecast starts after this scan's DCS part
 };
 

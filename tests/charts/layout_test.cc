@@ -281,6 +281,19 @@ TEST(Layout, WordsRoundToTheTagsResolution) {
   EXPECT_EQ(StepOf(l, "R").text, "LC2.ff (u1) to 0.41 V, then ramp to 1.03 V over 14 s");
   EXPECT_EQ(StepOf(l, "Z").text, "ramp LC1.ff (u2) to 0 V over 9.9 s");
   EXPECT_EQ(StepOf(l, "F").text, "LC1.sp follows a table 7 → 9 cm over 50 s");
+  // A table that dips below its ends, or rises above them, says how far.
+  auto d = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="tables">
+<functiontable id="Dip" initial="true" tag="LC1.sp"><point t="0" value="7"/><point t="10" value="6.615"/><point t="50" value="9"/></functiontable>
+<transition id="T0" from="Dip" to="Over"/>
+<functiontable id="Over" tag="LC1.sp"><point t="0" value="12"/><point t="20" value="13.1234"/><point t="40" value="11.5"/><point t="50" value="12"/></functiontable>
+<transition id="T1" from="Over" to="Dip"/>
+</chart>)",
+                &cat);
+  ASSERT_TRUE(d);
+  const ChartLayout dl = LayoutChart(*d, {}, &cat);
+  EXPECT_EQ(StepOf(dl.levels[0], "Dip").text, "LC1.sp follows a table 7 → 9 cm over 50 s (lowest 6.62 cm)");
+  EXPECT_EQ(StepOf(dl.levels[0], "Over").text,
+            "LC1.sp follows a table 12 → 12 cm over 50 s (lowest 11.5 cm, highest 13.12 cm)");
 }
 
 TEST(Layout, ConditionTextHelpers) {

@@ -202,7 +202,10 @@ TEST(HostViews, AChangeIsForecastOnTheModelAndTheForecastIsWhatHappens) {
       if (p.step == "forecast" && p.tag == tag) return &p;
     return nullptr;
   };
-  for (int k = 0; k < 500; ++k) {  // up to 5 s of plant time: the forecast takes milliseconds
+  // The forecast takes milliseconds on its own thread: scans until it is there, for up to 20 s
+  // of wall time (sanitizers, a busy machine).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
     h->RunScans(1);
     run = h->snapshot()->runs.at(0);
     if (forecast("x1")) break;

@@ -47,6 +47,7 @@ let drawings = new Map(); // chart id → drawing (or {error})
 let shownChart = null; // chart id drawn
 let shownLevel = null; // macro id drawn
 let selectedLevel = ''; // chosen by the operator when not following
+let predictedAsked = 0; // number of the latest request for the run's predicted tables
 let shownFocus = null; // the element last brought into view in the drawing (following)
 let lastActiveKey = '';
 let lastRunKey = '';
@@ -1157,8 +1158,13 @@ live.addEventListener('change', (e) => {
   if (activeKey !== lastActiveKey) {
     lastActiveKey = activeKey;
     if (run && trend) {
+      // Only the answer to the latest request counts (answers may come out of order); a failed
+      // one is asked again at the next push.
+      const ask = ++predictedAsked;
       get(`/runs/${encodeURIComponent(run.id)}/trend?since=${live.time}`).then((r) => {
+        if (ask !== predictedAsked) return;
         if (r.ok && trend) trend.setPredicted(r.body.predicted);
+        else lastActiveKey = '';
       });
     }
   }
