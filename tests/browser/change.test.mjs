@@ -18,7 +18,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, until, startOnPage } from './harness.mjs';
+import { loginOnPage, until, startOnPage, openSession } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
@@ -38,23 +38,9 @@ function contrast(a, b) {
 }
 
 test('a whole A → B change as the page tells it', { timeout: 240000 }, async (t) => {
-  const library = path.join(src, 'library', 'quadtank');
-  const store = makeStore(GRADEFLOW, { otto: 'operator' }, library);
-  const port = await freePort();
-  const server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed: 10, extra: ['--grade', 'A'] });
-  let browser = null;
-  t.after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    await stopServer(server).catch(() => {});
-    fs.rmSync(store.dir, { recursive: true, force: true });
-  });
-  browser = await launchChromium(src);
-  const errors = [];
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  page.on('pageerror', (e) => errors.push(e.stack || e.message));
+  const { port, page, errors, api } = await openSession(t, src, GRADEFLOW, { viewport: { width: 1280, height: 800 } });
   const T = 20000;
   const byId = (id) => page.getByTestId(id);
-  const api = (p) => apiGet(port, store.key, p);
   const unrounded = /\d\.\d{4,}|\de-\d/;
 
   await loginOnPage(page, port, 'otto');

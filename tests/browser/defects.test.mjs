@@ -14,33 +14,19 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { freePort, makeStore, startServer, stopServer, apiGet, loginOnPage, launchChromium, sleep, until, startOnPage } from './harness.mjs';
+import { stopServer, loginOnPage, sleep, until, startOnPage, openSession } from './harness.mjs';
 
 const src = process.env.GRADEFLOW_SOURCE;
 const GRADEFLOW = process.env.GRADEFLOW;
 const ARTIFACTS = process.env.ARTIFACTS || fs.mkdtempSync(path.join(os.tmpdir(), 'gf-shots-'));
 
 test('an operator\'s choices, the grade, dialogs, faceplates and the lost connection', { timeout: 240000 }, async (t) => {
-  const library = path.join(src, 'library', 'quadtank');
-  const store = makeStore(GRADEFLOW, { otto: 'operator' }, library);
-  const port = await freePort();
-  const speed = 10;
-  let server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed, extra: ['--grade', 'A'] });
-  let browser = null;
-  t.after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    await stopServer(server).catch(() => {});
-    fs.rmSync(store.dir, { recursive: true, force: true });
-  });
-  browser = await launchChromium(src);
-  const errors = [];
+  const session = await openSession(t, src, GRADEFLOW);
+  const { port, page, errors, api } = session;
   const missing = [];
-  const page = await browser.newPage({ viewport: { width: 1600, height: 1200 } });
-  page.on('pageerror', (e) => errors.push(e.stack || e.message));
   page.on('response', (r) => { if (r.status() === 404) missing.push(r.url()); });
   const T = 20000;
   const byId = (id) => page.getByTestId(id);
-  const api = (p) => apiGet(port, store.key, p);
 
   await loginOnPage(page, port, 'otto');
   await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
@@ -102,7 +88,7 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
   await page.screenshot({ path: path.join(ARTIFACTS, 'defects-aborted-between-grades.png'), fullPage: true });
 
   // The connection is lost: every acting control is disabled; back, they are enabled again.
-  await stopServer(server);
+  await stopServer(session.server);
   await page.waitForFunction(() => document.getElementById('connection').classList.contains('lost'), null, { timeout: T });
   const enabled = await page.evaluate(() => [...document.querySelectorAll(
     '.commands button, #mode-chart, #alarms button, #faceplates button, #faceplates input, #library button, #library select, #manual button, #pending button')]
@@ -116,7 +102,7 @@ test('an operator\'s choices, the grade, dialogs, faceplates and the lost connec
     .filter((el) => !el.disabled).map((el) => el.outerHTML.slice(0, 80)));
   assert.deepEqual(again, [], 'still nothing that acts after the page renders again offline');
   await page.screenshot({ path: path.join(ARTIFACTS, 'defects-disconnected.png'), fullPage: true });
-  server = await startServer(GRADEFLOW, src, port, library, { store: store.db, speed, extra: ['--grade', 'A'] });
+  await session.restart();
   await page.waitForFunction(() => document.getElementById('connection').textContent.startsWith('live'), null, { timeout: T });
   await page.waitForSelector('[data-testid="fp-toggle-LC1"]:not([disabled])', { timeout: T });
   assert.equal(await page.locator('[data-offline]').count(), 0, 'every control disabled for the loss is back');

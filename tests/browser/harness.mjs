@@ -132,3 +132,31 @@ export async function startOnPage(page, chart, { mode = null, timeout = 20000 } 
   await page.locator('#dialog-ok').click();
   return said;
 }
+
+/// What most browser tests begin with: a records store with `users` and the library approved, a
+/// `gradeflow serve` at grade A (`speed`, `extra` options), Chromium with one page of
+/// `viewport` that collects page errors, all torn down after the test `t`. `restart()` starts
+/// the server again on the same port and store. Returns {library, store, port, server, browser,
+/// page, errors, api, restart}; `server` is the running one.
+export async function openSession(t, src, gradeflow, { users = { otto: 'operator' }, speed = 10, extra = ['--grade', 'A'],
+  viewport = { width: 1600, height: 1200 } } = {}) {
+  const library = path.join(src, 'library', 'quadtank');
+  const store = makeStore(gradeflow, users, library);
+  const port = await freePort();
+  const s = { library, store, port, server: null, browser: null, page: null, errors: [] };
+  s.restart = async () => {
+    s.server = await startServer(gradeflow, src, port, library, { store: store.db, speed, extra });
+    return s.server;
+  };
+  t.after(async () => {
+    if (s.browser) await s.browser.close().catch(() => {});
+    await stopServer(s.server).catch(() => {});
+    fs.rmSync(store.dir, { recursive: true, force: true });
+  });
+  await s.restart();
+  s.browser = await launchChromium(src);
+  s.page = await s.browser.newPage({ viewport });
+  s.page.on('pageerror', (e) => s.errors.push(e.stack || e.message));
+  s.api = (p) => apiGet(port, store.key, p);
+  return s;
+}

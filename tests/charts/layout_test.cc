@@ -38,6 +38,13 @@ std::shared_ptr<const Chart> LoadFile(const std::string& rel) {
   return c;
 }
 
+/// The top level of a chart's drawing with the words of `catalog` (empty when the chart does
+/// not load: Load has failed the test).
+LevelLayout TopLevel(std::string_view xml, const TagCatalog& catalog) {
+  auto c = Load(xml, &catalog);
+  return c ? LayoutChart(*c, {}, &catalog).levels[0] : LevelLayout{};
+}
+
 const StepBox& StepOf(const LevelLayout& l, std::string_view id) {
   for (const auto& s : l.steps)
     if (s.id == id) return s;
@@ -263,7 +270,7 @@ TEST(Layout, WordsRoundToTheTagsResolution) {
   cat.tags.push_back({"LC2.ff", ValueType::kReal, "V", false, "", ResolutionFor(0, 10, false), "u1"});
   cat.tags.push_back({"LC1.sp", ValueType::kReal, "cm", false, "", ResolutionFor(0, 20, false), ""});
   cat.tags.push_back({"LC1.ff", ValueType::kReal, "V", false, "", ResolutionFor(0, 10, false), "u2"});
-  auto c = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="words">
+  const LevelLayout l = TopLevel(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="words">
 <step id="S0" initial="true"><action qualifier="S">LC1.ff = 3.024674834878635; LC1.sp = 9</action></step>
 <transition id="T0" from="S0" to="R"/>
 <ramp id="R" tag="LC2.ff" target="1.0332974117397025" duration="14.226547247956056"><action qualifier="S">LC2.ff = 0.4090655889067787</action></ramp>
@@ -273,26 +280,23 @@ TEST(Layout, WordsRoundToTheTagsResolution) {
 <functiontable id="F" tag="LC1.sp"><point t="0" value="7"/><point t="50.000001" value="9.0000004"/></functiontable>
 <transition id="T3" from="F" to="S0"/>
 </chart>)",
-                &cat);
-  ASSERT_TRUE(c);
-  const ChartLayout lay = LayoutChart(*c, {}, &cat);
-  const LevelLayout& l = lay.levels[0];
+                                 cat);
+  ASSERT_FALSE(l.steps.empty());
   EXPECT_EQ(StepOf(l, "S0").text, "set LC1.ff (u2) to 3.02 V, LC1.sp to 9 cm");
   EXPECT_EQ(StepOf(l, "R").text, "LC2.ff (u1) to 0.41 V, then ramp to 1.03 V over 14 s");
   EXPECT_EQ(StepOf(l, "Z").text, "ramp LC1.ff (u2) to 0 V over 9.9 s");
   EXPECT_EQ(StepOf(l, "F").text, "LC1.sp follows a table 7 → 9 cm over 50 s");
   // A table that dips below its ends, or rises above them, says how far.
-  auto d = Load(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="tables">
+  const LevelLayout d = TopLevel(R"(<chart xmlns="urn:gradeflow:chart:1" version="1.0" name="tables">
 <functiontable id="Dip" initial="true" tag="LC1.sp"><point t="0" value="7"/><point t="10" value="6.615"/><point t="50" value="9"/></functiontable>
 <transition id="T0" from="Dip" to="Over"/>
 <functiontable id="Over" tag="LC1.sp"><point t="0" value="12"/><point t="20" value="13.1234"/><point t="40" value="11.5"/><point t="50" value="12"/></functiontable>
 <transition id="T1" from="Over" to="Dip"/>
 </chart>)",
-                &cat);
-  ASSERT_TRUE(d);
-  const ChartLayout dl = LayoutChart(*d, {}, &cat);
-  EXPECT_EQ(StepOf(dl.levels[0], "Dip").text, "LC1.sp follows a table 7 → 9 cm over 50 s (lowest 6.62 cm)");
-  EXPECT_EQ(StepOf(dl.levels[0], "Over").text,
+                                 cat);
+  ASSERT_FALSE(d.steps.empty());
+  EXPECT_EQ(StepOf(d, "Dip").text, "LC1.sp follows a table 7 → 9 cm over 50 s (lowest 6.62 cm)");
+  EXPECT_EQ(StepOf(d, "Over").text,
             "LC1.sp follows a table 12 → 12 cm over 50 s (lowest 11.5 cm, highest 13.12 cm)");
 }
 
