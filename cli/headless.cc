@@ -110,6 +110,11 @@ std::string FormatEvent(const Instance& in, const Event& e) {
                                              (j.at("on").get<bool>() ? " on" : " off")) +
              ": " + j.at("reason").get<std::string>();
     }
+    case EventType::kBreak:
+      if (e.code == 0) return s + "breakpoint  held before " + tr(e.element) + " fires";
+      if (e.code == 1) return s + "breakpoint  held at " + step(e.element);
+      return s + "breakpoint  advanced " + std::to_string(e.seq) + (e.seq == 1 ? " scan" : " scans") +
+             ": held";
     case EventType::kError: return s + "error       " + e.text;
     case EventType::kTakeover: return s + "takeover    " + e.text + ": " + e.detail;
     case EventType::kQuality:

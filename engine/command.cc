@@ -19,6 +19,8 @@ const char* CommandName(CommandKind k) {
     case CommandKind::kStep: return "step";
     case CommandKind::kMode: return "mode";
     case CommandKind::kSet: return "set";
+    case CommandKind::kBreak: return "break";
+    case CommandKind::kAdvance: return "advance";
   }
   return "?";
 }
@@ -26,7 +28,7 @@ const char* CommandName(CommandKind k) {
 namespace {
 
 std::optional<CommandKind> KindFromName(std::string_view s) {
-  for (int k = 0; k <= static_cast<int>(CommandKind::kSet); ++k) {
+  for (int k = 0; k <= static_cast<int>(CommandKind::kAdvance); ++k) {
     auto kind = static_cast<CommandKind>(k);
     if (s == CommandName(kind)) return kind;
   }
@@ -50,13 +52,14 @@ std::optional<Command> ParseCommand(std::string_view text, std::string* error) {
   }
   if (!j.contains("cmd") || !j["cmd"].is_string()) {
     *error = "field \"cmd\" (string) is required: one of start, hold, resume, stop, abort, reset, "
-             "acknowledge, fire, step, mode, set";
+             "acknowledge, fire, step, mode, set, break, advance";
     return std::nullopt;
   }
   auto kind = KindFromName(j["cmd"].get<std::string>());
   if (!kind) {
     *error = "unknown command \"" + j["cmd"].get<std::string>() +
-             "\": one of start, hold, resume, stop, abort, reset, acknowledge, fire, step, mode, set";
+             "\": one of start, hold, resume, stop, abort, reset, acknowledge, fire, step, mode, set, "
+             "break, advance";
     return std::nullopt;
   }
   Command c;
@@ -156,6 +159,26 @@ std::optional<Command> ParseCommand(std::string_view text, std::string* error) {
         return std::nullopt;
       }
       break;
+    case CommandKind::kBreak: {
+      if (!str("transition", &c.transition, false) || !str("step", &c.step, false) ||
+          !boolean("on", &c.on, false))
+        return std::nullopt;
+      if (c.transition.empty() == c.step.empty()) {
+        *error = "break names exactly one of \"transition\" or \"step\"";
+        return std::nullopt;
+      }
+      break;
+    }
+    case CommandKind::kAdvance: {
+      std::optional<std::int64_t> n;
+      if (!integer("scans", &n)) return std::nullopt;
+      if (n && *n > 100000) {
+        *error = "field \"scans\" must be at most 100000";
+        return std::nullopt;
+      }
+      c.scans = n.value_or(1);
+      break;
+    }
     default:
       break;
   }
@@ -196,6 +219,14 @@ std::string CommandToJson(const Command& c) {
       j["tag"] = c.tag;
       j["value"] = c.value;
       if (c.takeover) j["takeover"] = true;
+      break;
+    case CommandKind::kBreak:
+      if (!c.transition.empty()) j["transition"] = c.transition;
+      if (!c.step.empty()) j["step"] = c.step;
+      j["on"] = c.on;
+      break;
+    case CommandKind::kAdvance:
+      if (c.scans != 1) j["scans"] = c.scans;
       break;
     default: break;
   }

@@ -24,6 +24,8 @@ enum class CommandKind : std::uint8_t {
   kStep,         ///< manual: switch a step on or off
   kMode,         ///< change the mode of the instance or of one macro step
   kSet,          ///< write a tag
+  kBreak,        ///< set or clear a breakpoint on a step or a transition
+  kAdvance,      ///< held: run the next scan(s), then hold again
 };
 const char* CommandName(CommandKind k);
 
@@ -32,9 +34,9 @@ struct Command {
   std::optional<double> at;          ///< script time (s); absent: at once
   std::optional<std::int64_t> request;  ///< acknowledge: request sequence number
   std::optional<std::int64_t> alarm;    ///< acknowledge: alarm sequence number
-  std::string transition;            ///< fire
-  std::string step;                  ///< step on/off
-  bool on{true};                     ///< step
+  std::string transition;            ///< fire, break
+  std::string step;                  ///< step on/off, break
+  bool on{true};                     ///< step, break
   charts::Mode mode{charts::Mode::kAuto};  ///< mode
   std::string macro;                 ///< mode: macro step whose mode is set ("" = the instance)
   bool clear{false};                 ///< mode with macro: remove the override instead
@@ -42,6 +44,7 @@ struct Command {
   std::string tag;                   ///< set
   double value{0};                   ///< set
   bool takeover{false};              ///< set: take over a tag that a chart owns
+  std::int64_t scans{1};             ///< advance: how many scans
   std::string user;                  ///< who (audit)
   std::string reason;                ///< why (audit)
 };

@@ -53,6 +53,7 @@ const char* EventTypeName(EventType t) {
     case EventType::kTakeover: return "takeover";
     case EventType::kQuality: return "quality";
     case EventType::kLapsed: return "lapse";
+    case EventType::kBreak: return "breakpoint";
   }
   return "?";
 }
@@ -137,10 +138,14 @@ Instance::Instance(std::shared_ptr<const Chart> chart, tags::TagTable* table, Op
   n_toucher_.assign(L.x_begin, kNone);
   n_dirty_.reserve(L.x_begin);
   q_changed_.assign(c.iec_actions().size(), 0);
+  scan_image_.reserve(L.size);
   marked_.reserve(c.num_transitions());
   fire_.reserve(c.num_transitions());
   events_.reserve(options_.event_capacity);
   state_.macro_mode.assign(ns, 0);
+  state_.break_step.assign(ns, 0);
+  state_.break_transition.assign(c.num_transitions(), 0);
+  state_.held_back.reserve(c.num_transitions());
   ResetState();
   state_.run_state = RunState::kIdle;
 }
@@ -184,6 +189,11 @@ void Instance::ResetState() {
   s.error = false;
   s.quality_blocked.assign(c.num_transitions(), 0);
   s.actions.assign(c.iec_actions().size(), ActionControl{});
+  s.paused_transition = kNone;
+  s.paused_step = kNone;
+  s.held_back.clear();
+  s.advance = 0;
+  s.pass_breaks = false;
 }
 
 void Instance::Restore(const InstanceState& st) {
@@ -219,7 +229,22 @@ void Instance::Restore(const InstanceState& st) {
               (c.step(static_cast<Index>(i)).table.empty() ||
                U(st.table_cursor[i]) < c.step(static_cast<Index>(i)).table.size()),
           "table cursors");
+  check(st.break_step.empty() || st.break_step.size() == ns, "step breakpoints");
+  check(st.break_transition.empty() || st.break_transition.size() == c.num_transitions(),
+        "transition breakpoints");
+  check(st.paused_step == kNone || (st.paused_step >= 0 && U(st.paused_step) < ns), "paused step");
+  check(st.paused_transition == kNone ||
+            (st.paused_transition >= 0 && U(st.paused_transition) < c.num_transitions()),
+        "paused transition");
+  for (Index t : st.held_back) check(t >= 0 && U(t) < c.num_transitions(), "held-back firings");
+  check(st.advance >= 0, "scans to advance");
   state_ = st;
+  // A state saved before breakpoints existed has none.
+  if (state_.break_step.empty()) state_.break_step.assign(ns, 0);
+  if (state_.break_transition.empty()) state_.break_transition.assign(c.num_transitions(), 0);
+  state_.held_back.reserve(c.num_transitions());
+  CountBreakpoints();
+  advanced_ = state_.advance;
   state_.active_list.reserve(ns);
   state_.requests.reserve(c.num_transitions());
   for (std::uint32_t slot : dirty_) dirty_stamp_[slot] = -1;
@@ -914,8 +939,21 @@ ScanResult Instance::Scan(double now) noexcept {
   if (!(dt > 0)) dt = 0;
   s.clock = now;
   event_time_ = now;
-  if (s.run_state != RunState::kRunning) return r;
+  // Held with scans to advance: this scan runs as if running, and the run stays held.
+  const bool advancing = s.run_state == RunState::kHeld && s.advance > 0;
+  if (s.run_state != RunState::kRunning && !advancing) return r;
   r.ran = true;
+  if (advancing) {
+    --s.advance;
+    s.paused_transition = kNone;
+    s.paused_step = kNone;
+    s.held_back.clear();
+  }
+  // The first scan after a resume or an advance fires past transition breakpoints: the firing a
+  // breakpoint held back happens (when its condition is still true).
+  const bool check_breaks = !s.pass_breaks && any_break_transition_;
+  s.pass_breaks = false;
+  bool hit = false;
   const std::size_t events_before = events_.size();
   ++stamp_;
   if (s.initialise) {
@@ -925,6 +963,12 @@ ScanResult Instance::Scan(double now) noexcept {
   } else {
     s.chart_time = SnapTime(s.chart_time + dt);
     ReadInputs();
+    // While breakpoints are set or the run advances, keep the image the conditions are
+    // evaluated on, so a display can say why what fired fired (scan_image()).
+    if (advancing || any_break_transition_ || any_break_step_) {
+      scan_image_.assign(s.slots.begin(), s.slots.end());
+      traced_scan_ = s.scan;
+    }
     Supervise();
     // Requests of transitions that left semi-automatic mode are withdrawn before anything can
     // fire them (in auto they then fire when true; in manual on the operator's command).
@@ -940,6 +984,10 @@ ScanResult Instance::Scan(double now) noexcept {
     for (;;) {
       Mark();
       Resolve();
+      if (check_breaks && !fire_.empty() && HoldAtBreakpoint()) {
+        hit = true;
+        break;
+      }
       if (!forced_now_.empty()) ReportLostFirings();
       if (fire_.empty()) break;
       if (iterations == chart_->options().max_iterations) {
@@ -998,6 +1046,16 @@ ScanResult Instance::Scan(double now) noexcept {
     if (events_[k].type == EventType::kDeactivated || events_[k].type == EventType::kAborted)
       ++r.deactivated;
   }
+  // A step breakpoint holds the run at the end of the scan that activated its step.
+  if (!hit && any_break_step_ && !r.error)
+    for (std::size_t k = events_before; k < events_.size(); ++k)
+      if (events_[k].type == EventType::kActivated && s.break_step[U(events_[k].element)] &&
+          s.active[U(events_[k].element)]) {
+        s.paused_step = events_[k].element;
+        hit = true;
+        Emit(EventType::kBreak, s.paused_step, kNone, 0, 0, 1);
+        break;
+      }
   if (r.error) {
     SetRunState(RunState::kHeld);
   } else if (Completed()) {
@@ -1015,21 +1073,48 @@ ScanResult Instance::Scan(double now) noexcept {
     WithdrawAll(WithdrawReason::kCompleted);
     SetRunState(RunState::kComplete);
     r.completed = true;
+  } else if (hit) {
+    s.advance = 0;
+    if (s.run_state == RunState::kRunning) SetRunState(RunState::kHeld);
+  } else if (advancing && s.advance == 0) {
+    Emit(EventType::kBreak, kNone, kNone, advanced_, 0, 2);
   }
+  if (s.run_state != RunState::kHeld || s.advance == 0) advanced_ = 0;
   return r;
+}
+
+bool Instance::HoldAtBreakpoint() {
+  auto& s = state_;
+  Index at = kNone;
+  for (Index ti : fire_)
+    if (s.break_transition[U(ti)]) {
+      at = ti;
+      break;
+    }
+  if (at == kNone) return false;
+  // Nothing of this pass fires. The operator firings marked in it stay queued for the scan
+  // after the resume; the rest of the scan runs as a scan without firings.
+  s.paused_transition = at;
+  s.held_back.assign(fire_.begin(), fire_.end());
+  for (Index ti : forced_now_) s.forced_fire.push_back(ti);
+  forced_now_.clear();
+  fire_.clear();
+  Emit(EventType::kBreak, at, kNone, 0, 0, 0);
+  return true;
 }
 
 // ---- Commands ---------------------------------------------------------------------------------
 
 std::vector<std::string> Instance::ValidCommands() const {
   switch (state_.run_state) {
-    case RunState::kIdle: return {"start", "abort", "mode", "set"};
+    case RunState::kIdle: return {"start", "abort", "mode", "set", "break"};
     case RunState::kRunning:
-      return {"hold", "stop", "abort", "acknowledge", "fire", "step", "mode", "set"};
-    case RunState::kHeld: return {"resume", "stop", "abort", "acknowledge", "mode", "set"};
+      return {"hold", "stop", "abort", "acknowledge", "fire", "step", "mode", "set", "break"};
+    case RunState::kHeld:
+      return {"resume", "stop", "abort", "acknowledge", "mode", "set", "break", "advance"};
     case RunState::kComplete:
     case RunState::kStopped:
-    case RunState::kAborted: return {"reset", "set"};
+    case RunState::kAborted: return {"reset", "set", "break"};
   }
   return {};
 }
@@ -1258,6 +1343,11 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
       break;
     case CommandKind::kResume:
       Accept(a);
+      s.paused_transition = kNone;
+      s.paused_step = kNone;
+      s.held_back.clear();
+      s.advance = 0;
+      s.pass_breaks = true;
       SetRunState(RunState::kRunning);
       break;
     case CommandKind::kStop:
@@ -1284,6 +1374,18 @@ CommandResult Instance::Apply(const Command& cmd, std::optional<double> now) {
     case CommandKind::kStep: ApplyStep(a); break;
     case CommandKind::kMode: ApplyMode(a); break;
     case CommandKind::kSet: ApplySet(a); break;
+    case CommandKind::kBreak: ApplyBreak(a); break;
+    case CommandKind::kAdvance:
+      if (s.advance > 0) {
+        Refuse(a, "the run is already advancing: " + std::to_string(s.advance) +
+                      (s.advance == 1 ? " scan" : " scans") + " to go");
+        break;
+      }
+      Accept(a);
+      s.advance = a.cmd.scans;
+      advanced_ = a.cmd.scans;
+      s.pass_breaks = true;
+      break;
   }
   return std::move(a.res);
 }
@@ -1398,6 +1500,31 @@ void Instance::ApplyStep(Applying& a) {
                            " at the next scan");
   Accept(a);
   s.forced_step.emplace_back(si, on);
+}
+
+void Instance::ApplyBreak(Applying& a) {
+  const Chart& c = *chart_;
+  auto& s = state_;
+  const std::uint8_t on = a.cmd.on ? 1 : 0;
+  if (!a.cmd.transition.empty()) {
+    const Index ti = c.FindTransition(a.cmd.transition);
+    if (ti == kNone) return Refuse(a, "unknown transition '" + a.cmd.transition + "'");
+    Accept(a);
+    s.break_transition[U(ti)] = on;
+  } else {
+    const Index si = c.FindStep(a.cmd.step);
+    if (si == kNone) return Refuse(a, "unknown step '" + a.cmd.step + "'");
+    Accept(a);
+    s.break_step[U(si)] = on;
+  }
+  CountBreakpoints();
+}
+
+void Instance::CountBreakpoints() {
+  const auto& s = state_;
+  any_break_step_ = std::find(s.break_step.begin(), s.break_step.end(), 1) != s.break_step.end();
+  any_break_transition_ =
+      std::find(s.break_transition.begin(), s.break_transition.end(), 1) != s.break_transition.end();
 }
 
 void Instance::ApplyMode(Applying& a) {

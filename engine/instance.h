@@ -48,6 +48,9 @@ enum class EventType : std::uint8_t {
   kLapsed,        ///< an accepted fire or step command ended without taking effect (element:
                   ///< transition or step; seq: CommandKind; code: LapseReason; other: the
                   ///< transition that took precedence; value: 1 step on, 0 step off)
+  kBreak,         ///< a breakpoint held the run (element: the transition about to fire, code 0,
+                  ///< or the step just activated, code 1), or an advance ended (code 2,
+                  ///< seq: the scans advanced)
 };
 const char* EventTypeName(EventType t);
 
@@ -174,6 +177,14 @@ struct InstanceState {
   bool error{false};                    ///< a runtime error stopped the evolution
   std::vector<std::uint8_t> quality_blocked;  ///< per transition: held back by a bad tag
   std::vector<ActionControl> actions;   ///< IEC charts: per action control (else empty)
+  /// Breakpoints (docs/semantics.md "Breakpoints and single scans"), per step and per
+  /// transition: 1 set. They are the engineer's, not the run's: a reset keeps them.
+  std::vector<std::uint8_t> break_step, break_transition;
+  Index paused_transition{kNone};  ///< the breakpoint transition the run is held before
+  Index paused_step{kNone};        ///< the breakpoint step the run is held at
+  std::vector<Index> held_back;    ///< the firings the breakpoint held back (sorted)
+  std::int64_t advance{0};         ///< held: scans still to run before holding again
+  bool pass_breaks{false};         ///< the next scan fires past transition breakpoints
 
   bool operator==(const InstanceState&) const = default;
 };
@@ -262,6 +273,12 @@ class Instance {
   /// Commands valid in the present run state.
   std::vector<std::string> ValidCommands() const;
 
+  /// The tag image and step times of scan traced_scan() as its conditions saw them (after
+  /// reading inputs). Kept only for scans that run while a breakpoint is set or the run
+  /// advances; traced_scan() is -1 before the first.
+  const std::vector<double>& scan_image() const { return scan_image_; }
+  std::int64_t traced_scan() const { return traced_scan_; }
+
  private:
   // Scan phases.
   void ReadInputs();
@@ -300,6 +317,11 @@ class Instance {
   void ApplyStep(Applying& a);
   void ApplyMode(Applying& a);
   void ApplySet(Applying& a);
+  void ApplyBreak(Applying& a);
+  /// Caches whether any breakpoint is set (the scan checks them only then).
+  void CountBreakpoints();
+  /// A transition of fire_ has a breakpoint: holds this pass's firings back and says so.
+  bool HoldAtBreakpoint();
   /// After a mode change: queued firings and step switches no longer in manual mode lapse.
   void CancelQueuedOutsideManual();
   /// After a mode change: the active elements that left manual mode write their values now.
@@ -354,6 +376,10 @@ class Instance {
   std::vector<std::uint8_t> bad_;           ///< per tag: bad quality at this scan's read
   std::vector<std::uint8_t> q_changed_;     ///< per IEC action: Q changed in this evaluation
   bool any_bad_{false};
+  bool any_break_step_{false}, any_break_transition_{false};
+  std::int64_t advanced_{0};  ///< the scans of the advance under way (for its closing event)
+  std::vector<double> scan_image_;
+  std::int64_t traced_scan_{-1};
   std::int64_t stamp_{0};
   double event_time_{0};  ///< time stamped on events and writes: the scan's or the command's
 };

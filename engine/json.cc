@@ -1,5 +1,6 @@
 #include "engine/json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -202,6 +203,11 @@ ordered_json EventToJson(const Instance& instance, const Event& e) {
       j["reason"] = reason;
       break;
     }
+    case EventType::kBreak:
+      if (e.code == 0) j["transition"] = transition(e.element);
+      if (e.code == 1) j["step"] = step(e.element);
+      if (e.code == 2) j["advanced"] = e.seq;
+      break;
     case EventType::kError:
       j["message"] = e.text;
       break;
@@ -262,6 +268,14 @@ json StateToJson(const InstanceState& s) {
   j["forced_step"] = fs;
   j["error"] = s.error;
   j["quality_blocked"] = s.quality_blocked;
+  // Breakpoints (absent in states written before they existed).
+  j["break_step"] = s.break_step;
+  j["break_transition"] = s.break_transition;
+  j["paused_transition"] = s.paused_transition;
+  j["paused_step"] = s.paused_step;
+  j["held_back"] = s.held_back;
+  j["advance"] = s.advance;
+  j["pass_breaks"] = s.pass_breaks;
   // IEC action controls (absent in states of charts without them, and in older states).
   if (!s.actions.empty()) {
     json acs = json::array();
@@ -335,6 +349,15 @@ InstanceState StateFromJson(const json& j) {
   }
   s.error = ReadB(j, "error");
   s.quality_blocked = ReadIV<std::uint8_t>(j, "quality_blocked");
+  if (j.contains("break_step")) {
+    s.break_step = ReadIV<std::uint8_t>(j, "break_step");
+    s.break_transition = ReadIV<std::uint8_t>(j, "break_transition");
+    s.paused_transition = static_cast<Index>(ReadI(j, "paused_transition"));
+    s.paused_step = static_cast<Index>(ReadI(j, "paused_step"));
+    s.held_back = ReadIV<Index>(j, "held_back");
+    s.advance = ReadI(j, "advance");
+    s.pass_breaks = ReadB(j, "pass_breaks");
+  }
   if (j.contains("actions")) {
     const json& acs = j.at("actions");
     if (!acs.is_array()) throw std::invalid_argument("state field 'actions' is not an array");
@@ -406,6 +429,17 @@ ordered_json ViewToJson(const InstanceView& v) {
   ordered_json vars = ordered_json::object();
   for (const auto& [name, value] : v.variables) vars[name] = D(value);
   j["variables"] = vars;
+  j["breakpoints"] = {{"steps", v.break_steps}, {"transitions", v.break_transitions}};
+  if (!v.paused_transition.empty() || !v.paused_step.empty()) {
+    ordered_json p;
+    if (!v.paused_transition.empty()) p["transition"] = v.paused_transition;
+    if (!v.paused_step.empty()) p["step"] = v.paused_step;
+    p["held_back"] = v.held_back;
+    j["paused"] = p;
+  } else {
+    j["paused"] = nullptr;
+  }
+  j["advance"] = v.advance;
   return j;
 }
 

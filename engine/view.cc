@@ -37,6 +37,14 @@ InstanceView View(const Instance& in) {
   const auto& L = c.layout();
   for (std::size_t i = 0; i < c.def().variables.size(); ++i)
     v.variables.emplace_back(c.def().variables[i].name, s.slots[L.variables_begin + i]);
+  for (std::size_t i = 0; i < s.break_step.size(); ++i)
+    if (s.break_step[i]) v.break_steps.push_back(c.step_id(static_cast<Index>(i)));
+  for (std::size_t i = 0; i < s.break_transition.size(); ++i)
+    if (s.break_transition[i]) v.break_transitions.push_back(c.transition_id(static_cast<Index>(i)));
+  if (s.paused_transition != kNone) v.paused_transition = c.transition_id(s.paused_transition);
+  if (s.paused_step != kNone) v.paused_step = c.step_id(s.paused_step);
+  for (Index t : s.held_back) v.held_back.push_back(c.transition_id(t));
+  v.advance = s.advance;
   return v;
 }
 

@@ -58,6 +58,13 @@ struct InstanceView {
   std::vector<StepAlarmView> alarms;
   std::vector<SuggestionView> suggestions;
   std::vector<std::pair<std::string, double>> variables;  ///< in declaration order
+  /// Breakpoints set (step and transition ids, in document order).
+  std::vector<std::string> break_steps, break_transitions;
+  /// Held by a breakpoint: the transition about to fire, or the step just activated ("" if not),
+  /// and the firings it held back.
+  std::string paused_transition, paused_step;
+  std::vector<std::string> held_back;
+  std::int64_t advance{0};  ///< held: scans still to advance
   bool operator==(const InstanceView&) const = default;
 };
 

@@ -716,7 +716,13 @@ Reply Host::Command(const Request& r) {
     return Refused(Outcome::kInvalid, "field 'transition': no transition '" + cmd.transition +
                                           "' in chart '" + run->chart_id + "'",
                    "transition");
-  if (cmd.kind == CommandKind::kStep && c.FindStep(cmd.step) == charts::kNone)
+  if (cmd.kind == CommandKind::kBreak && !cmd.transition.empty() &&
+      c.FindTransition(cmd.transition) == charts::kNone)
+    return Refused(Outcome::kInvalid, "field 'transition': no transition '" + cmd.transition +
+                                          "' in chart '" + run->chart_id + "'",
+                   "transition");
+  if ((cmd.kind == CommandKind::kStep || (cmd.kind == CommandKind::kBreak && !cmd.step.empty())) &&
+      c.FindStep(cmd.step) == charts::kNone)
     return Refused(Outcome::kInvalid, "field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step");
   if (cmd.kind == CommandKind::kMode && !cmd.macro.empty()) {
     const charts::Index m = c.FindStep(cmd.macro);

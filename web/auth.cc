@@ -30,6 +30,8 @@ const std::vector<Permission>& Permissions() {
       {"command.mode", Role::kOperator, "changing a mode"},
       {"command.set", Role::kOperator, "writing a tag"},
       {"command.step", Role::kEngineer, "forcing a step", false, true},
+      {"command.break", Role::kEngineer, "setting a breakpoint"},
+      {"command.advance", Role::kEngineer, "advancing a held run by single scans"},
       {"tag.write", Role::kOperator, "writing a tag"},
       {"tag.takeover", Role::kOperator, "taking over a tag from a chart", true},
       {"loop.write", Role::kOperator, "changing a loop"},

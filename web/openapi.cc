@@ -109,7 +109,7 @@ const Json& OpenApi() {
                                                    {"transition", "value", "parts"}, false))}},
                          {"id", "chart", "run_state", "mode", "valid_commands"}, false);
     schemas["Command"] = Obj(
-        {{"cmd", Enum({"start", "hold", "resume", "stop", "abort", "reset", "acknowledge", "fire", "step", "mode", "set"})},
+        {{"cmd", Enum({"start", "hold", "resume", "stop", "abort", "reset", "acknowledge", "fire", "step", "mode", "set", "break", "advance"})},
          {"request", T("integer")}, {"alarm", T("integer")}, {"transition", T("string")}, {"step", T("string")},
          {"on", T("boolean")}, {"mode", Enum({"auto", "semi", "manual"})}, {"macro", T("string")},
          {"clear", T("boolean")}, {"confirm", T("boolean")}, {"tag", T("string")}, {"value", T("number")},

@@ -111,7 +111,7 @@ TEST(Instance, RefusedCommandChangesNothing) {
   EXPECT_EQ(r.status, engine::CommandResult::Status::kRefused);
   EXPECT_NE(r.message.find("'idle'"), std::string::npos);
   EXPECT_NE(r.message.find("valid: start"), std::string::npos);
-  EXPECT_EQ(r.valid, (std::vector<std::string>{"start", "abort", "mode", "set"}));
+  EXPECT_EQ(r.valid, (std::vector<std::string>{"start", "abort", "mode", "set", "break"}));
   EXPECT_EQ(in.state(), before);
   ASSERT_EQ(in.events().size(), 1u);
   EXPECT_EQ(in.events()[0].type, engine::EventType::kRefused);
@@ -408,6 +408,158 @@ TEST(DottedTags, DcsTagNamesReadAndWriteInExpressions) {
   EXPECT_FALSE(bad);
   ASSERT_FALSE(problems.empty());
   EXPECT_NE(problems[0].message.find("unknown tag 'LC2.sp'"), std::string::npos) << problems[0].ToString();
+}
+
+// ---- Breakpoints and single scans (docs/semantics.md "Breakpoints and single scans") ----
+
+std::shared_ptr<const charts::Chart> BreakChart() {
+  return Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="T1" from="S0" to="S1" condition="a"/>
+    <step id="S1"><action qualifier="S">u = 1</action></step>
+    <transition id="T2" from="S1" to="S2" condition="S1.t &gt;= 0.05"/>
+    <step id="S2" final="true"><action qualifier="S">u = 2</action></step>)");
+}
+
+std::vector<engine::EventType> Types(const Instance& in) {
+  std::vector<engine::EventType> t;
+  for (const auto& e : in.events()) t.push_back(e.type);
+  return t;
+}
+
+bool Active(const Instance& in, const char* step) {
+  return in.state().active[static_cast<std::size_t>(in.chart().FindStep(step))] != 0;
+}
+
+TEST(Breakpoints, ATransitionBreakpointHoldsTheRunBeforeItFiresAndResumeFiresIt) {
+  auto chart = BreakChart();
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"break","transition":"T1"})")).accepted());
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.Scan(0);
+  in.Scan(0.01);
+  EXPECT_EQ(in.state().run_state, engine::RunState::kRunning);  // T1 is false: nothing to stop
+  table.Write(*table.Find("a"), 1, 0, "test");
+  in.ClearEvents();
+  in.Scan(0.02);
+  // Held before the firing: S0 still active, S1 not, the firing held back and said.
+  EXPECT_EQ(in.state().run_state, engine::RunState::kHeld);
+  EXPECT_TRUE(Active(in, "S0"));
+  EXPECT_FALSE(Active(in, "S1"));
+  EXPECT_EQ(in.state().paused_transition, chart->FindTransition("T1"));
+  EXPECT_EQ(in.state().held_back, (std::vector<charts::Index>{chart->FindTransition("T1")}));
+  EXPECT_EQ(Types(in), (std::vector<engine::EventType>{engine::EventType::kBreak,
+                                                        engine::EventType::kRunState}));
+  EXPECT_EQ(engine::EventToJson(in, in.events()[0]).at("transition"), "T1");
+  const auto view = engine::View(in);
+  EXPECT_EQ(view.paused_transition, "T1");
+  EXPECT_EQ(view.break_transitions, std::vector<std::string>{"T1"});
+  // Held: later scans do nothing, however long.
+  for (int k = 3; k < 20; ++k) in.Scan(0.01 * k);
+  EXPECT_TRUE(Active(in, "S0"));
+  EXPECT_EQ(in.state().chart_time, 0.02);
+  // The state with its breakpoint survives a save and a restore.
+  auto back = engine::StateFromJson(nlohmann::json::parse(engine::StateToJson(in.state()).dump()));
+  EXPECT_EQ(back, in.state());
+  // Resume: the next scan fires past the breakpoint, the one after that honours it again.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"resume"})")).accepted());
+  EXPECT_EQ(in.state().paused_transition, charts::kNone);
+  in.Scan(0.2);
+  EXPECT_TRUE(Active(in, "S1"));
+  EXPECT_EQ(table.value(*table.Find("u")), 1);
+  for (int k = 21; k < 40 && in.state().run_state == engine::RunState::kRunning; ++k) in.Scan(0.01 * k);
+  EXPECT_EQ(in.state().run_state, engine::RunState::kComplete);
+}
+
+TEST(Breakpoints, AdvanceRunsOneScanThenHoldsAgainAndAStepBreakpointHoldsAfterItsActivation) {
+  auto chart = BreakChart();
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  in.Apply(Cmd(R"({"cmd":"break","step":"S1"})"));
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  table.Write(*table.Find("a"), 1, 0, "test");
+  in.Scan(0);     // activates S0
+  in.Scan(0.01);  // T1 fires, S1 is activated: held at the end of this scan, its action done
+  EXPECT_EQ(in.state().run_state, engine::RunState::kHeld);
+  EXPECT_TRUE(Active(in, "S1"));
+  EXPECT_EQ(table.value(*table.Find("u")), 1);
+  EXPECT_EQ(engine::View(in).paused_step, "S1");
+  // Advance is for held runs only, and one advance at a time.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"advance"})")).accepted());
+  EXPECT_FALSE(in.Apply(Cmd(R"({"cmd":"advance"})")).accepted());
+  in.ClearEvents();
+  in.Scan(0.02);  // the one scan: S1.t = 0.01, nothing fires; held again
+  EXPECT_EQ(in.state().run_state, engine::RunState::kHeld);
+  EXPECT_EQ(in.state().paused_step, charts::kNone);
+  EXPECT_EQ(in.state().chart_time, 0.02);
+  ASSERT_EQ(Types(in), std::vector<engine::EventType>{engine::EventType::kBreak});
+  EXPECT_EQ(engine::EventToJson(in, in.events()[0]).at("advanced"), 1);
+  EXPECT_EQ(in.traced_scan(), in.state().scan);
+  in.Scan(0.03);  // held: nothing
+  EXPECT_EQ(in.state().chart_time, 0.02);
+  // Five scans: S1.t reaches 0.05 at the fourth, T2 fires, the run completes there.
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"advance","scans":5})")).accepted());
+  for (int k = 4; k < 12; ++k) in.Scan(0.01 * k);
+  EXPECT_EQ(in.state().run_state, engine::RunState::kComplete);
+  EXPECT_EQ(table.value(*table.Find("u")), 2);
+  // A reset keeps the breakpoints (they are the engineer's); clearing one takes it away.
+  in.Apply(Cmd(R"({"cmd":"reset"})"));
+  EXPECT_EQ(engine::View(in).break_steps, std::vector<std::string>{"S1"});
+  in.Apply(Cmd(R"({"cmd":"break","step":"S1","on":false})"));
+  EXPECT_TRUE(engine::View(in).break_steps.empty());
+}
+
+TEST(Breakpoints, CommandsNameWhatIsWrong) {
+  auto chart = BreakChart();
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  EXPECT_NE(ParseError(R"({"cmd":"break"})").find("exactly one of"), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"break","step":"S1","transition":"T1"})").find("exactly one of"),
+            std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"advance","scans":0})").find("\"scans\""), std::string::npos);
+  EXPECT_NE(ParseError(R"({"cmd":"advance","scans":1000000})").find("\"scans\""), std::string::npos);
+  auto r = in.Apply(Cmd(R"({"cmd":"break","transition":"T9"})"));
+  EXPECT_NE(r.message.find("unknown transition 'T9'"), std::string::npos);
+  r = in.Apply(Cmd(R"({"cmd":"advance"})"));
+  EXPECT_NE(r.message.find("not valid in state 'idle'"), std::string::npos);
+  for (const char* j : {R"({"cmd":"break","transition":"T1","on":false})",
+                        R"({"cmd":"advance","scans":3})", R"({"cmd":"advance"})"}) {
+    Command c = Cmd(j);
+    EXPECT_EQ(nlohmann::json::parse(engine::CommandToJson(Cmd(engine::CommandToJson(c).c_str()))),
+              nlohmann::json::parse(engine::CommandToJson(c)));
+  }
+}
+
+TEST(Breakpoints, AnOperatorFiringHeldBackByABreakpointStaysQueued) {
+  auto chart = Build(R"(
+    <step id="S0" initial="true"/>
+    <transition id="T1" from="S0" to="S1" condition="a"/>
+    <step id="S1"/>
+    <step id="P0" initial="true"/>
+    <transition id="T2" from="P0" to="P1" condition="false"/>
+    <step id="P1"/>)");
+  auto table = TableFor(*chart);
+  Instance in(chart, &table, {});
+  // A breakpoint holds every firing of its transition, the operator's too; the operator's
+  // other firing of the same scan waits with it.
+  in.Apply(Cmd(R"({"cmd":"break","transition":"T1"})"));
+  in.Apply(Cmd(R"({"cmd":"mode","mode":"manual"})"));
+  in.Apply(Cmd(R"({"cmd":"start"})"));
+  in.Scan(0);
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"T2"})")).accepted());
+  ASSERT_TRUE(in.Apply(Cmd(R"({"cmd":"fire","transition":"T1"})")).accepted());
+  in.ClearEvents();
+  in.Scan(0.01);
+  EXPECT_EQ(in.state().run_state, engine::RunState::kHeld);
+  EXPECT_TRUE(Active(in, "S0"));
+  EXPECT_TRUE(Active(in, "P0"));
+  EXPECT_EQ(in.state().forced_fire.size(), 2u);  // both still queued: no lapse
+  for (const auto& e : in.events()) EXPECT_NE(e.type, engine::EventType::kLapsed);
+  in.Apply(Cmd(R"({"cmd":"resume"})"));
+  in.Scan(0.02);
+  EXPECT_TRUE(Active(in, "S1"));
+  EXPECT_TRUE(Active(in, "P1"));
 }
 
 }  // namespace
