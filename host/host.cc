@@ -160,6 +160,8 @@ struct Host::Run {
   };
   mutable std::vector<std::vector<ConditionPart>> parts;
   mutable bool parts_built{false};
+  std::optional<ScanReport> last_scan;
+  std::int64_t reported_scan{-1};
 };
 
 Host::Host(const HostOptions& options)
@@ -869,6 +871,7 @@ Reply Host::AlarmAction(const Request& r) {
 
 void Host::DrainEvents(Run& run) {
   engine::Instance& in = *run.instance;
+  ReportScan(run);
   for (const auto& e : in.events()) {
     if (e.type == engine::EventType::kFired && !run.change_started) {
       run.change_started = e.time;
@@ -1213,6 +1216,66 @@ std::optional<expr::Program> CompilePart(const charts::Chart& c, const std::stri
 
 }  // namespace
 
+WaitingOn Host::Evaluate(const Run& run, charts::Index t, const double* slots) const {
+  const engine::Instance& in = *run.instance;
+  const charts::Chart& c = in.chart();
+  if (!run.parts_built) {
+    run.parts_built = true;
+    run.parts.assign(c.num_transitions(), {});
+    const LibraryChart* lc = library_.Find(run.chart_id);
+    const bool drawn = lc && lc->chart == in.chart_ptr() && lc->condition_parts.size() == c.num_transitions();
+    for (std::size_t ti = 0; ti < run.parts.size(); ++ti) {
+      auto& ps = run.parts[ti];
+      if (drawn)
+        for (const auto& source : lc->condition_parts[ti]) ps.push_back({source, std::nullopt});
+      if (ps.empty()) ps.push_back({c.def().transitions[ti].condition, std::nullopt});
+      for (auto& p : ps) p.program = CompilePart(c, p.source);
+    }
+  }
+  const auto ti = static_cast<std::size_t>(t);
+  WaitingOn w{c.transition_id(t), c.transition(t).condition.Test(slots), {}};
+  w.parts.reserve(run.parts[ti].size());
+  for (const auto& p : run.parts[ti])
+    w.parts.push_back({p.source, p.program ? std::optional<bool>(p.program->Test(slots)) : std::nullopt});
+  return w;
+}
+
+void Host::ReportScan(Run& run) {
+  const engine::Instance& in = *run.instance;
+  const auto& st = in.state();
+  const std::int64_t scan = in.traced_scan();
+  if (st.run_state != RunState::kHeld) {  // the report is of a held run
+    if (run.last_scan) {
+      run.last_scan.reset();
+      run.dirty = true;
+    }
+    return;
+  }
+  // A scan that ran and ended held: an advance, or the scan a breakpoint stopped.
+  if (scan < 0 || scan != st.scan || scan == run.reported_scan || st.run_state != RunState::kHeld) return;
+  run.reported_scan = scan;
+  const charts::Chart& c = in.chart();
+  const double* image = in.scan_image().data();
+  ScanReport r;
+  r.scan = scan;
+  r.time = st.clock;
+  for (const auto& e : in.events()) {
+    if (e.scan != scan) continue;
+    switch (e.type) {
+      case engine::EventType::kFired: r.fired.push_back(Evaluate(run, e.element, image)); break;
+      case engine::EventType::kActivated: r.activated.push_back(c.step_id(e.element)); break;
+      case engine::EventType::kDeactivated:
+      case engine::EventType::kAborted: r.deactivated.push_back(c.step_id(e.element)); break;
+      default: break;
+    }
+  }
+  for (charts::Index t : st.held_back) r.held_back.push_back(Evaluate(run, t, image));
+  if (st.paused_transition != charts::kNone) r.breakpoint = c.transition_id(st.paused_transition);
+  if (st.paused_step != charts::kNone) r.breakpoint = c.step_id(st.paused_step);
+  run.last_scan = std::move(r);
+  run.dirty = true;
+}
+
 RunView Host::MakeView(const Run& run) const {
   const engine::Instance& in = *run.instance;
   RunView v;
@@ -1230,29 +1293,12 @@ RunView Host::MakeView(const Run& run) const {
   // What each enabled transition waits on, part by part, as the engine sees it: its condition
   // evaluated on the instance's slots (the tag image and step times of its last scan).
   const charts::Chart& c = in.chart();
-  if (!run.parts_built) {
-    run.parts_built = true;
-    run.parts.assign(c.num_transitions(), {});
-    const LibraryChart* lc = library_.Find(run.chart_id);
-    const bool drawn = lc && lc->chart == in.chart_ptr() && lc->condition_parts.size() == c.num_transitions();
-    for (std::size_t ti = 0; ti < run.parts.size(); ++ti) {
-      auto& ps = run.parts[ti];
-      if (drawn)
-        for (const auto& source : lc->condition_parts[ti]) ps.push_back({source, std::nullopt});
-      if (ps.empty()) ps.push_back({c.def().transitions[ti].condition, std::nullopt});
-      for (auto& p : ps) p.program = CompilePart(c, p.source);
-    }
-  }
   const double* slots = in.state().slots.data();
   for (std::size_t ti = 0; ti < c.num_transitions(); ++ti) {
     const auto t = static_cast<charts::Index>(ti);
-    if (!in.Enabled(t)) continue;
-    WaitingOn w{c.transition_id(t), c.transition(t).condition.Test(slots), {}};
-    w.parts.reserve(run.parts[ti].size());
-    for (const auto& p : run.parts[ti])
-      w.parts.push_back({p.source, p.program ? std::optional<bool>(p.program->Test(slots)) : std::nullopt});
-    v.waiting_on.push_back(std::move(w));
+    if (in.Enabled(t)) v.waiting_on.push_back(Evaluate(run, t, slots));
   }
+  v.last_scan = run.last_scan;
   return v;
 }
 

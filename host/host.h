@@ -298,6 +298,10 @@ class Host {
   void EvaluateAlarms();
   void Publish();
   /// The run as displays show it; `parts` of its transitions are compiled at the first call.
+  /// A transition's condition, whole and part by part, on `slots`.
+  WaitingOn Evaluate(const Run& run, charts::Index t, const double* slots) const;
+  /// After a scan that ran and ended held (an advance, a breakpoint): what it did, and why.
+  void ReportScan(Run& run);
   RunView MakeView(const Run& run) const;
   /// Publishes the run's view at once (a reply carries it, and the next snapshot agrees).
   void RefreshView(Run& run);

@@ -82,6 +82,19 @@ struct WaitingOn {
   bool operator==(const WaitingOn&) const = default;
 };
 
+/// What one scan of a run stopped by a breakpoint or advancing by single scans did, and why:
+/// the transitions it fired with their conditions part by part as that scan saw them (the tag
+/// image and step times after it read its inputs), the steps it switched, and, when a transition
+/// breakpoint held the run, the firings it held back with the same evaluation.
+struct ScanReport {
+  std::int64_t scan{0};  ///< the instance's scan number
+  double time{0};        ///< plant time of the scan
+  std::vector<WaitingOn> fired, held_back;
+  std::vector<std::string> activated, deactivated;
+  std::string breakpoint;  ///< the step or transition whose breakpoint holds the run, or ""
+  bool operator==(const ScanReport&) const = default;
+};
+
 /// A run as displays show it.
 struct RunView {
   std::string id;
@@ -97,6 +110,8 @@ struct RunView {
   std::vector<std::string> valid_commands;
   PredictedTables predicted;
   std::vector<WaitingOn> waiting_on;
+  /// The last scan that ended held after running: an advance, or a breakpoint's scan.
+  std::optional<ScanReport> last_scan;
   bool operator==(const RunView&) const = default;
 };
 

@@ -106,14 +106,19 @@ const Json& OpenApi() {
                                                     {"parts", Array(Obj({{"source", T("string")},
                                                                          {"value", Nullable("boolean")}},
                                                                         {"source", "value"}, false))}},
-                                                   {"transition", "value", "parts"}, false))}},
+                                                   {"transition", "value", "parts"}, false))},
+                          {"breakpoints", Obj({{"steps", Array(T("string"))}, {"transitions", Array(T("string"))}},
+                                              {"steps", "transitions"}, false)},
+                          {"paused", Nullable("object")},
+                          {"advance", T("integer")},
+                          {"last_scan", Nullable("object")}},
                          {"id", "chart", "run_state", "mode", "valid_commands"}, false);
     schemas["Command"] = Obj(
         {{"cmd", Enum({"start", "hold", "resume", "stop", "abort", "reset", "acknowledge", "fire", "step", "mode", "set", "break", "advance"})},
          {"request", T("integer")}, {"alarm", T("integer")}, {"transition", T("string")}, {"step", T("string")},
          {"on", T("boolean")}, {"mode", Enum({"auto", "semi", "manual"})}, {"macro", T("string")},
          {"clear", T("boolean")}, {"confirm", T("boolean")}, {"tag", T("string")}, {"value", T("number")},
-         {"takeover", T("boolean")}, {"user", T("string")}, {"reason", T("string")}},
+         {"takeover", T("boolean")}, {"scans", T("integer")}, {"user", T("string")}, {"reason", T("string")}},
         {"cmd"});
     schemas["Events"] = Obj({{"events", Array(T("object"))}, {"last", T("integer")}}, {"events", "last"});
     schemas["Trend"] = Obj({{"t", Array(T("number"))}, {"series", T("object")}, {"start", Nullable("number")},

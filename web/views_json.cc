@@ -26,14 +26,29 @@ Json RunJson(const host::RunView& run) {
     if (k != "chart") j[k] = std::move(v);
   j["valid_commands"] = run.valid_commands;
   j["predicted"] = PredictedJson(run.predicted);
-  Json waiting = Json::array();
-  for (const auto& w : run.waiting_on) {
-    Json parts = Json::array();
-    for (const auto& p : w.parts)
-      parts.push_back({{"source", p.source}, {"value", p.value ? Json(*p.value) : Json(nullptr)}});
-    waiting.push_back({{"transition", w.transition}, {"value", w.value}, {"parts", std::move(parts)}});
+  auto conditions = [](const std::vector<host::WaitingOn>& ws) {
+    Json a = Json::array();
+    for (const auto& w : ws) {
+      Json parts = Json::array();
+      for (const auto& p : w.parts)
+        parts.push_back({{"source", p.source}, {"value", p.value ? Json(*p.value) : Json(nullptr)}});
+      a.push_back({{"transition", w.transition}, {"value", w.value}, {"parts", std::move(parts)}});
+    }
+    return a;
+  };
+  j["waiting_on"] = conditions(run.waiting_on);
+  if (run.last_scan) {
+    const auto& r = *run.last_scan;
+    j["last_scan"] = {{"scan", r.scan},
+                      {"time", r.time},
+                      {"fired", conditions(r.fired)},
+                      {"held_back", conditions(r.held_back)},
+                      {"activated", r.activated},
+                      {"deactivated", r.deactivated},
+                      {"breakpoint", r.breakpoint.empty() ? Json(nullptr) : Json(r.breakpoint)}};
+  } else {
+    j["last_scan"] = nullptr;
   }
-  j["waiting_on"] = std::move(waiting);
   return j;
 }
 

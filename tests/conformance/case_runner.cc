@@ -78,7 +78,7 @@ std::string Short(double v) {
 const std::set<std::string> kEventWords{"activation", "deactivation", "abort", "firing",
                                         "request", "withdrawal", "acknowledgement", "alarm",
                                         "alarm-acknowledgement", "warning", "error", "run-state",
-                                        "refusal", "lapse", "needs-confirmation"};
+                                        "refusal", "lapse", "needs-confirmation", "breakpoint"};
 
 }  // namespace
 
@@ -330,6 +330,10 @@ std::string NormaliseEvent(const Instance& in, const Event& e) {
     case EventType::kDeactivated:
     case EventType::kAborted: return head + " " + step(e.element);
     case EventType::kFired: return head + " " + tr(e.element);
+    case EventType::kBreak:
+      if (e.code == 0) return head + " " + tr(e.element);
+      if (e.code == 1) return head + " " + step(e.element);
+      return head + " advanced " + std::to_string(e.seq);
     case EventType::kRequest:
     case EventType::kWithdrawn:
     case EventType::kAcknowledged: return head + " " + std::to_string(e.seq) + " " + tr(e.element);
