@@ -99,6 +99,8 @@ printf '{"tags": [{"name": "x", "colour": "red"}]}\n' >bad-tags.json
 
 printf '# stop the chart at 0.5 s\n\n{"t": 0.5, "cmd": "stop"}\n' >stop.jsonl
 printf '{"t": 0.5, "cmd": "abort"}\n' >abort.jsonl
+# A breakpoint before T2, then single scans (docs/semantics.md "Breakpoints and single scans").
+printf '{"t": 0, "cmd": "break", "step": "S1"}\n{"t": 2, "cmd": "advance", "scans": 3}\n{"t": 3, "cmd": "resume"}\n' >break.jsonl
 printf '# set go at 0.3 s\n{"t": 0.3, "cmd": "set", "tag": "go", "value": true}\n' >go.jsonl
 printf '# line 1\n{"t": 0.5, "cmd": "stop"}\n\n{"t": 1, "cmd": "jump"}\n{"t": 1, "cmd": "set", "tag": "x"}\nnot json\n' \
   >bad-script.jsonl
@@ -267,6 +269,22 @@ if len(j["requests"]) != 1: sys.exit("requests %r" % j["requests"])
 if j["active_steps"] != ["A"]: sys.exit("active %r" % j["active_steps"])'
 
 # ---- run --events -------------------------------------------------------------------------------
+
+run "run: a breakpoint and single scans from the script" 0 run complete.xml --script break.jsonl --events events.jsonl --json
+py "run: held at S1 from 1 s, three scans advanced at 2 s, resumed at 3 s: T2 fires 1.96 s of chart time later" '
+import json, sys
+events = [json.loads(l) for l in open("events.jsonl")]
+seq = [(round(e["t"], 6), e["type"], e.get("transition") or e.get("step") or e.get("state") or e.get("advanced"))
+       for e in events if e["type"] in ("breakpoint", "firing", "run-state")]
+# S1.t: 0.03 s after the three advanced scans, 0.04 s at the first scan after the resume (3.0 s).
+want = [(0, "run-state", "running"), (1.0, "firing", "T1"), (1.0, "breakpoint", "S1"),
+        (1.0, "run-state", "held"), (2.02, "breakpoint", 3), (3.0, "run-state", "running"),
+        (4.96, "firing", "T2"), (4.96, "run-state", "complete")]
+if seq != want: sys.exit(f"events {seq}")
+j = json.load(open("out"))
+if abs(j["end_time"] - 4.96) > 1e-9 or j["tags"]["u"] != 10: sys.exit("end %r u %r" % (j["end_time"], j["tags"]["u"]))'
+run "run: a breakpoint in the text log" 0 run complete.xml --script break.jsonl
+has "run: the breakpoint and the advance in the text log" out "breakpoint  advanced 3 scans: held"
 
 run "run: --events" 0 run complete.xml --quiet --events events.jsonl
 py "run: --events is JSON lines with t, scan and type" '
