@@ -25,7 +25,7 @@ rm -f "$artifacts"/*.png  # this run's screenshots only
 export GRADEFLOW="$gradeflow" GRADEFLOW_SOURCE="$src" ARTIFACTS="$artifacts" CHROMIUM="$chromium"
 tests="$src/tests/browser/operator.test.mjs $src/tests/browser/access.test.mjs"
 [ -f "$src/tests/browser/records.test.mjs" ] && tests="$tests $src/tests/browser/records.test.mjs"
-tests="$tests $src/tests/browser/mpc.test.mjs $src/tests/browser/field.test.mjs $src/tests/browser/defects.test.mjs $src/tests/browser/change.test.mjs"
+tests="$tests $src/tests/browser/mpc.test.mjs $src/tests/browser/field.test.mjs $src/tests/browser/defects.test.mjs $src/tests/browser/change.test.mjs $src/tests/browser/debug.test.mjs"
 # One file after the other (each starts its own server and browser).
 # shellcheck disable=SC2086
 exec node --test --test-concurrency=1 --test-reporter=spec $tests

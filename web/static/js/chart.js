@@ -131,6 +131,7 @@ export class ChartView extends EventTarget {
       const words = t.label && t.text.length > charsIn(room) ? t.label : t.text;
       txt.textContent = fit(words, charsIn(room));
       const flag = el('text', { x: t.x - t.w / 2 - 6, y: t.y + 4, class: 'tflag', 'text-anchor': 'end' }, g);
+      el('circle', { cx: t.x, cy: t.y - 10, r: 5, class: 'bp' }, g);
       this.transitions.set(t.id, { g, flag, def: t });
       activate(g, () => this.emit('transition', t));
     }
@@ -175,6 +176,7 @@ export class ChartView extends EventTarget {
         el('text', { x: x0 + 8, y: y + 1, class: 'stext' }, g).textContent = line;
         y += 13;
       }
+      el('circle', { cx: x0 - 9, cy: y0 + 10, r: 5, class: 'bp' }, g);
       el('circle', { cx: x0 + 12, cy: y0 + s.h - 12, r: 4.5, class: 'token' }, g);
       const timer = el('text', { x: x0 + 22, y: y0 + s.h - 8, class: 'timer' }, g);
       this.steps.set(s.id, { g, timer, def: s });
@@ -185,7 +187,8 @@ export class ChartView extends EventTarget {
 
   /// Marks the live state. `info`: {active: Map id→since, pending: Set of transition ids,
   /// enabled: Set, alarmed: Set of step ids, held: bool, ended: how the run ended ('complete',
-  /// 'stopped', 'aborted') or null}.
+  /// 'stopped', 'aborted') or null, breaks: Set of step and transition ids with a breakpoint,
+  /// paused: the id whose breakpoint holds the run, or null}.
   mark(info) {
     for (const [id, s] of this.steps) {
       const since = info.active.get(id);
@@ -194,6 +197,8 @@ export class ChartView extends EventTarget {
       const over = on && s.def.max_time !== undefined && since >= s.def.max_time;
       s.g.classList.toggle('overrun', over);
       s.g.classList.toggle('alarmed', info.alarmed.has(id));
+      s.g.classList.toggle('break', !!info.breaks && info.breaks.has(id));
+      s.g.classList.toggle('paused', info.paused === id);
       // After the run has ended its steps no longer age: the step says how the run ended.
       if (on && info.ended) s.timer.textContent = `run ${info.ended}`;
       else s.timer.textContent = on ? `active ${formatSeconds(since)}${s.def.max_time !== undefined ? ` / max ${formatSeconds(s.def.max_time)}` : ''}` : '';
@@ -203,6 +208,8 @@ export class ChartView extends EventTarget {
       const enabled = info.enabled.has(id);
       t.g.classList.toggle('pending', pending);
       t.g.classList.toggle('enabled', enabled);
+      t.g.classList.toggle('break', !!info.breaks && info.breaks.has(id));
+      t.g.classList.toggle('paused', info.paused === id);
       t.flag.textContent = pending ? 'ACK?' : '';
     }
     if (this.svg) this.svg.classList.toggle('held', !!info.held);

@@ -234,12 +234,34 @@ $('mode-chart').addEventListener('change', (e) => {
 });
 $('follow').addEventListener('change', () => render(true));
 
+/// Engineers: with "set breakpoints" on, a click on a step or transition sets or clears its
+/// breakpoint instead of its usual action.
+function breakMode() {
+  return $('break-mode').checked && !!live.currentRun();
+}
+function toggleBreak(kind, id) {
+  const run = live.currentRun();
+  const bp = (run && run.breakpoints) || { steps: [], transitions: [] };
+  const on = !(kind === 'step' ? bp.steps : bp.transitions).includes(id);
+  return sendCommand('break', { [kind]: id, on });
+}
+view.addEventListener('step', (e) => {
+  if (breakMode()) toggleBreak('step', e.detail.id);
+});
 view.addEventListener('open', (e) => {
+  if (breakMode()) {
+    toggleBreak('step', e.detail);
+    return;
+  }
   selectedLevel = e.detail;
   $('follow').checked = false;
   render(true);
 });
 view.addEventListener('transition', (e) => {
+  if (breakMode()) {
+    toggleBreak('transition', e.detail.id);
+    return;
+  }
   const run = live.currentRun();
   if (run && manualSteps(run) && enabledSet(run).has(e.detail.id)) fire(e.detail.id);
 });
@@ -328,6 +350,7 @@ function render(force = false) {
   const run = live.currentRun();
   renderRun(run);
   renderChart(run, force);
+  renderDebug(run);
   renderPending(run);
   renderManual(run, force);
   renderMacroModes(run, force);
@@ -470,7 +493,10 @@ function renderChart(run, force) {
   }
   const alarmed = new Set((run.alarms || []).map((a) => a.step));
   const ended = ['complete', 'stopped', 'aborted'].includes(run.run_state) ? run.run_state : null;
-  view.mark({ active, pending, enabled, alarmed, held: run.run_state === 'held', ended });
+  const bp = run.breakpoints || { steps: [], transitions: [] };
+  const breaks = new Set([...bp.steps, ...bp.transitions]);
+  const paused = run.paused ? run.paused.transition || run.paused.step : null;
+  view.mark({ active, pending, enabled, alarmed, held: run.run_state === 'held', ended, breaks, paused });
   // Scrolled only when what to show changes (or the drawing was drawn again), so that the
   // operator may scroll away from it.
   const focusKey = focus && `${run.id}/${level}/${focus.kind}/${focus.id}`;
@@ -560,6 +586,65 @@ function renderWaiting(run, d) {
     if (box.dataset.quietOpen === '1') det.open = true;
     det.addEventListener('toggle', () => { box.dataset.quietOpen = det.open ? '1' : ''; });
     box.append(det);
+  }
+}
+
+/// Engineers testing a chart: the breakpoints set, where a breakpoint holds the run and what it
+/// held back, and what the last single scan did and why (each firing's condition part by part,
+/// as the engine evaluated it on that scan's values: the server's `last_scan`).
+function renderDebug(run) {
+  const box = $('debug');
+  const bp = run && run.breakpoints ? run.breakpoints : { steps: [], transitions: [] };
+  const any = bp.steps.length + bp.transitions.length > 0;
+  const key = JSON.stringify(run ? [run.id, bp, run.paused, run.last_scan, run.run_state] : null);
+  if (key === box.dataset.key) return;
+  box.dataset.key = key;
+  box.textContent = '';
+  box.hidden = !run || (!any && !run.paused && !run.last_scan);
+  if (box.hidden) return;
+  const d = drawings.get(run.chart);
+  const defs = new Map();
+  if (d && d.levels) for (const l of d.levels) for (const t of l.transitions) defs.set(t.id, t);
+  // "x1 ≥ 8 cm ✓ and S.t ≥ 5 s ✗", in the drawing's words where it has them.
+  const why = (w) => {
+    const t = defs.get(w.transition);
+    return h('span', { class: 'parts' }, ...w.parts.flatMap((p, k) => {
+      const parts = t ? (t.parts.length ? t.parts : [{ source: t.condition, text: t.text }]) : [];
+      const words = (parts.find((q) => q.source === p.source) || {}).text || p.source;
+      const cls = p.value === true ? 'part true' : p.value === false ? 'part false' : 'part unknown';
+      const part = h('span', { class: cls, title: p.source, 'data-truth': String(p.value) },
+        h('span', { class: 'mark', text: p.value === true ? '✓' : p.value === false ? '✗' : '?' }), ` ${words}`);
+      return k ? [h('span', { class: 'and', text: ' and ' }), part] : [part];
+    }));
+  };
+  const r = run.last_scan;
+  if (run.paused) {
+    const at = run.paused.transition
+      ? `Held at a breakpoint: ${run.paused.transition} is about to fire`
+      : `Held at a breakpoint: step ${run.paused.step} has just become active`;
+    box.append(h('h3', { 'data-testid': 'debug-paused', text: at }));
+    if (r && r.held_back.length) {
+      box.append(h('p', { text: 'It fires at the next scan (Advance 1 scan or Resume) if its condition still holds:' }),
+        h('ul', {}, ...r.held_back.map((w) => h('li', { 'data-transition': w.transition },
+          h('b', { text: `${w.transition}: ` }), why(w)))));
+    }
+  }
+  if (r && !run.paused) {
+    const did = [];
+    if (r.fired.length) did.push(h('li', {}, 'fired ', ...r.fired.flatMap((w, k) => [k ? '; ' : '', h('b', { text: w.transition }), ' because ', why(w)])));
+    if (r.deactivated.length) did.push(h('li', { text: `left ${r.deactivated.join(', ')}` }));
+    if (r.activated.length) did.push(h('li', { text: `activated ${r.activated.join(', ')}` }));
+    box.append(h('h3', { 'data-testid': 'debug-scan', text: `Scan ${r.scan} at t = ${num(r.time, 2)} s${did.length ? '' : ': nothing fired'}; held again` }));
+    if (did.length) box.append(h('ul', { 'data-testid': 'debug-did' }, ...did));
+  }
+  if (any) {
+    const clear = h('button', { type: 'button', 'data-testid': 'clear-breaks', text: 'Clear all' });
+    clear.addEventListener('click', async () => {
+      for (const id of bp.steps) await sendCommand('break', { step: id, on: false });
+      for (const id of bp.transitions) await sendCommand('break', { transition: id, on: false });
+    });
+    gate(clear, 'command.break');
+    box.append(h('p', { 'data-testid': 'breakpoints' }, `Breakpoints: ${[...bp.transitions, ...bp.steps].join(', ')}`, clear));
   }
 }
 
@@ -1193,6 +1278,8 @@ function renderUser() {
     u.title = session.via === 'session' ? 'logged in' : session.via;
     $('logout').hidden = session.via !== 'session';
   }
+  // Breakpoints and single scans are for engineers: shown only to those who may use them.
+  for (const e of document.querySelectorAll('.engineer')) e.hidden = !can('command.break');
   const note = $('role-note');
   const denied = ['command.hold', 'command.step', 'loop.write'].map(refusal).filter(Boolean);
   note.hidden = !denied.length;
