@@ -38,15 +38,44 @@ Forecast RunForecast(const ForecastInput& in) {
     // The run as it is, in automatic mode: nothing waits for a person (requests are
     // withdrawn and their transitions fire when true), no macro step overrides that.
     engine::InstanceState st = in.state;
-    st.mode = charts::Mode::kAuto;
-    for (std::size_t k = 0; k < st.macro_mode.size(); ++k)
-      if (in.chart->step(static_cast<charts::Index>(k)).kind == charts::StepKind::kMacro)
-        st.macro_mode[k] = static_cast<std::uint8_t>(1 + static_cast<int>(charts::Mode::kAuto));
+    // The plan, not the engineer's test: no breakpoints.
+    st.break_step.assign(st.break_step.size(), 0);
+    st.break_transition.assign(st.break_transition.size(), 0);
+    st.advance = 0;
+    if (!in.what_if) {
+      st.mode = charts::Mode::kAuto;
+      for (std::size_t k = 0; k < st.macro_mode.size(); ++k)
+        if (in.chart->step(static_cast<charts::Index>(k)).kind == charts::StepKind::kMacro)
+          st.macro_mode[k] = static_cast<std::uint8_t>(1 + static_cast<int>(charts::Mode::kAuto));
+    }
     engine::Instance::Options io;
     io.name = in.owner;
     io.event_capacity = 64;
     engine::Instance run(in.chart, &table, io);
     run.Restore(st);
+    if (in.what_if && in.command) {
+      const auto res = run.Apply(*in.command);
+      if (!res.accepted()) {
+        out.error = "refused: " + res.message;
+        return out;
+      }
+    }
+    // What-if: after the scan the action takes effect in, the chart takes over in automatic
+    // mode, the instance and every macro step that has a mode of its own.
+    auto to_auto = [&] {
+      engine::Command m;
+      m.kind = engine::CommandKind::kMode;
+      m.mode = charts::Mode::kAuto;
+      m.confirm = true;
+      run.Apply(m);
+      for (std::size_t k = 0; k < in.chart->num_steps(); ++k) {
+        const auto& step = in.chart->step(static_cast<charts::Index>(k));
+        if (step.kind != charts::StepKind::kMacro) continue;
+        m.macro = in.chart->step_id(static_cast<charts::Index>(k));
+        run.Apply(m);
+      }
+      run.ClearEvents();
+    };
 
     std::vector<std::size_t> index;
     for (const auto& name : in.tags) {
@@ -83,6 +112,7 @@ Forecast RunForecast(const ForecastInput& in) {
       }
       stepper.ScanCharts([](engine::Instance& i, engine::RunState) { i.ClearEvents(); });
       stepper.End();
+      if (in.what_if && in.follow && k == in.scan + 1) to_auto();
       const engine::RunState now = run.state().run_state;
       const bool ended = now == engine::RunState::kComplete || now == engine::RunState::kStopped ||
                          now == engine::RunState::kAborted;

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,14 @@ struct ForecastInput {
   double every{1.0};              ///< seconds between the points kept
   /// When set (by another thread), the forecast stops at its next scan with an error.
   const std::atomic<bool>* cancel{nullptr};
+  /// A what-if of a manual action: the run is restored in its own modes, `command` (a `fire`
+  /// or `step`, or none) is applied, and after the scan in which it takes effect the chart
+  /// continues in automatic mode (leaving manual with confirmation, so the active elements
+  /// write their values): what the plant does if the operator then follows the chart.
+  bool what_if{false};
+  std::optional<engine::Command> command;
+  /// What-if: false keeps the run in its own modes throughout (the plant if nobody acts).
+  bool follow{true};
 };
 
 struct Forecast {

@@ -411,6 +411,8 @@ void Host::StopField() {
 }
 
 void Host::Stop() {
+  preview_cancel_ = true;
+  if (preview_thread_.joinable()) preview_thread_.join();
   if (!thread_.joinable()) {
     if (forecast_thread_.joinable()) forecast_thread_.join();
     if (forecast_ready_.load()) TakeForecast();
@@ -609,6 +611,12 @@ void Host::Handle(Request& r) {
     case Request::Op::kCommand: reply = Command(r); break;
     case Request::Op::kWriteTags: reply = WriteTags(r); break;
     case Request::Op::kAlarm: reply = AlarmAction(r); break;
+    case Request::Op::kPreview:
+      if (auto refused = Preview(r)) {
+        reply = std::move(*refused);
+        break;
+      }
+      return;  // answered by the preview's thread
     case Request::Op::kResetStats:
       lateness_->Reset();
       work_time_->Reset();
@@ -616,7 +624,7 @@ void Host::Handle(Request& r) {
       break;
   }
   reply.op = r.op;
-  if (reply.ok() && r.op != Request::Op::kResetStats) journal_due_ = true;
+  if (reply.ok() && r.op != Request::Op::kResetStats && r.op != Request::Op::kPreview) journal_due_ = true;
   if (reply.outcome == Outcome::kDone && r.next) {
     if (!r.next->done) r.next->done = std::move(r.done);
     std::lock_guard<std::mutex> lock(queue_mutex_);
@@ -891,6 +899,75 @@ void Host::DrainEvents(Run& run) {
     AddEvent(engine::EventToJson(in, e), run.id);
   }
   in.ClearEvents();
+}
+
+std::optional<Reply> Host::Preview(Request& r) {
+  Run* run = FindRun(r.run);
+  if (!run) return Refused(Outcome::kNotFound, "no run '" + r.run + "'");
+  if (!setup_.sim || !setup_.nominal)
+    return Refused(Outcome::kConflict, "no what-if with field I/O: the server has no model state to start from");
+  const engine::Instance& in = *run->instance;
+  const auto& c = in.chart();
+  const auto& cmd = r.command;
+  if (cmd.kind != CommandKind::kFire && cmd.kind != CommandKind::kStep)
+    return Refused(Outcome::kInvalid, "field 'cmd': a what-if is of a manual action, fire or step", "cmd");
+  if (cmd.kind == CommandKind::kFire && c.FindTransition(cmd.transition) == charts::kNone)
+    return Refused(Outcome::kInvalid, "field 'transition': no transition '" + cmd.transition + "' in chart '" +
+                                          run->chart_id + "'",
+                   "transition");
+  if (cmd.kind == CommandKind::kStep && c.FindStep(cmd.step) == charts::kNone)
+    return Refused(Outcome::kInvalid, "field 'step': no step '" + cmd.step + "' in chart '" + run->chart_id + "'", "step");
+  if (in.state().run_state != RunState::kRunning)
+    return Refused(Outcome::kConflict, std::string("the run is ") + engine::RunStateName(in.state().run_state) +
+                                           ": manual actions need a running run");
+  if (preview_busy_.load()) return Refused(Outcome::kConflict, "a what-if is being computed; retry in a moment");
+  if (preview_thread_.joinable()) preview_thread_.join();  // finished: it cleared busy
+  ForecastInput base;
+  base.plant = options_.plant;
+  base.chart = in.chart_ptr();
+  base.owner = in.options().name;
+  base.state = in.state();
+  base.sim = setup_.sim->Save();
+  base.period = options_.period;
+  base.scan = scan_;
+  double horizon = 600;
+  if (const LibraryChart* lc = library_.Find(run->chart_id))
+    if (lc->info.contains("horizon") && lc->info["horizon"].is_number())
+      horizon = lc->info["horizon"].get<double>();
+  base.until = now_ + horizon + 30;
+  for (const auto& q : setup_.nominal->states()) base.tags.push_back(q.name);
+  for (const auto& q : setup_.nominal->inputs()) base.tags.push_back(q.name);
+  base.cancel = &preview_cancel_;
+  base.what_if = true;
+  ForecastInput with = base;
+  with.command = cmd;
+  base.follow = false;  // without the action: the run as it is, nobody acting
+  preview_busy_ = true;
+  preview_thread_ = std::thread([this, base = std::move(base), with = std::move(with), done = std::move(r.done)] {
+    const auto t0 = std::chrono::steady_clock::now();
+    Forecast f_with = RunForecast(with);
+    Forecast f_without = f_with.error.empty() ? RunForecast(base) : Forecast{};
+    Reply reply;
+    reply.op = RequestOp::kPreview;
+    if (!f_with.error.empty() || !f_without.error.empty()) {
+      const std::string& e = f_with.error.empty() ? f_without.error : f_with.error;
+      reply = Refused(e.rfind("refused: ", 0) == 0 ? Outcome::kConflict : Outcome::kUnavailable,
+                      e.rfind("refused: ", 0) == 0 ? e.substr(9) : "the what-if could not be computed: " + e);
+      reply.op = RequestOp::kPreview;
+    } else {
+      auto w = std::make_shared<WhatIf>();
+      w->with = std::move(f_with.tables);
+      w->without = std::move(f_without.tables);
+      for (auto& t : w->with) t.step = "what-if";
+      for (auto& t : w->without) t.step = "without";
+      w->end = std::max(f_with.end, f_without.end);
+      w->wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      reply.what_if = std::move(w);
+    }
+    preview_busy_ = false;
+    if (done) done(std::move(reply));
+  });
+  return std::nullopt;
 }
 
 void Host::StartForecast(const Run& run) {

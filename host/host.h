@@ -272,6 +272,9 @@ class Host {
   void Handle(Request& r);
   Reply StartRun(const Request& r);
   Reply Command(const Request& r);
+  /// A what-if of a manual action on its own thread; answers from there. @returns the refusal
+  /// when there is nothing to forecast (and nothing was started).
+  std::optional<Reply> Preview(Request& r);
   Reply WriteTags(const Request& r);
   Reply AlarmAction(const Request& r);
   void DrainEvents(Run& run);
@@ -406,6 +409,10 @@ class Host {
   std::atomic<bool> forecast_ready_{false};
   std::atomic<bool> forecast_cancel_{false};  ///< stops the running forecast at its next scan
   std::string forecast_due_;  ///< the run whose forecast starts after this scan's DCS part
+  // What-ifs of manual actions (Preview): one at a time, on a thread of their own.
+  std::thread preview_thread_;
+  std::atomic<bool> preview_busy_{false};
+  std::atomic<bool> preview_cancel_{false};
 };
 
 }  // namespace gradeflow::host

@@ -127,7 +127,16 @@ enum class Outcome : std::uint8_t {
 };
 
 /// The request a reply answers.
-enum class RequestOp : std::uint8_t { kStartRun, kCommand, kWriteTags, kAlarm, kResetStats };
+enum class RequestOp : std::uint8_t { kStartRun, kCommand, kWriteTags, kAlarm, kResetStats, kPreview };
+
+/// A what-if of a manual action (Host's kPreview), on the plant model from now: `with`, the
+/// action taken and the chart then followed (in automatic mode from the scan after it); `without`,
+/// nobody acting (the run stays in its modes, in manual mode the chart writes nothing).
+struct WhatIf {
+  std::vector<PredictedTable> with, without;  ///< per tag, `step` "what-if" / "without"
+  double end{0};      ///< plant time the forecasts reach
+  double wall_ms{0};  ///< the time both took
+};
 
 /// A start whose chart begins at another grade than the one the plant is at.
 struct GradeMismatch {
@@ -162,6 +171,8 @@ struct Reply {
   /// kAlarm: the alarm after the action; `alarm_normal`: it left the list (cleared and acked).
   std::optional<Alarm> alarm;
   bool alarm_normal{false};
+  /// kPreview: the forecasts.
+  std::shared_ptr<const WhatIf> what_if;
   bool ok() const { return outcome == Outcome::kDone || outcome == Outcome::kCreated; }
 };
 

@@ -760,6 +760,21 @@ struct ApiRoutes {
                                 });
                               });
   }
+  static void Preview(RouteCall& c) {
+    Api& api = A(c);
+    auto snap = H(c).snapshot();
+    if (!FindRun(c, *snap)) return;
+    std::string why;
+    auto cmd = engine::ParseCommand(c.request.body, &why);
+    if (!cmd) return c.Answer(Api::Error(400, why));
+    if (cmd->at) return c.Answer(Api::Error(400, "field 't': script times are not accepted here", "t"));
+    Acting(c, &cmd->user);
+    Request r;
+    r.op = Request::Op::kPreview;
+    r.run = c.param("id");
+    r.command = *cmd;
+    api.Submit(std::move(r), std::move(c.done));
+  }
   static void RunEvents(RouteCall& c) {
     auto snap = H(c).snapshot();
     if (!FindRun(c, *snap)) return;
@@ -1203,6 +1218,13 @@ std::vector<Route> ApiRoutes::Table() {
                      {400, Resp("malformed command", errors)}, {404, Resp("unknown run", errors)},
                      {409, Resp("not valid now: the state and the valid commands", Ref("Refusal"))}},
        .handler = [](RouteCall& c) { Command(c); }},
+      {.method = "POST", .pattern = "/api/v1/runs/{id}/preview",
+       .summary = "What-if of a manual action (fire or step): the plant model forecast with it and without it",
+       .permission = "run.preview", .body = Ref("Command"),
+       .responses = {{200, Resp("the forecasts", Ref("WhatIf"))},
+                     {400, Resp("not a fire or step command", errors)}, {404, Resp("unknown run", errors)},
+                     {409, Resp("the action would be refused now, or a what-if is being computed", errors)}},
+       .handler = [](RouteCall& c) { Preview(c); }},
       {.method = "GET", .pattern = "/api/v1/runs/{id}/events", .summary = "A run's events after a sequence number",
        .query = events_query,
        .responses = {{200, Resp("events", Ref("Events"))}, {404, Resp("unknown run", errors)}},

@@ -31,6 +31,7 @@ const std::vector<Permission>& Permissions() {
       {"command.set", Role::kOperator, "writing a tag"},
       {"command.step", Role::kEngineer, "forcing a step", false, true},
       {"command.break", Role::kEngineer, "setting a breakpoint"},
+      {"run.preview", Role::kOperator, "previewing a manual action"},
       {"command.advance", Role::kEngineer, "advancing a held run by single scans"},
       {"tag.write", Role::kOperator, "writing a tag"},
       {"tag.takeover", Role::kOperator, "taking over a tag from a chart", true},

@@ -120,6 +120,9 @@ const Json& OpenApi() {
          {"clear", T("boolean")}, {"confirm", T("boolean")}, {"tag", T("string")}, {"value", T("number")},
          {"takeover", T("boolean")}, {"scans", T("integer")}, {"user", T("string")}, {"reason", T("string")}},
         {"cmd"});
+    schemas["WhatIf"] = Obj({{"with", Array(T("object"))}, {"without", Array(T("object"))}, {"end", T("number")},
+                             {"ms", T("number")}},
+                            {"with", "without"}, false);
     schemas["Events"] = Obj({{"events", Array(T("object"))}, {"last", T("integer")}}, {"events", "last"});
     schemas["Trend"] = Obj({{"t", Array(T("number"))}, {"series", T("object")}, {"start", Nullable("number")},
                             {"end", Nullable("number")}, {"predicted", Array(T("object"))}}, {"t", "series"}, false);

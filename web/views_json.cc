@@ -165,6 +165,14 @@ Json ResultJson(const host::Reply& r) {
     }
     case host::RequestOp::kResetStats:
       return Json{{"status", "reset"}};
+    case host::RequestOp::kPreview: {
+      if (!r.what_if) return Json::object();
+      auto tables = [](const std::vector<host::PredictedTable>& v) {
+        return PredictedJson(std::make_shared<const std::vector<host::PredictedTable>>(v));
+      };
+      return Json{{"with", tables(r.what_if->with)}, {"without", tables(r.what_if->without)},
+                  {"end", r.what_if->end}, {"ms", r.what_if->wall_ms}};
+    }
   }
   return Json::object();
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "engine/command.h"
 #include "host/host.h"
 
 namespace gradeflow::host {
@@ -246,6 +247,56 @@ TEST(HostViews, AChangeIsForecastOnTheModelAndTheForecastIsWhatHappens) {
   for (const auto& e : h->EventsSince(0, 100000, "", &last))
     if (e.contains("type") && e["type"] == "forecast") said = e.value("completed", false);
   EXPECT_TRUE(said) << "a forecast event of a completed change";
+}
+
+TEST(HostViews, AWhatIfOfAManualFiringForecastsThePlantWithItAndWithout) {
+  auto h = MakeHost();
+  ASSERT_TRUE(h);
+  ASSERT_EQ(StartRun(*h, "A-B", charts::Mode::kManual).outcome, Outcome::kCreated);
+  h->RunScans(2);
+  const std::string id = h->snapshot()->runs.at(0)->id;
+  auto preview = [&](const char* json) {
+    std::string err;
+    Request r;
+    r.op = Request::Op::kPreview;
+    r.run = id;
+    r.command = *engine::ParseCommand(json, &err);
+    std::optional<Reply> got;
+    r.done = [&got](Reply reply) { got = std::move(reply); };
+    EXPECT_TRUE(h->Submit(std::move(r)));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!got && std::chrono::steady_clock::now() < deadline) {
+      h->RunScans(1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    EXPECT_TRUE(got.has_value()) << "answered from the what-if's thread";
+    return got.value_or(Reply{});
+  };
+  auto last = [](const std::vector<PredictedTable>& ts, const char* tag) -> double {
+    for (const auto& t : ts)
+      if (t.tag == tag) return t.points.back().second;
+    return NAN;
+  };
+  const Reply fire = preview(R"({"cmd":"fire","transition":"Start"})");
+  ASSERT_TRUE(fire.ok()) << fire.refusal.error;
+  ASSERT_TRUE(fire.what_if);
+  // Firing the start and following the chart: the change to grade B. Not firing: grade A stays.
+  EXPECT_NEAR(last(fire.what_if->with, "x1"), 9.0, 0.1);
+  EXPECT_NEAR(last(fire.what_if->without, "x1"), 7.0, 0.1);
+  EXPECT_GT(fire.what_if->end, h->snapshot()->time + 49);
+  // The run itself is untouched: still manual, still at Grade_A.
+  const auto run = h->snapshot()->runs.at(0);
+  EXPECT_EQ(run->instance.mode, charts::Mode::kManual);
+  EXPECT_EQ(run->change_started, std::nullopt);
+  // What would be refused is said, and what is not a manual action is not forecast.
+  const Reply bad = preview(R"({"cmd":"fire","transition":"Hand_over"})");
+  EXPECT_EQ(bad.outcome, Outcome::kConflict);
+  EXPECT_NE(bad.refusal.error.find("not enabled"), std::string::npos) << bad.refusal.error;
+  Request hold;
+  hold.op = Request::Op::kPreview;
+  hold.run = id;
+  hold.command.kind = engine::CommandKind::kHold;
+  EXPECT_EQ(Apply(*h, std::move(hold)).outcome, Outcome::kInvalid);
 }
 
 }  // namespace
