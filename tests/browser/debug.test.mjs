@@ -100,3 +100,39 @@ test('breakpoints and single scans in the browser', { timeout: 180000 }, async (
   assert.match(refused.body.error, /setting a breakpoint needs the engineer role; you are operator/);
   assert.deepEqual(errors, []);
 });
+
+// The what-if of a manual action: before firing a transition in manual mode the page shows, from
+// the plant model, where the levels and pumps go if it fires (and the chart is then followed)
+// and if nobody acts; Cancel fires nothing, Fire fires it.
+test('a what-if before a manual firing', { timeout: 180000 }, async (t) => {
+  const s = await openSession(t, src, GRADEFLOW, { users: { otto: 'operator' } });
+  const { port, page, errors, api } = s;
+  const T = 20000;
+  const byId = (id) => page.getByTestId(id);
+  await loginOnPage(page, port, 'otto');
+  await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
+  await startOnPage(page, 'A-B', { mode: 'manual' });
+  const run = async () => (await api('/runs')).runs.at(-1);
+  await until('Start is enabled in manual mode', async () => (await run()).waiting_on.some((w) => w.transition === 'Start'));
+  await page.waitForSelector('[data-testid="fire-Start"]:not([disabled])', { timeout: T });
+
+  await byId('transition-Start').click();
+  await byId('what-if').waitFor({ timeout: T });
+  const cells = async (tag) => page.locator(`[data-testid="what-if"] tr[data-tag="${tag}"] td`).allTextContents();
+  const x1 = await cells('x1');
+  // x1 | now | in 1 min: with · without | at the end: with · without
+  assert.match(x1[1], /^7\.\d\d cm$/, `x1 now: ${x1}`);
+  assert.ok(Math.abs(parseFloat(x1[4]) - 9) < 0.1, `x1 at the end with the start fired: ${x1}`);
+  assert.ok(Math.abs(parseFloat(x1[5]) - 7) < 0.1, `x1 at the end with nobody acting: ${x1}`);
+  assert.ok((await cells('u1')).length === 6, 'the pumps too');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'what-if-1600.png') });
+  await page.locator('#dialog-cancel').click();
+  await new Promise((res) => setTimeout(res, 300));
+  assert.equal((await run()).change_started, null, 'Cancel fires nothing');
+
+  await byId('fire-Start').click();
+  await byId('what-if').waitFor({ timeout: T });
+  await page.locator('#dialog-ok').click();
+  await until('Start fired', async () => (await run()).change_started != null, T);
+  assert.deepEqual(errors, []);
+});

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -261,16 +262,17 @@ TEST(HostViews, AWhatIfOfAManualFiringForecastsThePlantWithItAndWithout) {
     r.op = Request::Op::kPreview;
     r.run = id;
     r.command = *engine::ParseCommand(json, &err);
-    std::optional<Reply> got;
-    r.done = [&got](Reply reply) { got = std::move(reply); };
+    // Answered from the what-if's thread (or at once, refused, from the loop's).
+    auto answer = std::make_shared<std::promise<Reply>>();
+    std::future<Reply> got = answer->get_future();
+    r.done = [answer](Reply reply) { answer->set_value(std::move(reply)); };
     EXPECT_TRUE(h->Submit(std::move(r)));
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (!got && std::chrono::steady_clock::now() < deadline) {
+    while (got.wait_for(std::chrono::milliseconds(2)) != std::future_status::ready &&
+           std::chrono::steady_clock::now() < deadline)
       h->RunScans(1);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    EXPECT_TRUE(got.has_value()) << "answered from the what-if's thread";
-    return got.value_or(Reply{});
+    EXPECT_EQ(got.wait_for(std::chrono::seconds(0)), std::future_status::ready) << "answered";
+    return got.wait_for(std::chrono::seconds(0)) == std::future_status::ready ? got.get() : Reply{};
   };
   auto last = [](const std::vector<PredictedTable>& ts, const char* tag) -> double {
     for (const auto& t : ts)

@@ -266,7 +266,47 @@ view.addEventListener('transition', (e) => {
   if (run && manualSteps(run) && enabledSet(run).has(e.detail.id)) fire(e.detail.id);
 });
 
-function fire(id) {
+/// What-if of a manual action (`POST /runs/{id}/preview`): the plant model's levels and pumps
+/// now, in a minute and at the end of the forecast, with the action (and the chart followed in
+/// automatic mode from there) and without it (nobody acting). The dialog body, or why there is
+/// none.
+async function whatIf(body, words) {
+  const run = live.currentRun();
+  if (!run || !can('run.preview')) return null;
+  const res = await post(`/runs/${encodeURIComponent(run.id)}/preview`, body);
+  if (!res.ok) return h('p', { class: 'muted', 'data-testid': 'what-if-none', text: `No what-if: ${errorText(res)}` });
+  const at = (table, t) => {
+    let v = null;
+    for (const [tt, vv] of table.points) if (tt <= t + 1e-6) v = vv;
+    return v;
+  };
+  const withT = new Map(res.body.with.map((x) => [x.tag, x]));
+  const without = new Map(res.body.without.map((x) => [x.tag, x]));
+  const first = res.body.with[0];
+  const t0 = first && first.points.length ? first.points[0][0] : live.time;
+  const t1 = Math.min(t0 + 60, res.body.end), t2 = res.body.end;
+  const cell = (v, tag) => (v == null ? '—' : `${num(v, 2)}${unitOf(tag) ? ` ${unitOf(tag)}` : ''}`);
+  const rows = [...withT.keys()].map((tag) => h('tr', { 'data-tag': tag },
+    h('td', { text: tag }), h('td', { text: cell(at(withT.get(tag), t0), tag) }),
+    h('td', { class: 'with', text: cell(at(withT.get(tag), t1), tag) }),
+    h('td', { text: cell(at(without.get(tag), t1), tag) }),
+    h('td', { class: 'with', text: cell(at(withT.get(tag), t2), tag) }),
+    h('td', { text: cell(at(without.get(tag), t2), tag) })));
+  return h('div', { 'data-testid': 'what-if' },
+    h('p', { text: `What-if on the plant model: ${words} and the chart is then followed (automatic from the next scan), against nobody acting.` }),
+    h('table', { class: 'table what-if' },
+      h('thead', {}, h('tr', {}, h('th', { text: '' }), h('th', { text: 'now' }),
+        h('th', { colspan: 2, text: `in ${formatSeconds(t1 - t0)}: with · without` }),
+        h('th', { colspan: 2, text: `in ${formatSeconds(t2 - t0)}: with · without` }))),
+      h('tbody', {}, ...rows)));
+}
+
+async function fire(id) {
+  const preview = await whatIf({ cmd: 'fire', transition: id }, `${id} fires`);
+  if (preview) {
+    const ok = await ask(`Fire ${id}?`, preview, { ok: `Fire ${id}` });
+    if (!ok) return null;
+  }
   return sendCommand('fire', { transition: id });
 }
 
@@ -734,10 +774,15 @@ function renderManual(run, force) {
   if (d && d.levels) for (const l of d.levels) for (const s of l.steps)
     sel.append(h('option', { value: s.id, text: `${s.id}${l.macro ? ` (in ${l.macro})` : ''}` }));
   const forceStep = async (on) => {
-    if (!needsSignature('command.step')) return sendCommand('step', { step: sel.value, on });
-    const ok = await ask(`Force step ${sel.value} ${on ? 'on' : 'off'}?`,
-      'Forcing a step is signed with your password (electronic signature).',
-      { password: true, reason: true, ok: on ? 'Force on' : 'Force off' });
+    const preview = await whatIf({ cmd: 'step', step: sel.value, on }, `step ${sel.value} is switched ${on ? 'on' : 'off'}`);
+    const signed = needsSignature('command.step');
+    if (!signed && !preview) return sendCommand('step', { step: sel.value, on });
+    const body = h('div', {}, preview || '',
+      signed ? h('p', { text: 'Forcing a step is signed with your password (electronic signature).' }) : '');
+    const ok = await ask(`Force step ${sel.value} ${on ? 'on' : 'off'}?`, body,
+      { password: signed, reason: signed, ok: on ? 'Force on' : 'Force off' });
+    if (!ok) return null;
+    if (!signed) return sendCommand('step', { step: sel.value, on });
     if (!ok) return null;
     return sendCommand('step', { step: sel.value, on, password: ok.password, ...(ok.reason ? { reason: ok.reason } : {}) });
   };
