@@ -112,8 +112,8 @@ test('a what-if before a manual firing', { timeout: 180000 }, async (t) => {
   await loginOnPage(page, port, 'otto');
   await page.waitForSelector('[data-testid="start-A-B"]:not([disabled])', { timeout: T });
   await startOnPage(page, 'A-B', { mode: 'manual' });
-  const run = async () => (await api('/runs')).runs.at(-1);
-  await until('Start is enabled in manual mode', async () => (await run()).waiting_on.some((w) => w.transition === 'Start'));
+  const run = async () => (await api('/runs')).runs.at(-1) || {};  // {} until the run is created
+  await until('Start is enabled in manual mode', async () => (await run()).waiting_on?.some((w) => w.transition === 'Start'));
   await page.waitForSelector('[data-testid="fire-Start"]:not([disabled])', { timeout: T });
 
   await byId('transition-Start').click();

@@ -156,6 +156,10 @@ test('operator drives a grade change in the browser', { timeout: 150000 }, async
   await fire.waitFor({ timeout: T });
   await snap('manual');
   await fire.click();
+  // The what-if of the firing comes first (docs/operator-ui.md); then it fires.
+  await byId('what-if').waitFor({ timeout: T });
+  assert.match(await byId('dialog').textContent(), /Fire tables_done\?/);
+  await page.locator('#dialog-ok').click();
   await stepActive('Change_exit');
   for (const s of ['FF_u1', 'SP_x1']) {
     assert.equal(await page.locator(`[data-testid="step-${s}"].active`).count(), 0, `${s} left`);
