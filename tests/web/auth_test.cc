@@ -328,9 +328,9 @@ TEST_F(AuthTest, EveryRouteIsCheckedAsItsTableEntrySays) {
     ++refused;
   }
   EXPECT_EQ(anyone, 2);     // logging in, the OpenAPI document
-  // stats reset, tag, loop and controller block writes, run start, 3 alarm actions, 3 user and
-  // 3 key routes, the audit trail (JSON, CSV) and its check
-  EXPECT_EQ(refused, 17);
+  // stats reset, tag, loop and controller block writes, run start, a run's what-if, 3 alarm
+  // actions, 3 user and 3 key routes, the audit trail (JSON, CSV) and its check
+  EXPECT_EQ(refused, 18);
 }
 
 /// Every role against every state-changing route and command.
