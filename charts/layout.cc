@@ -387,6 +387,9 @@ struct Node {
 
 /// The width of a column of narrow nodes, as a part of LayoutMetrics::column.
 constexpr double kNarrowColumn = 0.8;
+/// The page's estimate of a character's width in a transition's words (web/static/js/chart.js
+/// `charsIn`), in px.
+constexpr double kCharWidth = 6.3;
 
 /// Minimises the squared distance to `desired` (already sorted) with neighbours at least `gap`
 /// apart (isotonic regression by pooling adjacent violators).
@@ -708,7 +711,23 @@ void PlaceOnPage(const LayoutMetrics& m, std::vector<Node>* np, LevelLayout* lev
     max_x = std::max(max_x, n.x);
     max_y = std::max(max_y, n.y);
   }
-  level->width = max_x + m.step_width / 2 + m.text_room + m.margin;
+  // As wide as its boxes and its transitions' words need: the words of a transition run to its
+  // right (the page cuts them at the next transition on the row, or at the edge), at most
+  // `text_room` of them. A level whose rightmost branch holds "hold 50 s" is not 200 px wider.
+  double right = max_x + m.step_width / 2;
+  for (const auto& n : nodes) {
+    if (n.is_step) continue;
+    const TransitionBar& t = level->transitions[n.index];
+    auto chars = [](const std::string& w) {
+      double c = 0;
+      for (unsigned char ch : w) c += (ch & 0xC0) != 0x80;  // code points
+      return c;
+    };
+    const double words = !t.label.empty() && chars(t.label) < chars(t.text) ? chars(t.label) : chars(t.text);
+    const double start = n.x + m.transition_width / 2 + 8;
+    right = std::max(right, start + std::min(m.text_room, kCharWidth * words + 8));
+  }
+  level->width = right + m.margin;
   level->height = max_y + m.step_height / 2 + m.margin + 16;
   for (const auto& n : nodes) {
     if (n.is_step) {

@@ -120,14 +120,27 @@ test('a whole A → B change as the page tells it', { timeout: 240000 }, async (
     return bar.top >= box.top && bar.bottom <= box.bottom && bar.left >= box.left && bar.right <= box.right;
   });
   assert.ok(inView, 'the transition waiting for an acknowledgement is in view');
+  // The start checks (branches that end the run) are folded into one line: the top level fits
+  // the panel at 1280 px. Opened, they are drawn.
+  const fits = () => page.evaluate(() => { const a = document.getElementById('chart-area'); return a.scrollWidth <= a.clientWidth; });
+  assert.ok(await fits(), 'the top level, its start checks folded, fits at 1280 px');
+  assert.match(await byId('unfold').textContent(), /\+ 6 branches that end the run here/);
+  assert.equal(await page.locator('[data-testid="step-Refused_x1"]').count(), 0);
+  await byId('unfold').click();
+  await page.locator('[data-testid="step-Refused_x1"]').waitFor({ timeout: T });
   // Scrolled away by the operator, then following again (the drawing is drawn again): it is
   // brought back into view.
+  await until('in view after the redraw', async () => page.evaluate(() => {
+    const bar = document.querySelector('svg.grafcet [data-testid="transition-Hand_over"] .tbar').getBoundingClientRect();
+    const box = document.getElementById('chart-area').getBoundingClientRect();
+    return bar.left >= box.left && bar.right <= box.right;
+  }), 3000);
   await page.evaluate(() => { const a = document.getElementById('chart-area'); a.scrollLeft = a.scrollWidth; });
   const away = await page.evaluate(() => {
     const bar = document.querySelector('svg.grafcet [data-testid="transition-Hand_over"] .tbar').getBoundingClientRect();
     return bar.right < document.getElementById('chart-area').getBoundingClientRect().left;
   });
-  assert.ok(away, 'scrolled away from it (the top level is wider than the panel at 1280 px)');
+  assert.ok(away, 'scrolled away from it (the top level, opened, is wider than the panel at 1280 px)');
   await page.locator('#follow').uncheck();
   await page.locator('#follow').check();
   await until('brought back into view', async () => page.evaluate(() => {

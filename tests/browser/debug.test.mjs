@@ -32,6 +32,8 @@ test('breakpoints and single scans in the browser', { timeout: 180000 }, async (
   await byId('ack-Start').waitFor({ timeout: T });
   const run = async () => (await api('/runs')).runs.at(-1);
 
+  assert.ok(await page.evaluate(() => { const a = document.getElementById('chart-area'); return a.scrollWidth <= a.clientWidth; }),
+    'the top level, its start checks folded, fits at 1600 px');
   // A breakpoint on the start: clicked with "set breakpoints" on, drawn as set.
   await byId('break-mode').check();
   await byId('transition-Start').click();
@@ -68,6 +70,10 @@ test('breakpoints and single scans in the browser', { timeout: 180000 }, async (
   assert.match(did, /fired Start because/);
   assert.match(did, /activated .*Change/);
   assert.match(did, /left Grade_A/);
+  // At 1600 px the levels of a library chart fit their panel: the macro step's inside (shown,
+  // following) and, before, the top level with its start checks folded.
+  assert.ok(await page.evaluate(() => { const a = document.getElementById('chart-area'); return a.scrollWidth <= a.clientWidth; }),
+    'the inside of the change fits at 1600 px');
   await page.screenshot({ path: path.join(ARTIFACTS, 'debug-advanced-1600.png') });
   r = await run();
   assert.equal(r.run_state, 'held');

@@ -54,6 +54,7 @@ function wrap(text, chars, lines) {
 
 /// Characters of 11-12 px text that fit in `px` (a conservative 6.3 px per character).
 const charsIn = (px) => Math.max(8, Math.floor(px / 6.3));
+const charsWidth = (text) => 6.3 * [...(text || '')].length + 8;
 
 export function formatSeconds(s) {
   if (s === undefined || s === null || Number.isNaN(s)) return '';
@@ -61,6 +62,36 @@ export function formatSeconds(s) {
   const m = Math.floor(s / 60), r = Math.floor(s % 60);
   if (m < 60) return `${m} min ${String(r).padStart(2, '0')} s`;
   return `${Math.floor(m / 60)} h ${String(m % 60).padStart(2, '0')} min`;
+}
+
+/// Branches that end the run beside the way on — from one step, two or more transitions to
+/// final steps that nothing follows (a chart's start checks: "refuse the start: x1 is not …"),
+/// when they are drawn right of everything else — can be folded into one line: what normally
+/// does not happen takes no width. Returns {ids: Set of their transitions and steps, count,
+/// cut: the x left of them} or null when the level has none.
+export function foldable(level) {
+  const finals = new Set(level.steps.filter((st) => st.final).map((st) => st.id));
+  const out = new Map();
+  for (const t of level.transitions) for (const f of t.from) out.set(f, [...(out.get(f) || []), t]);
+  const ends = (t) => t.to.length > 0 && t.to.every((id) => finals.has(id) && !out.has(id));
+  const ids = new Set();
+  let count = 0;
+  for (const ts of out.values()) {
+    const e = ts.filter(ends);
+    if (e.length < 2 || e.length === ts.length) continue;
+    for (const t of e) {
+      ids.add(t.id);
+      for (const id of t.to) ids.add(id);
+    }
+    count += e.length;
+  }
+  if (!count) return null;
+  let cut = Infinity, kept = -Infinity;
+  for (const e of [...level.steps, ...level.transitions]) {
+    if (ids.has(e.id)) cut = Math.min(cut, e.x - e.w / 2);
+    else kept = Math.max(kept, e.x + e.w / 2);
+  }
+  return cut > kept ? { ids, count, cut } : null;
 }
 
 export class ChartView extends EventTarget {
@@ -73,8 +104,25 @@ export class ChartView extends EventTarget {
     this.transitions = new Map();
   }
 
-  /// Draws `level` (one entry of drawing.levels).
-  draw(level) {
+  /// Draws `level` (one entry of drawing.levels); with `fold` (foldable(level)), those branches
+  /// are one line, "+ 6 branches that end the run (show)", that emits 'unfold' when activated.
+  draw(level, fold = null) {
+    if (fold) {
+      const keep = (id) => !fold.ids.has(id);
+      const summary = `+ ${fold.count} branches that end the run here (show them)`;
+      let right = fold.cut + charsWidth(summary);
+      const transitions = level.transitions.filter((t) => keep(t.id));
+      for (const t of transitions) right = Math.max(right, t.x + t.w / 2 + 16 + Math.min(200, charsWidth(t.label || t.text)));
+      for (const st of level.steps) if (keep(st.id)) right = Math.max(right, st.x + st.w / 2);
+      level = {
+        ...level,
+        steps: level.steps.filter((st) => keep(st.id)),
+        transitions,
+        links: level.links.filter((l) => keep(l.from) && keep(l.to)),
+        bars: level.bars.map((b) => (b.x2 > fold.cut ? { ...b, x2: Math.max(b.x1, fold.cut - 30), folded: summary } : b)),
+        width: Math.ceil(right + 40),
+      };
+    }
     this.level = level;
     this.steps.clear();
     this.transitions.clear();
@@ -110,6 +158,12 @@ export class ChartView extends EventTarget {
         el('line', { x1: b.x1, x2: b.x2, y1: b.y + 2, y2: b.y + 2, class: 'bar parallel' }, bars);
       } else {
         el('line', { x1: b.x1, x2: b.x2, y1: b.y, y2: b.y, class: 'bar alternative' }, bars);
+      }
+      if (b.folded) {
+        const g = el('g', { class: 'folded', 'data-testid': 'unfold', tabindex: '0', role: 'button', 'aria-label': b.folded }, bars);
+        el('line', { x1: b.x2, x2: b.x2 + 16, y1: b.y, y2: b.y, class: 'bar alternative folded-stub' }, g);
+        el('text', { x: b.x2 + 22, y: b.y + 4, class: 'tcond folded-text' }, g).textContent = b.folded;
+        activate(g, () => this.emit('unfold'));
       }
     }
     const tg = el('g', { class: 'transitions' }, svg);

@@ -6,7 +6,7 @@ import {
   get, post, put, command, errorText, ownerText, USER, session, loadSession, logout, can, refusal, needsReason,
   needsSignature,
 } from './api.js';
-import { ChartView, formatSeconds } from './chart.js';
+import { ChartView, formatSeconds, foldable } from './chart.js';
 import { Trend } from './trend.js';
 import { evaluate, scopeOf } from './condition.js';
 import { $, h } from './dom.js';
@@ -49,6 +49,8 @@ let shownLevel = null; // macro id drawn
 let selectedLevel = ''; // chosen by the operator when not following
 let predictedAsked = 0; // number of the latest request for the run's predicted tables
 let shownFocus = null; // the element last brought into view in the drawing (following)
+let shownFolded = false; // the level drawn has its branches that end the run folded
+const unfolded = new Set(); // "chart/level" whose folded branches the operator opened
 let lastActiveKey = '';
 let lastRunKey = '';
 let messageTimer = null;
@@ -245,6 +247,11 @@ function toggleBreak(kind, id) {
   const on = !(kind === 'step' ? bp.steps : bp.transitions).includes(id);
   return sendCommand('break', { [kind]: id, on });
 }
+view.addEventListener('unfold', () => {
+  const run = live.currentRun();
+  if (run) unfolded.add(`${run.chart}/${shownLevel ?? ''}`);
+  render(true);
+});
 view.addEventListener('step', (e) => {
   if (breakMode()) toggleBreak('step', e.detail.id);
 });
@@ -508,11 +515,16 @@ function renderChart(run, force) {
     }
   }
   if (!byMacro.has(level)) level = '';
-  if (force || shownChart !== run.chart || shownLevel !== level) {
+  // The branches that end the run are folded unless opened, or unless one of them is active
+  // (the run ended there) or what following shows.
+  let fold = unfolded.has(`${run.chart}/${level}`) ? null : foldable(byMacro.get(level));
+  if (fold && ([...active.keys()].some((id) => fold.ids.has(id)) || (focus && fold.ids.has(focus.id)))) fold = null;
+  if (force || shownChart !== run.chart || shownLevel !== level || shownFolded !== !!fold) {
     shownChart = run.chart;
     shownLevel = level;
     shownFocus = null;
-    view.draw(byMacro.get(level));
+    shownFolded = !!fold;
+    view.draw(byMacro.get(level), fold);
     crumbs.textContent = '';
     const chain = [];
     for (let m = level; m; m = (byMacro.get(m) || {}).parent) chain.unshift(m);
