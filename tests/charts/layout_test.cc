@@ -380,6 +380,23 @@ TEST(Layout, BranchesThatEndTheRunAreNarrower) {
   ExpectNoOverlap(top);
 }
 
+TEST(Layout, ALevelIsAsWideAsItsRightmostWordsNeed) {
+  auto c = LoadFile("library/quadtank/A-B.xml");
+  ASSERT_TRUE(c);
+  const ChartLayout lay = LayoutChart(*c);
+  const LevelLayout* change = lay.Find("Change");
+  ASSERT_NE(change, nullptr);
+  const LayoutMetrics m;
+  double right = 0;
+  for (const auto& s : change->steps) right = std::max(right, s.x + s.w / 2);
+  // The rightmost branch's transitions say "hold 50 s": room for those words, not text_room.
+  EXPECT_LT(change->width, right + m.margin + m.text_room / 2);
+  for (const auto& t : change->transitions)
+    EXPECT_LE(t.x + m.transition_width / 2 + 8 + std::min(m.text_room, 6.3 * static_cast<double>(t.text.size()) + 8),
+              change->width - m.margin + 1e-9)
+        << t.id << ": its words fit";
+}
+
 TEST(Layout, QuadtankExampleJson) {
   auto c = LoadFile("examples/quadtank-a-to-b.xml");
   ASSERT_TRUE(c);
