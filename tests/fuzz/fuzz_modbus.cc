@@ -13,13 +13,16 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "io/modbus_server.h"
 
@@ -59,14 +62,31 @@ struct Harness {
     if (!server) Fail(why);
   }
 
+  /// A connection to the server. Each comes from another loopback source address (127.0.0.2 …
+  /// 127.0.0.251 in turn): the harness closes first, so every connection leaves a TIME_WAIT on
+  /// its source port for a minute, and tens of thousands of runs from one address would run
+  /// out of ephemeral ports (EADDRNOTAVAIL) before the server had done anything wrong.
   int Connect() const {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_port = htons(static_cast<std::uint16_t>(server->port()));
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) Fail("the server does not accept connections");
-    return fd;
+    static unsigned k = 0;
+    std::string why;
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in src{};
+      src.sin_family = AF_INET;
+      src.sin_addr.s_addr = htonl(0x7F000002u + (k++ % 250));
+      sockaddr_in sa{};
+      sa.sin_family = AF_INET;
+      sa.sin_port = htons(static_cast<std::uint16_t>(server->port()));
+      sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      if (::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof src) == 0 &&
+          ::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0)
+        return fd;
+      why = std::strerror(errno);
+      ::close(fd);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    Fail("the server does not accept connections: " + why);
+    return -1;
   }
 
   /// Serves until fd has seen the server close it (or `limit` passes).
