@@ -161,8 +161,11 @@ assert s == 201, (s, r)
 wait_for(lambda: api("GET", "/runs/" + r["id"])[1]["run_state"] == "complete", 60, "A-B complete")
 at = lambda: all(abs(tag(n)["value"] - b) < 0.05 for n, b in (("x1", 9.0), ("x2", 12.0)))
 wait_for(at, 20, "x1 = 9, x2 = 12 (grade B) within 0.05 cm: x1 = %g, x2 = %g" % (tag("x1")["value"], tag("x2")["value"]))
+# The grade is every state within its band: x3 and x4 may settle after x1 and x2 (a slow run,
+# under the sanitizers).
+wait_for(lambda: api("GET", "/plant")[1]["current_grade"] == "B", 20,
+         "the plant at grade B: %s" % api("GET", "/plant")[1]["current_grade"])
 s, p = api("GET", "/plant")
-assert p["current_grade"] == "B", p["current_grade"]
 assert p["field"]["refused_writes"] == 0 and p["field"]["writes"] > 0, p["field"]
 '
 
